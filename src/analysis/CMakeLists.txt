@@ -1,0 +1,1 @@
+sf_layer(sf_analysis PkgConfig::GSL)

@@ -1,0 +1,1 @@
+sf_layer(sf_config sf_silo PkgConfig::INIH)
