@@ -30,6 +30,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(CJSON REQUIRED IMPORTED_TARGET libcjson)
 pkg_check_modules(PLPLOT IMPORTED_TARGET plplot)
 pkg_check_modules(GEOS IMPORTED_TARGET geos)
 pkg_check_modules(CMOCKA IMPORTED_TARGET cmocka)
@@ -64,6 +65,7 @@ add_subdirectory(src/silo)      # sf_silo: geometry, grains, protocol, exits
 add_subdirectory(src/measure)   # sf_measure: flow rate, fields, profiles (observers)
 add_subdirectory(src/io)        # sf_io: atomic files, JSON, CSV, snapshots, plots
 add_subdirectory(src/config)    # sf_config: INI configuration
+add_subdirectory(src/run)       # sf_run: one discharge from a configuration to its output folder
 add_subdirectory(src/cli)       # siloflow: the command-line program
 add_subdirectory(bench)         # siloflow-bench
 
