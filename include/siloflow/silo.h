@@ -41,41 +41,69 @@ typedef struct sf_grain_geometry {
     double area;         /**< m^2 */
 } sf_grain_geometry;
 
-/** The regular n-gon (or disk, sides == 0) matched to a disk of diameter d (m). */
+/**
+ * The regular n-gon (or disk, sides == 0) matched to a disk of diameter d (m): for a
+ * circumradius R, area (n/2) R^2 sin(2 pi/n), side 2 R sin(pi/n), perimeter n side, inradius
+ * R cos(pi/n). `match` is ignored for disks. Returns SF_ERR_INVALID for sides outside {0} u
+ * [3, SF_MAX_POLYGON_VERTICES], a d that is not finite and positive, or an unknown match.
+ */
 int sf_grain_geometry_make(int sides, sf_size_match match, double d, sf_grain_geometry *out);
 
-/** Everything that defines one discharge. Start from sf_default_silo_def(). */
+/**
+ * Vertices of the grain's polygon about its centre, counter-clockwise, rotated by `angle` (rad);
+ * angle 0 puts one side horizontal at the bottom. `out` holds g->sides points. Returns the
+ * number written (0 for a disk).
+ */
+int sf_grain_polygon_vertices(const sf_grain_geometry *g, double angle, sf_vec2 *out);
+
+/** "disk", "triangle", "square", "pentagon", "hexagon", "heptagon", "octagon", else "polygon". */
+const char *sf_grain_kind_name(int sides);
+
+/** Marks walls, base and gate in sf_body_view.user_data; grains carry their index. */
+#define SF_SILO_WALL_USER_DATA UINT64_MAX
+
+/**
+ * Everything that defines one discharge. Start from sf_default_silo_def().
+ * The configuration key of each field is given in brackets; sf_silo_def_check names them.
+ */
 typedef struct sf_silo_def {
     /* geometry, in units of d */
-    double d;            /**< reference disk diameter, m (1) */
-    double width;        /**< inner width (20) */
-    double height;       /**< height of the column the grains are placed in (200) */
-    double aperture;     /**< outlet width D, centred in the base (10) */
+    double d;            /**< [silo.d] reference disk diameter, m (1) */
+    double width;        /**< [silo.width] inner width, d (20) */
+    double height;       /**< [silo.height] height of the column the grains are placed in, d
+                              (200); the walls rise 2 d above it */
+    double aperture;     /**< [silo.aperture] outlet width D, centred in the base, d (10) */
     /* grains */
-    int grain_count;     /**< (2000) */
-    int sides;           /**< 0 = disk, else regular polygon with this many sides (3..64) */
-    sf_size_match size_match; /**< (area) */
-    double density;      /**< kg/m^2 (0.01) */
-    double friction;     /**< grain-grain Coulomb coefficient (0.5) */
-    double restitution;  /**< (0.01) */
-    double wall_friction;    /**< walls, base and gate (0.5) */
-    double wall_restitution; /**< (0.01) */
+    int grain_count;     /**< [grains.count] (2000) */
+    int sides;           /**< [grains.shape, grains.sides] 0 = disk, else a regular polygon
+                              with this many sides (3..64; at most 8 on box2d) (0) */
+    sf_size_match size_match; /**< [grains.size_match] (area) */
+    double density;      /**< [grains.density] kg/m^2 (0.01) */
+    double friction;     /**< [grains.friction] grain-grain Coulomb coefficient (0.5) */
+    double restitution;  /**< [grains.restitution] (0.01) */
+    double wall_friction;    /**< [walls.friction] walls, base and gate (0.5) */
+    double wall_restitution; /**< [walls.restitution] (0.01) */
     /* engine */
-    sf_engine_kind engine; /**< (native) */
-    sf_world_def world;    /**< engine parameters (sf_default_world_def()) */
-    double dt;             /**< time step, s; 0 means 0.025 sqrt(d/g) */
+    sf_engine_kind engine; /**< [engine.name] (native) */
+    sf_world_def world;    /**< [engine.*] engine parameters (sf_default_world_def()) */
+    double dt;             /**< [engine.dt] time step, s; 0 means 0.025 sqrt(d/g) (0) */
     /* protocol */
-    uint64_t seed;           /**< placement and orientations (1) */
-    double settle_ke;        /**< settled when the mean kinetic energy per grain, in units of
-                                  m g d, stays below this ... */
-    double settle_hold;      /**< ... for this long, s */
-    double settle_min_time;  /**< never open before this, s */
-    double settle_max_time;  /**< open anyway after this, s (reported) */
-    double clog_timeout;     /**< clogged when nothing has left for this long, s (5) */
-    double max_time;         /**< discharge time limit after opening, s */
-    double stop_fraction;    /**< completed when this fraction of the grains has left (0.9) */
-    double removal_depth;    /**< grains are removed when their centre is this far below the
-                                  base, units of d */
+    uint64_t seed;           /**< [run.seed] placement and orientations (1) */
+    double settle_ke;        /**< [protocol.settle_ke] settled when the mean kinetic energy per
+                                  grain (translation + rotation), in units of m g d with m one
+                                  grain's mass, stays below this ... */
+    double settle_hold;      /**< [protocol.settle_hold] ... for this long, s */
+    double settle_min_time;  /**< [protocol.settle_min_time] never open before this, s */
+    double settle_max_time;  /**< [protocol.settle_max_time] open anyway at this time, s
+                                  (reported by sf_silo_settle_forced) */
+    double clog_timeout;     /**< [protocol.clog_timeout] clogged when nothing has left for
+                                  this long, s (5) */
+    double max_time;         /**< [protocol.max_time] discharge time limit after opening, s */
+    double stop_fraction;    /**< [protocol.stop_fraction] completed when this fraction of
+                                  the grains has left, in (0, 1] (0.9) */
+    double removal_depth;    /**< [protocol.removal_depth] grains are removed when their centre
+                                  is this far below the base, d; more than the base thickness
+                                  (1 d) plus a grain's circumradius */
 } sf_silo_def;
 
 sf_silo_def sf_default_silo_def(void);
@@ -121,12 +149,48 @@ typedef struct sf_silo sf_silo;
 int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_len);
 void sf_silo_destroy(sf_silo *silo);
 
-/** One engine step plus the protocol: settle test, opening, exit counting, removal, end. */
+/**
+ * One engine step of sf_silo_dt() plus the protocol:
+ * - SETTLE: the outlet opens (the gate is removed) at the first step with time >=
+ *   settle_min_time at which the mean kinetic energy per grain has stayed below
+ *   settle_ke m g d for at least settle_hold; or at settle_max_time regardless
+ *   (sf_silo_settle_forced() then tells).
+ * - DISCHARGE: a grain is discharged when its centre crosses y = 0 downwards between the outlet
+ *   edges; it is counted once, whatever it does afterwards, with the crossing interpolated
+ *   linearly within the step. A centre that crosses the base line elsewhere, crosses it while
+ *   the gate is closed, or passes a wall is counted as escaped. Grains whose centre is more than
+ *   removal_depth d below the base are removed from the world.
+ * - The run ends (phase DONE) as completed when sf_silo_target_exits() grains have left, as
+ *   clogged when nothing has left for clog_timeout (since the last exit, or since opening), or
+ *   at max_time after opening. A clogged run is a result: the status is SF_OK.
+ * Returns SF_OK, or the engine's error with a message (sticky: later calls return it again);
+ * SF_ERR_INVALID once the run has ended.
+ */
 int sf_silo_step(sf_silo *silo);
+
+/** Opens the outlet now (removes the gate), skipping the settling criterion. */
+int sf_silo_open(sf_silo *silo);
+
+/**
+ * Moves a grain (centre, angle, velocity, angular velocity; SI) between steps and restarts its
+ * crossing test from there: the move itself never counts as crossing the base line.
+ * SF_ERR_NOT_FOUND for a grain already removed.
+ */
+int sf_silo_set_grain_state(sf_silo *silo, int grain, sf_vec2 position, double angle,
+                            sf_vec2 velocity, double angular_velocity);
 
 const sf_silo_def *sf_silo_get_def(const sf_silo *silo);
 const sf_grain_geometry *sf_silo_grain(const sf_silo *silo);
 double sf_silo_grain_mass(const sf_silo *silo); /**< kg */
+double sf_silo_dt(const sf_silo *silo);         /**< the time step used, s */
+/** True when the outlet opened at settle_max_time without the criterion being met. */
+bool sf_silo_settle_forced(const sf_silo *silo);
+/** Exits that complete the run: ceil(stop_fraction grain_count). */
+int sf_silo_target_exits(const sf_silo *silo);
+/** Grains still in the engine world (not yet removed below the base). */
+int sf_silo_grains_in_world(const sf_silo *silo);
+/** The engine body of a grain, or -1 once removed (or for an index out of range). */
+sf_body_id sf_silo_grain_body(const sf_silo *silo, int grain);
 sf_phase sf_silo_phase(const sf_silo *silo);
 sf_end_reason sf_silo_end_reason(const sf_silo *silo);
 double sf_silo_time(const sf_silo *silo);           /**< since the start, s */
@@ -135,6 +199,7 @@ long sf_silo_steps(const sf_silo *silo);
 long sf_silo_settle_steps(const sf_silo *silo);
 double sf_silo_kinetic_energy(const sf_silo *silo); /**< of all grains in the world, J */
 int sf_silo_exit_count(const sf_silo *silo);
+/** The exits so far, sorted by time (sf_silo_exit_count() of them). */
 const sf_exit_event *sf_silo_exits(const sf_silo *silo);
 /** Grains whose centre left the silo anywhere but through the outlet (must stay 0). */
 int sf_silo_escaped_count(const sf_silo *silo);

@@ -1,0 +1,460 @@
+/*
+ * The discharge protocol: build the silo, settle with the outlet closed, open, count exits,
+ * remove grains below the base, and decide how the run ends.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "place.h"
+
+typedef enum grain_state {
+    GRAIN_IN = 0,      /* inside the silo (or falling through the outlet, not yet counted) */
+    GRAIN_EXITED = 1,  /* counted as discharged; never counted again */
+    GRAIN_ESCAPED = 2  /* left through a wall, the base or the closed gate */
+} grain_state;
+
+typedef struct grain {
+    sf_body_id id;     /* -1 once removed from the world */
+    unsigned char state;
+    sf_vec2 p, v;      /* centre and velocity after the previous step */
+    double omega;
+} grain;
+
+struct sf_silo {
+    sf_silo_def def;
+    sf_grain_geometry geom;
+    double dt, g, mass;
+    double x_left, x_right, half_width; /* outlet edges and inner wall abscissa, m */
+    sf_world *world;
+    sf_body_id gate;
+    grain *grains;
+    int in_world;      /* grains still in the world */
+    sf_phase phase;
+    sf_end_reason end;
+    long steps, settle_steps;
+    double time, open_time, last_exit_time, below_since;
+    bool settle_forced;
+    double ke;
+    sf_exit_event *exits;
+    int exit_count, escaped_count, target;
+    sf_exit_event *pending; /* exits found in the current step, before sorting */
+    sf_body_id *doomed;     /* bodies to remove after the current step */
+    int failed;             /* sticky engine error */
+    char error[512];
+};
+
+static int set_error(sf_silo *s, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(s->error, sizeof s->error, fmt, ap);
+    va_end(ap);
+    return status;
+}
+
+static void put_msg(char *msg, size_t len, const char *text)
+{
+    if (msg && len > 0)
+        snprintf(msg, len, "%s", text);
+}
+
+const char *sf_phase_name(sf_phase p)
+{
+    switch (p) {
+    case SF_PHASE_SETTLE: return "settle";
+    case SF_PHASE_DISCHARGE: return "discharge";
+    case SF_PHASE_DONE: return "done";
+    }
+    return "unknown";
+}
+
+const char *sf_end_reason_name(sf_end_reason r)
+{
+    switch (r) {
+    case SF_END_NONE: return "none";
+    case SF_END_COMPLETED: return "completed";
+    case SF_END_CLOGGED: return "clogged";
+    case SF_END_TIME_LIMIT: return "time_limit";
+    }
+    return "unknown";
+}
+
+static int add_box(sf_silo *s, double xa, double xb, double ya, double yb, sf_body_id *id)
+{
+    sf_body_def b = sf_default_body_def();
+    b.type = SF_SHAPE_BOX;
+    b.is_static = true;
+    b.half_extents = (sf_vec2){0.5 * (xb - xa), 0.5 * (yb - ya)};
+    b.position = (sf_vec2){0.5 * (xa + xb), 0.5 * (ya + yb)};
+    b.friction = s->def.wall_friction;
+    b.restitution = s->def.wall_restitution;
+    b.user_data = SF_SILO_WALL_USER_DATA;
+    return sf_world_add_body(s->world, &b, id);
+}
+
+/* Skin the engine puts around polygons (Box2D 2.4.1: b2_polygonRadius = 0.01 m). */
+static double polygon_skin(const sf_silo_def *def)
+{
+    return def->engine == SF_ENGINE_BOX2D ? 0.01 : def->world.polygon_radius;
+}
+
+static int build(sf_silo *s, char *msg, size_t len)
+{
+    const sf_silo_def *def = &s->def;
+    const double d = def->d, hw = 0.5 * def->width * d, top = (def->height + SF_SILO_WALL_MARGIN) * d;
+    const double tb = SF_SILO_BASE_THICKNESS * d, tw = SF_SILO_WALL_THICKNESS * d;
+    char buf[400];
+    int rc = sf_world_create(def->engine, &def->world, &s->world, buf, sizeof buf);
+    if (rc != SF_OK) {
+        snprintf(s->error, sizeof s->error, "engine.%s: %s", sf_engine_name(def->engine), buf);
+        put_msg(msg, len, s->error);
+        return rc;
+    }
+    /* Walls from the bottom of the base up past the column; base on both sides of the outlet;
+     * the gate fills the outlet flush with the base top (y = 0) until the outlet opens. */
+    sf_body_id id;
+    if ((rc = add_box(s, -hw - tw, -hw, -tb, top, &id)) != SF_OK ||
+        (rc = add_box(s, hw, hw + tw, -tb, top, &id)) != SF_OK ||
+        (rc = add_box(s, -hw - tw, s->x_left, -tb, 0.0, &id)) != SF_OK ||
+        (rc = add_box(s, s->x_right, hw + tw, -tb, 0.0, &id)) != SF_OK ||
+        (rc = add_box(s, s->x_left, s->x_right, -tb, 0.0, &s->gate)) != SF_OK) {
+        snprintf(s->error, sizeof s->error, "building the silo walls: %s",
+                 sf_world_error(s->world));
+        put_msg(msg, len, s->error);
+        return rc;
+    }
+
+    const int n = def->grain_count;
+    sf_vec2 *pos = malloc((size_t)n * sizeof *pos);
+    double *ang = malloc((size_t)n * sizeof *ang);
+    if (!pos || !ang) {
+        free(pos);
+        free(ang);
+        put_msg(msg, len, "out of memory");
+        return SF_ERR_NOMEM;
+    }
+    const double skin = def->sides > 0 ? polygon_skin(def) : 0.0;
+    const sf_place_spec spec = {.geom = &s->geom,
+                                .count = n,
+                                .x_min = -hw,
+                                .x_max = hw,
+                                .y_min = 0.0,
+                                .y_max = def->height * d,
+                                .gap = 2.0 * skin,
+                                .wall_gap = skin,
+                                .seed = def->seed,
+                                .max_attempts = SF_SILO_PLACE_ATTEMPTS};
+    rc = sf_place_grains(&spec, pos, ang, s->error, sizeof s->error);
+    if (rc == SF_OK) {
+        sf_vec2 local[SF_MAX_POLYGON_VERTICES];
+        sf_grain_polygon_vertices(&s->geom, 0.0, local);
+        sf_body_def b = sf_default_body_def();
+        b.type = def->sides > 0 ? SF_SHAPE_POLYGON : SF_SHAPE_DISK;
+        b.radius = s->geom.circumradius;
+        b.vertex_count = def->sides;
+        b.vertices = def->sides > 0 ? local : NULL;
+        b.density = def->density;
+        b.friction = def->friction;
+        b.restitution = def->restitution;
+        for (int i = 0; i < n && rc == SF_OK; ++i) {
+            b.position = pos[i];
+            b.angle = ang[i];
+            b.user_data = (uint64_t)i;
+            rc = sf_world_add_body(s->world, &b, &s->grains[i].id);
+            if (rc != SF_OK)
+                snprintf(s->error, sizeof s->error, "adding grain %d: %s", i,
+                         sf_world_error(s->world));
+            s->grains[i].p = pos[i];
+        }
+    }
+    free(pos);
+    free(ang);
+    if (rc != SF_OK) {
+        put_msg(msg, len, s->error);
+        return rc;
+    }
+    s->in_world = n;
+    sf_body_view view;
+    rc = sf_world_find_body(s->world, s->grains[0].id, &view);
+    if (rc != SF_OK) {
+        set_error(s, rc, "reading grain 0 back from the engine");
+        put_msg(msg, len, s->error);
+        return rc;
+    }
+    s->mass = view.mass;
+    return SF_OK;
+}
+
+int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_len)
+{
+    if (!out) {
+        put_msg(msg, msg_len, "null output pointer");
+        return SF_ERR_INVALID;
+    }
+    *out = NULL;
+    int rc = sf_silo_def_check(def, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    sf_silo *s = calloc(1, sizeof *s);
+    if (!s) {
+        put_msg(msg, msg_len, "out of memory");
+        return SF_ERR_NOMEM;
+    }
+    s->def = *def;
+    sf_grain_geometry_make(def->sides, def->size_match, def->d, &s->geom);
+    s->dt = sf_silo_def_dt(def);
+    s->g = sf_gravity_magnitude(def);
+    s->half_width = 0.5 * def->width * def->d;
+    s->x_left = -0.5 * def->aperture * def->d;
+    s->x_right = 0.5 * def->aperture * def->d;
+    s->phase = SF_PHASE_SETTLE;
+    s->open_time = -1.0;
+    s->below_since = -1.0;
+    s->gate = -1;
+    const int n = def->grain_count;
+    /* ceil without floating surprises: the smallest count whose fraction reaches stop_fraction */
+    s->target = (int)ceil(def->stop_fraction * n - 1e-9 * n);
+    if (s->target < 1)
+        s->target = 1;
+    if (s->target > n)
+        s->target = n;
+    s->grains = calloc((size_t)n, sizeof *s->grains);
+    s->exits = calloc((size_t)n, sizeof *s->exits);
+    s->pending = calloc((size_t)n, sizeof *s->pending);
+    s->doomed = calloc((size_t)n, sizeof *s->doomed);
+    if (!s->grains || !s->exits || !s->pending || !s->doomed) {
+        sf_silo_destroy(s);
+        put_msg(msg, msg_len, "out of memory");
+        return SF_ERR_NOMEM;
+    }
+    for (int i = 0; i < n; ++i)
+        s->grains[i].id = -1;
+    rc = build(s, msg, msg_len);
+    if (rc != SF_OK) {
+        sf_silo_destroy(s);
+        return rc;
+    }
+    *out = s;
+    return SF_OK;
+}
+
+void sf_silo_destroy(sf_silo *s)
+{
+    if (!s)
+        return;
+    sf_world_destroy(s->world);
+    free(s->grains);
+    free(s->exits);
+    free(s->pending);
+    free(s->doomed);
+    free(s);
+}
+
+int sf_silo_open(sf_silo *s)
+{
+    if (s->phase != SF_PHASE_SETTLE)
+        return set_error(s, SF_ERR_INVALID, "the outlet is already open (phase %s)",
+                         sf_phase_name(s->phase));
+    const int rc = sf_world_remove_body(s->world, s->gate);
+    if (rc != SF_OK)
+        return set_error(s, rc, "removing the gate: %s", sf_world_error(s->world));
+    s->gate = -1;
+    s->phase = SF_PHASE_DISCHARGE;
+    s->open_time = s->time;
+    s->last_exit_time = s->time;
+    return SF_OK;
+}
+
+static int cmp_exit(const void *a, const void *b)
+{
+    const sf_exit_event *x = a, *y = b;
+    if (x->t != y->t)
+        return x->t < y->t ? -1 : 1;
+    return (x->grain > y->grain) - (x->grain < y->grain);
+}
+
+/* Follows every grain over the last step: crossings of the base line, escapes, removal. */
+static int observe(sf_silo *s, double t_prev)
+{
+    const sf_silo_def *def = &s->def;
+    const int nb = sf_world_body_count(s->world);
+    const double depth = -def->removal_depth * def->d;
+    const bool open = s->phase == SF_PHASE_DISCHARGE;
+    int npending = 0, ndoomed = 0;
+    double ke = 0.0;
+    for (int k = 0; k < nb; ++k) {
+        sf_body_view b;
+        if (sf_world_get_body(s->world, k, &b) != SF_OK || b.is_static ||
+            b.user_data >= (uint64_t)def->grain_count)
+            continue;
+        const int i = (int)b.user_data;
+        grain *gr = &s->grains[i];
+        ke += 0.5 * b.mass * (b.velocity.x * b.velocity.x + b.velocity.y * b.velocity.y) +
+              0.5 * b.inertia * b.angular_velocity * b.angular_velocity;
+        const sf_vec2 p = b.position;
+        if (gr->state == GRAIN_IN) {
+            if (gr->p.y >= 0.0 && p.y < 0.0) {
+                const double f = gr->p.y / (gr->p.y - p.y);
+                const double xc = gr->p.x + f * (p.x - gr->p.x);
+                if (open && xc >= s->x_left && xc <= s->x_right) {
+                    sf_exit_event *e = &s->pending[npending++];
+                    e->grain = i;
+                    e->t = t_prev + f * s->dt - s->open_time;
+                    e->x = xc;
+                    e->vx = gr->v.x + f * (b.velocity.x - gr->v.x);
+                    e->vy = gr->v.y + f * (b.velocity.y - gr->v.y);
+                    e->omega = gr->omega + f * (b.angular_velocity - gr->omega);
+                    e->mass = b.mass;
+                    gr->state = GRAIN_EXITED;
+                } else {
+                    /* through the base beside the outlet, or through the closed gate */
+                    gr->state = GRAIN_ESCAPED;
+                    s->escaped_count++;
+                }
+            } else if (p.x < -s->half_width || p.x > s->half_width) {
+                gr->state = GRAIN_ESCAPED;
+                s->escaped_count++;
+            }
+        }
+        gr->p = p;
+        gr->v = b.velocity;
+        gr->omega = b.angular_velocity;
+        if (p.y < depth)
+            s->doomed[ndoomed++] = b.id;
+    }
+    s->ke = ke;
+    if (npending > 0) {
+        qsort(s->pending, (size_t)npending, sizeof *s->pending, cmp_exit);
+        memcpy(s->exits + s->exit_count, s->pending, (size_t)npending * sizeof *s->pending);
+        s->exit_count += npending;
+        s->last_exit_time = s->open_time + s->pending[npending - 1].t;
+    }
+    for (int k = 0; k < ndoomed; ++k) {
+        sf_body_view b;
+        int rc = sf_world_find_body(s->world, s->doomed[k], &b);
+        if (rc == SF_OK)
+            rc = sf_world_remove_body(s->world, s->doomed[k]);
+        if (rc != SF_OK)
+            return set_error(s, rc, "removing grain body %d: %s", (int)s->doomed[k],
+                             sf_world_error(s->world));
+        s->grains[b.user_data].id = -1;
+        s->in_world--;
+    }
+    return SF_OK;
+}
+
+int sf_silo_step(sf_silo *s)
+{
+    if (s->failed)
+        return s->failed;
+    if (s->phase == SF_PHASE_DONE)
+        return set_error(s, SF_ERR_INVALID, "the discharge has already ended (%s)",
+                         sf_end_reason_name(s->end));
+    const double t_prev = s->time;
+    int rc = sf_world_step(s->world, s->dt);
+    if (rc != SF_OK) {
+        s->failed = rc;
+        return set_error(s, rc, "engine %s failed at step %ld (t = %.6g s, %s): %s",
+                         sf_engine_name(s->def.engine), s->steps + 1, t_prev + s->dt,
+                         sf_phase_name(s->phase), sf_world_error(s->world));
+    }
+    s->steps++;
+    if (s->phase == SF_PHASE_SETTLE)
+        s->settle_steps++;
+    /* A product, not a running sum, so that times are exact multiples of dt. */
+    s->time = (double)s->steps * s->dt;
+    rc = observe(s, t_prev);
+    if (rc != SF_OK) {
+        s->failed = rc;
+        return rc;
+    }
+    const sf_silo_def *def = &s->def;
+    if (s->phase == SF_PHASE_SETTLE) {
+        const double scale = s->mass * s->g * def->d;
+        const double mean_ke = s->in_world > 0 ? s->ke / s->in_world : 0.0;
+        if (mean_ke < def->settle_ke * scale) {
+            if (s->below_since < 0.0)
+                s->below_since = s->time;
+        } else {
+            s->below_since = -1.0;
+        }
+        const bool settled = s->time >= def->settle_min_time && s->below_since >= 0.0 &&
+                             s->time - s->below_since >= def->settle_hold;
+        if (settled || s->time >= def->settle_max_time) {
+            s->settle_forced = !settled;
+            rc = sf_silo_open(s);
+            if (rc != SF_OK) {
+                s->failed = rc;
+                return rc;
+            }
+        }
+        return SF_OK;
+    }
+    if (s->exit_count >= s->target)
+        s->end = SF_END_COMPLETED;
+    else if (s->time - s->last_exit_time >= def->clog_timeout)
+        s->end = SF_END_CLOGGED;
+    else if (s->time - s->open_time >= def->max_time)
+        s->end = SF_END_TIME_LIMIT;
+    if (s->end != SF_END_NONE)
+        s->phase = SF_PHASE_DONE;
+    return SF_OK;
+}
+
+int sf_silo_set_grain_state(sf_silo *s, int grain_index, sf_vec2 position, double angle,
+                            sf_vec2 velocity, double angular_velocity)
+{
+    if (grain_index < 0 || grain_index >= s->def.grain_count)
+        return set_error(s, SF_ERR_INVALID, "grain %d; allowed 0..%d", grain_index,
+                         s->def.grain_count - 1);
+    grain *gr = &s->grains[grain_index];
+    if (gr->id < 0)
+        return set_error(s, SF_ERR_NOT_FOUND, "grain %d has been removed", grain_index);
+    const int rc = sf_world_set_body_state(s->world, gr->id, position, angle, velocity,
+                                           angular_velocity);
+    if (rc != SF_OK)
+        return set_error(s, rc, "setting grain %d: %s", grain_index, sf_world_error(s->world));
+    /* The move is not a motion across the base line: start the crossing test from here. */
+    gr->p = position;
+    gr->v = velocity;
+    gr->omega = angular_velocity;
+    return SF_OK;
+}
+
+const sf_silo_def *sf_silo_get_def(const sf_silo *s) { return &s->def; }
+const sf_grain_geometry *sf_silo_grain(const sf_silo *s) { return &s->geom; }
+double sf_silo_grain_mass(const sf_silo *s) { return s->mass; }
+double sf_silo_dt(const sf_silo *s) { return s->dt; }
+sf_phase sf_silo_phase(const sf_silo *s) { return s->phase; }
+sf_end_reason sf_silo_end_reason(const sf_silo *s) { return s->end; }
+double sf_silo_time(const sf_silo *s) { return s->time; }
+double sf_silo_open_time(const sf_silo *s) { return s->open_time; }
+bool sf_silo_settle_forced(const sf_silo *s) { return s->settle_forced; }
+long sf_silo_steps(const sf_silo *s) { return s->steps; }
+long sf_silo_settle_steps(const sf_silo *s) { return s->settle_steps; }
+double sf_silo_kinetic_energy(const sf_silo *s) { return s->ke; }
+int sf_silo_exit_count(const sf_silo *s) { return s->exit_count; }
+int sf_silo_target_exits(const sf_silo *s) { return s->target; }
+const sf_exit_event *sf_silo_exits(const sf_silo *s) { return s->exits; }
+int sf_silo_escaped_count(const sf_silo *s) { return s->escaped_count; }
+int sf_silo_grains_in_world(const sf_silo *s) { return s->in_world; }
+const sf_world *sf_silo_world(const sf_silo *s) { return s->world; }
+const char *sf_silo_error(const sf_silo *s) { return s->error; }
+
+sf_body_id sf_silo_grain_body(const sf_silo *s, int grain_index)
+{
+    if (grain_index < 0 || grain_index >= s->def.grain_count)
+        return -1;
+    return s->grains[grain_index].id;
+}
+
+void sf_silo_outlet(const sf_silo *s, double *x_left, double *x_right)
+{
+    if (x_left)
+        *x_left = s->x_left;
+    if (x_right)
+        *x_right = s->x_right;
+}

@@ -1,0 +1,40 @@
+/* Constants and helpers shared by the silo model's files. */
+#ifndef SILOFLOW_SILO_INTERNAL_H
+#define SILOFLOW_SILO_INTERNAL_H
+
+#include <stdint.h>
+
+#include "siloflow/silo.h"
+
+/* Thickness of the base and gate boxes and of the side walls, d. Thick enough that no grain can
+ * cross them in one step (a grain falling from the top of a 200 d column moves < 0.5 d/step). */
+#define SF_SILO_BASE_THICKNESS 1.0
+#define SF_SILO_WALL_THICKNESS 2.0
+/* How far the walls rise above the column, d. */
+#define SF_SILO_WALL_MARGIN 2.0
+/* Highest covered fraction accepted for random placement (see sf_silo_def_check). */
+#define SF_SILO_MAX_FILL 0.55
+#define SF_SILO_MAX_GRAINS 10000000
+/* Attempts per grain before placement gives up. */
+#define SF_SILO_PLACE_ATTEMPTS 100000
+#define SF_SILO_DEFAULT_SETTLE_KE 1e-3
+
+double sf_gravity_magnitude(const sf_silo_def *def);
+
+/* Deterministic PRNG (xoshiro256** seeded through splitmix64): no global state. */
+typedef struct sf_rng {
+    uint64_t s[4];
+} sf_rng;
+
+void sf_rng_seed(sf_rng *r, uint64_t seed);
+uint64_t sf_rng_next(sf_rng *r);
+/* Uniform in [0, 1) with 53 random bits. */
+double sf_rng_uniform(sf_rng *r);
+
+/* Exact overlap tests for placement. Polygons are given in world coordinates, counter-clockwise.
+ * They return true when the shapes are closer than `gap` (overlap when gap == 0). */
+bool sf_disks_closer(sf_vec2 a, double ra, sf_vec2 b, double rb, double gap);
+bool sf_polygons_closer(const sf_vec2 *a, int na, const sf_vec2 *b, int nb, double gap);
+bool sf_disk_polygon_closer(sf_vec2 c, double r, const sf_vec2 *p, int n, double gap);
+
+#endif
