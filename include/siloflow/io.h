@@ -1,0 +1,106 @@
+/*
+ * siloflow output files: atomic writing, JSON documents, CSV tables and PNG snapshots.
+ *
+ * Every file is written to a temporary file in the destination's folder, flushed to disk and
+ * renamed over the destination, so a reader (or a killed run) sees either the old file or the
+ * complete new one, never a partial file. Functions return SF_OK or a negative sf_status
+ * (engine.h) with a message naming the file; nothing here prints.
+ */
+#ifndef SILOFLOW_IO_H
+#define SILOFLOW_IO_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include <cjson/cJSON.h>
+
+#include "siloflow/silo.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- atomic files -------------------------------------------------------------------------- */
+
+typedef struct sf_atomic_file sf_atomic_file;
+
+/** Opens a temporary file beside `path` ("DIR/.NAME.XXXXXX"); write through sf_atomic_stream. */
+int sf_atomic_open(const char *path, sf_atomic_file **out, char *msg, size_t msg_len);
+/** The stream to write to. */
+FILE *sf_atomic_stream(sf_atomic_file *f);
+/**
+ * Flushes, fsyncs, closes and renames the temporary file to its destination, then fsyncs the
+ * folder. Frees f whatever happens; on failure the temporary file is removed and the
+ * destination is untouched.
+ */
+int sf_atomic_commit(sf_atomic_file *f, char *msg, size_t msg_len);
+/** Discards the temporary file; the destination is untouched. Frees f (NULL is fine). */
+void sf_atomic_abort(sf_atomic_file *f);
+/** Writes len bytes atomically to path. */
+int sf_atomic_write(const char *path, const void *data, size_t len, char *msg, size_t msg_len);
+
+/**
+ * Creates a folder and its missing parents (mode 0777 less the umask); an existing folder is
+ * fine, an existing non-folder is SF_ERR_IO.
+ */
+int sf_make_dirs(const char *path, char *msg, size_t msg_len);
+
+/** Joins folder and name into buf ("DIR/NAME"); SF_ERR_INVALID when it does not fit. */
+int sf_path_join(char *buf, size_t len, const char *dir, const char *name);
+
+/* ---- JSON ---------------------------------------------------------------------------------- */
+
+/** Writes a JSON document atomically, indented, with a final newline. */
+int sf_json_write(const char *path, const cJSON *root, char *msg, size_t msg_len);
+
+/* ---- CSV ----------------------------------------------------------------------------------- */
+
+/**
+ * Column names of exits.csv, in order: grain (index), t (s since opening), x (m from the
+ * outlet centre), vx, vy (m/s), omega (rad/s), mass (kg).
+ */
+extern const char *const sf_exits_csv_columns[];
+extern const int sf_exits_csv_column_count;
+
+/**
+ * Writes exit events as a plain CSV (header line, then one row per event, no comments).
+ * Numbers are printed with 17 significant digits, so they read back bit for bit.
+ */
+int sf_csv_write_exits(const char *path, const sf_exit_event *events, int count, char *msg,
+                       size_t msg_len);
+
+/**
+ * Writes a numeric table: a header of ncols names, then nrows rows of ncols values taken
+ * row-major from `values`. Non-finite values are written as empty fields.
+ */
+int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
+                       const double *values, int nrows, char *msg, size_t msg_len);
+
+/* ---- snapshots ----------------------------------------------------------------------------- */
+
+/** How a snapshot is drawn. Start from sf_default_snapshot_def(). */
+typedef struct sf_snapshot_def {
+    double px_per_d;   /**< pixels per reference diameter d (8) */
+    double speed_max;  /**< speed at the top of the colour scale, m/s; 0 = sqrt(g D d) */
+    double y_max;      /**< top of the picture above the base, units of d; 0 = highest grain + 3 */
+    const char *title; /**< one line drawn at the top (may be NULL) */
+} sf_snapshot_def;
+
+sf_snapshot_def sf_default_snapshot_def(void);
+
+/**
+ * Draws the silo as it is now: every grain with its true shape (disk or polygon, at its angle)
+ * filled with a colour for its speed, the walls and base, the outlet edges, and a colour bar
+ * in m/s; writes a PNG atomically to path.
+ */
+int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def, const char *path,
+                          char *msg, size_t msg_len);
+
+/** Colour of a speed fraction s in [0, 1] (clamped) on the snapshot's scale, RGB in [0, 1]. */
+void sf_snapshot_colour(double s, double rgb[3]);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

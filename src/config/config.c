@@ -1,0 +1,433 @@
+/* Defaults, assignments, cross-key rules and printing of a configuration. */
+#include <ctype.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config_keys.h"
+#include "config_load.h"
+
+static const int shape_sides[] = {0, 3, 4, 5, 6, -1};
+static const char *const shape_label[] = {"disk",    "triangle", "square",
+                                          "pentagon", "hexagon",  "polygon"};
+
+const char *sf_grain_shape_name(int shape)
+{
+    return shape >= 0 && shape <= SF_GRAIN_POLYGON ? shape_label[shape] : "unknown";
+}
+
+int sf_grain_shape_sides(int shape)
+{
+    return shape >= 0 && shape <= SF_GRAIN_POLYGON ? shape_sides[shape] : -1;
+}
+
+void sf_config_default(sf_config *c)
+{
+    memset(c, 0, sizeof *c);
+    c->silo = sf_default_silo_def();
+    c->shape = SF_GRAIN_POLYGON;
+    for (int s = SF_GRAIN_DISK; s < SF_GRAIN_POLYGON; s++)
+        if (shape_sides[s] == c->silo.sides)
+            c->shape = s;
+    c->sides = c->shape == SF_GRAIN_POLYGON ? c->silo.sides : 0;
+    c->engine = (int)c->silo.engine;
+    c->size_match = (int)c->silo.size_match;
+    c->gravity = -c->silo.world.gravity.y;
+    /* The paper lets the transient fade before measuring; 10 % to 70 % of the grains is well
+     * inside the steady part of a 2000-grain discharge that stops at 90 %. */
+    c->window_start = 0.1;
+    c->window_end = 0.7;
+    c->flow_batches = 10;
+    c->snapshots = true;
+    c->snapshot_scale = 8.0;
+    c->snapshot_speed_max = 0.0;
+}
+
+/* ---- messages ---------------------------------------------------------------------------- */
+
+void sf_msg_add(sf_msg *m, const char *fmt, ...)
+{
+    m->count++;
+    if (!m->buf || m->len == 0)
+        return;
+    if (m->count > SF_MSG_MAX_ERRORS) {
+        if (m->count == SF_MSG_MAX_ERRORS + 1 && m->used < m->len)
+            m->used += (size_t)snprintf(m->buf + m->used, m->len - m->used,
+                                        "%s(further errors not shown)", m->used ? "\n" : "");
+        if (m->used >= m->len)
+            m->used = m->len - 1;
+        return;
+    }
+    if (m->used > 0 && m->used + 1 < m->len) {
+        m->buf[m->used++] = '\n';
+        m->buf[m->used] = '\0';
+    }
+    if (m->used >= m->len - 1)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(m->buf + m->used, m->len - m->used, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        m->used += (size_t)n;
+    if (m->used >= m->len)
+        m->used = m->len - 1;
+}
+
+void sf_msg_init(sf_msg *m, char *buf, size_t len)
+{
+    m->buf = buf;
+    m->len = len;
+    m->used = 0;
+    m->count = 0;
+    if (buf && len)
+        buf[0] = '\0';
+}
+
+/* ---- assignments ------------------------------------------------------------------------- */
+
+/* Suggestion for an unknown key in a known section: the nearest key of that section, or the
+ * same name in another section. */
+static void suggest_key(const char *section, const char *name, char *out, size_t len)
+{
+    const char *names[SF_CONFIG_MAX_KEYS];
+    int n = 0;
+    for (int i = 0; i < sf_config_nkeys; i++)
+        if (strcmp(sf_config_keys[i].key.section, section) == 0)
+            names[n++] = sf_config_keys[i].key.name;
+    const char *near = sf_config_nearest(name, names, n);
+    if (near) {
+        snprintf(out, len, " (did you mean %s.%s?)", section, near);
+        return;
+    }
+    for (int i = 0; i < sf_config_nkeys; i++) {
+        if (strcmp(sf_config_keys[i].key.name, name) == 0) {
+            snprintf(out, len, " (did you mean %s.%s?)", sf_config_keys[i].key.section, name);
+            return;
+        }
+    }
+    out[0] = '\0';
+}
+
+static void list_keys(const char *section, char *out, size_t len)
+{
+    size_t used = 0;
+    out[0] = '\0';
+    for (int i = 0; i < sf_config_nkeys && used < len; i++)
+        if (strcmp(sf_config_keys[i].key.section, section) == 0)
+            used += (size_t)snprintf(out + used, len - used, "%s%s", used ? ", " : "",
+                                     sf_config_keys[i].key.name);
+}
+
+int sf_config_section_known(const char *section)
+{
+    for (int s = 0; sf_config_sections[s]; s++)
+        if (strcmp(sf_config_sections[s], section) == 0)
+            return 1;
+    return 0;
+}
+
+void sf_config_suggest_section(const char *section, char *out, size_t len)
+{
+    int n = 0;
+    while (sf_config_sections[n])
+        n++;
+    const char *near = sf_config_nearest(section, sf_config_sections, n);
+    if (near) {
+        snprintf(out, len, " (did you mean [%s]?)", near);
+        return;
+    }
+    out[0] = '\0';
+}
+
+static void all_sections(char *out, size_t len)
+{
+    size_t used = 0;
+    out[0] = '\0';
+    for (int s = 0; sf_config_sections[s] && used < len; s++)
+        used += (size_t)snprintf(out + used, len - used, "%s%s", s ? ", " : "",
+                                 sf_config_sections[s]);
+}
+
+int sf_config_apply(sf_config *c, const char *section, const char *name, const char *value,
+                    const char *where, sf_msg *m)
+{
+    const char *at = where && where[0] ? where : "(value)";
+    if (!sf_config_section_known(section)) {
+        char hint[80], sections[160];
+        sf_config_suggest_section(section, hint, sizeof hint);
+        all_sections(sections, sizeof sections);
+        sf_msg_add(m, "%s: unknown section [%s]%s; sections: %s", at, section, hint, sections);
+        return SF_ERR_INVALID;
+    }
+    int i = sf_config_key_find(section, name);
+    if (i < 0) {
+        char hint[120], keys[600];
+        suggest_key(section, name, hint, sizeof hint);
+        list_keys(section, keys, sizeof keys);
+        sf_msg_add(m, "%s: unknown key %s.%s%s; keys of [%s]: %s", at, section, name, hint,
+                   section, keys);
+        return SF_ERR_INVALID;
+    }
+    char why[400];
+    if (sf_config_parse_value(c, i, value, why, sizeof why) != SF_OK) {
+        sf_msg_add(m, "%s: %s.%s: %s", at, section, name, why);
+        return SF_ERR_INVALID;
+    }
+    c->is_set[i] = true;
+    snprintf(c->where[i], sizeof c->where[i], "%s", at);
+    c->resolved = false;
+    return SF_OK;
+}
+
+int sf_config_set_value(sf_config *c, const char *dotted_key, const char *value,
+                        const char *where, char *msg, size_t msg_len)
+{
+    sf_msg m;
+    sf_msg_init(&m, msg, msg_len);
+    if (!c || !dotted_key || !value) {
+        sf_msg_add(&m, "internal: missing argument");
+        return SF_ERR_INVALID;
+    }
+    const char *dot = strchr(dotted_key, '.');
+    char section[64];
+    size_t n = dot ? (size_t)(dot - dotted_key) : 0;
+    if (!dot || n == 0 || n >= sizeof section || dot[1] == '\0') {
+        char sections[160];
+        all_sections(sections, sizeof sections);
+        sf_msg_add(&m, "%s: \"%s\" is not of the form section.key (sections: %s)",
+                   where && where[0] ? where : "(value)", dotted_key, sections);
+        return SF_ERR_INVALID;
+    }
+    memcpy(section, dotted_key, n);
+    section[n] = '\0';
+    return sf_config_apply(c, section, dot + 1, value, where, &m);
+}
+
+static void trim(char *s)
+{
+    size_t n = strlen(s);
+    while (n > 0 && isspace((unsigned char)s[n - 1]))
+        s[--n] = '\0';
+    size_t k = 0;
+    while (s[k] && isspace((unsigned char)s[k]))
+        k++;
+    memmove(s, s + k, n - k + 1);
+}
+
+int sf_config_set(sf_config *c, const char *assignment, char *msg, size_t msg_len)
+{
+    sf_msg m;
+    sf_msg_init(&m, msg, msg_len);
+    if (!c || !assignment) {
+        sf_msg_add(&m, "internal: missing argument");
+        return SF_ERR_INVALID;
+    }
+    char where[SF_CONFIG_WHERE_LEN];
+    snprintf(where, sizeof where, "--set %s", assignment);
+    const char *eq = strchr(assignment, '=');
+    if (!eq) {
+        sf_msg_add(&m, "%s: expected section.key=value", where);
+        return SF_ERR_INVALID;
+    }
+    char key[128], value[512];
+    size_t kn = (size_t)(eq - assignment);
+    if (kn >= sizeof key || strlen(eq + 1) >= sizeof value) {
+        sf_msg_add(&m, "%s: too long", where);
+        return SF_ERR_INVALID;
+    }
+    memcpy(key, assignment, kn);
+    key[kn] = '\0';
+    snprintf(value, sizeof value, "%s", eq + 1);
+    trim(key);
+    trim(value);
+    return sf_config_set_value(c, key, value, where, msg, msg_len);
+}
+
+/* ---- resolution -------------------------------------------------------------------------- */
+
+static const char *origin(const sf_config *c, int i)
+{
+    return i >= 0 && c->is_set[i] ? c->where[i] : "default";
+}
+
+/* Appends, for every key named in text, where its value came from. */
+static void annotate(const sf_config *c, const char *text, char *out, size_t len)
+{
+    size_t used = (size_t)snprintf(out, len, "%s", text);
+    bool first = true;
+    for (int i = 0; i < sf_config_nkeys && used < len; i++) {
+        char dotted[96];
+        snprintf(dotted, sizeof dotted, "%s.%s", sf_config_keys[i].key.section,
+                 sf_config_keys[i].key.name);
+        const char *p = text;
+        bool found = false;
+        while ((p = strstr(p, dotted)) != NULL) {
+            char after = p[strlen(dotted)];
+            if (!isalnum((unsigned char)after) && after != '_') {
+                found = true;
+                break;
+            }
+            p++;
+        }
+        if (!found)
+            continue;
+        char value[64];
+        sf_config_value_string(c, i, value, sizeof value);
+        used += (size_t)snprintf(out + used, len - used, "%s%s = %s from %s", first ? " [" : "; ",
+                                 dotted, value, origin(c, i));
+        first = false;
+    }
+    if (!first && used < len)
+        snprintf(out + used, len - used, "]");
+}
+
+int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
+{
+    sf_msg m;
+    sf_msg_init(&m, msg, msg_len);
+    if (!c) {
+        sf_msg_add(&m, "internal: missing configuration");
+        return SF_ERR_INVALID;
+    }
+    c->resolved = false;
+    const int i_shape = sf_config_index("grains.shape");
+    const int i_sides = sf_config_index("grains.sides");
+    const int i_wf = sf_config_index("walls.friction");
+    const int i_wr = sf_config_index("walls.restitution");
+    const int i_engine = sf_config_index("engine.name");
+    const int i_ws = sf_config_index("flow.window_start");
+    const int i_we = sf_config_index("flow.window_end");
+    const int i_stop = sf_config_index("protocol.stop_fraction");
+    const int i_smin = sf_config_index("protocol.settle_min_time");
+    const int i_smax = sf_config_index("protocol.settle_max_time");
+
+    int implied = sf_grain_shape_sides(c->shape);
+    if (c->shape == SF_GRAIN_POLYGON) {
+        if (c->sides < 3)
+            sf_msg_add(&m,
+                       "%s: grains.shape = polygon needs grains.sides from 3 to %d (grains.sides = "
+                       "%d from %s)",
+                       origin(c, i_shape), SF_MAX_POLYGON_VERTICES, c->sides, origin(c, i_sides));
+        else
+            c->silo.sides = c->sides;
+    } else {
+        if (c->sides != 0 && c->sides != implied)
+            sf_msg_add(&m,
+                       "%s: grains.sides = %d contradicts grains.shape = %s (%d sides, from %s); "
+                       "allowed: grains.sides = %d or 0, or grains.shape = polygon",
+                       origin(c, i_sides), c->sides, sf_grain_shape_name(c->shape), implied,
+                       origin(c, i_shape), implied);
+        c->silo.sides = implied;
+    }
+    if (!c->is_set[i_wf])
+        c->silo.wall_friction = c->silo.friction;
+    if (!c->is_set[i_wr])
+        c->silo.wall_restitution = c->silo.restitution;
+    c->silo.engine = (sf_engine_kind)c->engine;
+    if (!sf_engine_available(c->silo.engine))
+        sf_msg_add(&m, "%s: engine.name = %s: this build has no %s engine; allowed: native",
+                   origin(c, i_engine), sf_engine_name(c->silo.engine),
+                   sf_engine_name(c->silo.engine));
+    c->silo.size_match = (sf_size_match)c->size_match;
+    c->silo.world.gravity = (sf_vec2){0.0, -c->gravity};
+    if (!(c->window_start < c->window_end))
+        sf_msg_add(&m,
+                   "flow.window_start = %g (from %s) must be less than flow.window_end = %g (from "
+                   "%s)",
+                   c->window_start, origin(c, i_ws), c->window_end, origin(c, i_we));
+    if (c->window_end > c->silo.stop_fraction)
+        sf_msg_add(&m,
+                   "flow.window_end = %g (from %s) is beyond protocol.stop_fraction = %g (from %s): "
+                   "the run would stop before the window ends; allowed: window_end <= "
+                   "stop_fraction",
+                   c->window_end, origin(c, i_we), c->silo.stop_fraction, origin(c, i_stop));
+    if (c->silo.settle_max_time < c->silo.settle_min_time)
+        sf_msg_add(&m,
+                   "protocol.settle_max_time = %g (from %s) is below protocol.settle_min_time = %g "
+                   "(from %s); allowed: settle_max_time >= settle_min_time",
+                   c->silo.settle_max_time, origin(c, i_smax), c->silo.settle_min_time,
+                   origin(c, i_smin));
+    if (m.count > 0)
+        return SF_ERR_INVALID;
+
+    char why[512];
+    why[0] = '\0';
+    int rc = sf_silo_def_check(&c->silo, why, sizeof why);
+    if (rc != SF_OK) {
+        char full[1024];
+        annotate(c, why[0] ? why : sf_status_str(rc), full, sizeof full);
+        sf_msg_add(&m, "%s", full);
+        return rc;
+    }
+    c->resolved = true;
+    return SF_OK;
+}
+
+/* ---- printing ---------------------------------------------------------------------------- */
+
+typedef struct strbuf {
+    char *s;
+    size_t used, cap;
+    bool failed;
+} strbuf;
+
+static void sb_add(strbuf *b, const char *fmt, ...)
+{
+    if (b->failed)
+        return;
+    for (;;) {
+        va_list ap;
+        va_start(ap, fmt);
+        int n = vsnprintf(b->s ? b->s + b->used : NULL, b->s ? b->cap - b->used : 0, fmt, ap);
+        va_end(ap);
+        if (n < 0) {
+            b->failed = true;
+            return;
+        }
+        if (b->s && b->used + (size_t)n < b->cap) {
+            b->used += (size_t)n;
+            return;
+        }
+        size_t cap = b->cap ? b->cap * 2 : 4096;
+        while (cap < b->used + (size_t)n + 1)
+            cap *= 2;
+        char *s = realloc(b->s, cap);
+        if (!s) {
+            b->failed = true;
+            return;
+        }
+        b->s = s;
+        b->cap = cap;
+    }
+}
+
+char *sf_config_to_ini(const sf_config *c)
+{
+    if (!c)
+        return NULL;
+    strbuf b = {NULL, 0, 0, false};
+    sb_add(&b, "; siloflow configuration, every key resolved (defaults included).\n");
+    sb_add(&b, "; Run it again with: siloflow run THIS_FILE.ini --out DIR\n");
+    for (int s = 0; sf_config_sections[s]; s++) {
+        sb_add(&b, "\n[%s]\n", sf_config_sections[s]);
+        for (int i = 0; i < sf_config_nkeys; i++) {
+            const sf_config_key *k = &sf_config_keys[i].key;
+            if (strcmp(k->section, sf_config_sections[s]) != 0)
+                continue;
+            char allowed[200], value[64];
+            sf_config_allowed(i, allowed, sizeof allowed);
+            sf_config_value_string(c, i, value, sizeof value);
+            sb_add(&b, "; %s%s%s; %s", k->help, k->unit[0] ? ", " : "", k->unit, allowed);
+            if (c->is_set[i])
+                sb_add(&b, "; from %s", c->where[i]);
+            sb_add(&b, "\n%s = %s\n", k->name, value);
+        }
+    }
+    if (b.failed) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s;
+}

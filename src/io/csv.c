@@ -1,0 +1,64 @@
+/* CSV tables: a header line naming every column, then plain rows; no comment lines. */
+#include <math.h>
+#include <string.h>
+
+#include "siloflow/io.h"
+
+const char *const sf_exits_csv_columns[] = {"grain", "t", "x", "vx", "vy", "omega", "mass"};
+const int sf_exits_csv_column_count =
+    (int)(sizeof sf_exits_csv_columns / sizeof sf_exits_csv_columns[0]);
+
+static void write_header(FILE *s, const char *const *columns, int ncols)
+{
+    for (int j = 0; j < ncols; j++)
+        fprintf(s, "%s%s", j ? "," : "", columns[j]);
+    fputc('\n', s);
+}
+
+int sf_csv_write_exits(const char *path, const sf_exit_event *ev, int count, char *msg,
+                       size_t msg_len)
+{
+    if (count < 0 || (count > 0 && !ev)) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: no events to write", path);
+        return SF_ERR_INVALID;
+    }
+    sf_atomic_file *f;
+    int rc = sf_atomic_open(path, &f, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    FILE *s = sf_atomic_stream(f);
+    write_header(s, sf_exits_csv_columns, sf_exits_csv_column_count);
+    /* The row must follow sf_exits_csv_columns exactly; tests read the header back. */
+    for (int i = 0; i < count; i++)
+        fprintf(s, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", ev[i].grain, ev[i].t, ev[i].x,
+                ev[i].vx, ev[i].vy, ev[i].omega, ev[i].mass);
+    return sf_atomic_commit(f, msg, msg_len);
+}
+
+int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
+                       const double *values, int nrows, char *msg, size_t msg_len)
+{
+    if (ncols <= 0 || !columns || nrows < 0 || (nrows > 0 && !values)) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: invalid table (%d columns, %d rows)", path, ncols, nrows);
+        return SF_ERR_INVALID;
+    }
+    sf_atomic_file *f;
+    int rc = sf_atomic_open(path, &f, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    FILE *s = sf_atomic_stream(f);
+    write_header(s, columns, ncols);
+    for (int i = 0; i < nrows; i++) {
+        for (int j = 0; j < ncols; j++) {
+            double v = values[(size_t)i * (size_t)ncols + (size_t)j];
+            if (j)
+                fputc(',', s);
+            if (isfinite(v))
+                fprintf(s, "%.17g", v);
+        }
+        fputc('\n', s);
+    }
+    return sf_atomic_commit(f, msg, msg_len);
+}
