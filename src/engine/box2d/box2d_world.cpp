@@ -21,10 +21,12 @@
  * - Box2D computes mass and inertia from the fixture density in float; add_body checks them
  *   against the exact double values validated by shape.c, and the body views report what
  *   Box2D actually simulates.
- * - Box2D rounds polygons and edges with a skin of b2_polygonRadius (0.01 m) and computes
- *   contact separations between the rounded surfaces. The contact views report separations
- *   and points between the shapes as defined (the skin added back), the convention of
- *   engine.h, so a pile resting on its skins shows a gap of about 2 skins less the slop.
+ * - Box2D rounds polygons and edges with a skin of b2_polygonRadius (0.01 m) and its solver
+ *   keeps those rounded surfaces b2_linearSlop (0.005 m) into each other. Contacts are reported
+ *   as Box2D sees them (b2WorldManifold): points midway between the rounded surfaces and
+ *   separations between them, the surfaces its solver acts on, as the native engine reports
+ *   separations between its own (skin-rounded) surfaces. The shapes as defined are apart by the
+ *   reported separation plus the skins (0.01 m per polygon or wall, 0 per disk).
  * - Box2D also limits a body's travel per step to b2_maxTranslation (2 m) and its rotation to
  *   pi/2 per step.
  */
@@ -96,13 +98,6 @@ long find_index(const Box2dWorld *w, sf_body_id id)
     if (it == w->entries.end() || it->id != id)
         return -1;
     return static_cast<long>(it - w->entries.begin());
-}
-
-/* The rounding skin of a fixture's shape: circles have none, polygons and edges
- * b2_polygonRadius. */
-double skin_of(const b2Fixture *f)
-{
-    return f->GetType() == b2Shape::e_circle ? 0.0 : static_cast<double>(f->GetShape()->m_radius);
 }
 
 sf_body_id id_of(const b2Fixture *f)
@@ -323,7 +318,6 @@ int collect_contacts(Box2dWorld *w, char *msg, size_t msg_len)
         const b2Fixture *fb = c->GetFixtureB();
         b2WorldManifold wm;
         c->GetWorldManifold(&wm);
-        const double skin_a = skin_of(fa), skin_b = skin_of(fb);
         sf_contact_view v;
         std::memset(&v, 0, sizeof v);
         v.body_a = id_of(fa);
@@ -331,12 +325,8 @@ int collect_contacts(Box2dWorld *w, char *msg, size_t msg_len)
         v.point_count = m->pointCount;
         v.normal = sf_vec2{wm.normal.x, wm.normal.y};
         for (int k = 0; k < m->pointCount; ++k) {
-            /* Box2D's point is midway between the rounded surfaces; move it midway between
-             * the defined ones and widen the separation by both skins. */
-            const double shift = 0.5 * (skin_b - skin_a);
-            v.points[k] = sf_vec2{wm.points[k].x + shift * v.normal.x,
-                                  wm.points[k].y + shift * v.normal.y};
-            v.separation[k] = static_cast<double>(wm.separations[k]) + skin_a + skin_b;
+            v.points[k] = sf_vec2{wm.points[k].x, wm.points[k].y};
+            v.separation[k] = wm.separations[k];
             v.normal_impulse[k] = m->points[k].normalImpulse;
             v.tangent_impulse[k] = m->points[k].tangentImpulse;
         }
