@@ -75,6 +75,8 @@ typedef struct run_result {
     int fit_first, fit_last; /* exit ranks used by the fit (1-based), 0 if none */
     int grains_exited, escaped;
     int end_reason;
+    bool settle_forced;
+    int target_exits;
     double base_rss_mb, peak_rss_mb;
     sf_silo_def def; /* as run (pointers none) */
 } run_result;
@@ -430,6 +432,8 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
     r->grains_exited = sf_silo_exit_count(silo);
     r->escaped = sf_silo_escaped_count(silo);
     r->end_reason = (int)sf_silo_end_reason(silo);
+    r->settle_forced = sf_silo_settle_forced(silo);
+    r->target_exits = sf_silo_target_exits(silo);
     r->grains_per_second = flow_rate(sf_silo_exits(silo), r->grains_exited, r->def.grain_count,
                                      &r->fit_first, &r->fit_last);
     sf_silo_destroy(silo);
@@ -664,6 +668,7 @@ static cJSON *combo_json(const options *o, const combo *c, const char *timestamp
     add_num(j, "settle_steps", (double)r->settle_steps);
     add_num(j, "discharge_steps", (double)r->discharge_steps);
     add_num(j, "open_time_s", r->open_time_s);
+    cJSON_AddBoolToObject(j, "settle_forced", r->settle_forced);
     add_num(j, "discharge_time_s", r->status == SF_OK ? r->end_time_s - r->open_time_s : NAN);
     const double gg = r->overlap_gg, gw = r->overlap_gw;
     add_num(j, "max_overlap_settled", gg > gw ? gg : gw);
@@ -674,6 +679,7 @@ static cJSON *combo_json(const options *o, const combo *c, const char *timestamp
     add_num(j, "flow_fit_first_exit", r->fit_first);
     add_num(j, "flow_fit_last_exit", r->fit_last);
     add_num(j, "grains_exited", r->grains_exited);
+    add_num(j, "target_exits", r->target_exits);
     cJSON_AddBoolToObject(j, "clogged", r->end_reason == SF_END_CLOGGED);
     cJSON_AddStringToObject(j, "end_reason",
                             r->status == SF_OK ? sf_end_reason_name((sf_end_reason)r->end_reason)
@@ -734,6 +740,7 @@ static void print_fixed(double v, int width, int prec)
 static void print_table(const combo *c, int n)
 {
     char sbuf[16];
+    int forced = 0;
     printf("\n%-7s %-9s %5s %9s %9s %8s %8s %8s %6s %-10s %4s %7s\n", "engine", "shape", "D",
            "settle", "dischrg", "ovl gg", "ovl gw", "Q", "exited", "end", "esc", "RSS");
     printf("%-7s %-9s %5s %9s %9s %8s %8s %8s %6s %-10s %4s %7s\n", "", "", "(d)", "ms/step",
@@ -753,9 +760,12 @@ static void print_table(const combo *c, int n)
         print_fixed(r->grains_per_second, 8, 2);
         printf(" %6d %-10s %4d", r->grains_exited,
                sf_end_reason_name((sf_end_reason)r->end_reason), r->escaped);
+        forced += r->settle_forced;
         print_fixed(c[i].peak_rss_mb, 7, 1);
-        printf("\n");
+        printf("%s\n", r->settle_forced ? " *" : "");
     }
+    if (forced)
+        printf("* opened at settle_max_time without meeting the settling criterion\n");
 
     /* Ratios need both engines for the same shape and aperture. */
     bool header = false;
