@@ -62,7 +62,7 @@ typedef struct options {
 /* What one child reports; plain data so it can cross the pipe as bytes. */
 typedef struct run_result {
     int status; /* SF_OK or the failing status */
-    char error[256];
+    char error[400]; /* room for a 256-byte message and its context */
     double dt;
     long settle_steps, discharge_steps;
     double settle_wall_s, discharge_wall_s;
