@@ -23,7 +23,7 @@ double sf_mean(const double *x, size_t n);
 /** Unbiased sample variance (divisor n - 1); NaN for n < 2. */
 double sf_variance(const double *x, size_t n);
 /** Standard error of the mean of independent values, sqrt(variance / n); NaN for n < 2. */
-double sf_semean(const double *x, size_t n);
+double sf_stderr_mean(const double *x, size_t n);
 
 /** A straight-line fit y = intercept + slope x. */
 typedef struct sf_linfit {

@@ -19,7 +19,7 @@ double sf_mean(const double *x, size_t n) { return n == 0 ? NAN : gsl_stats_mean
 
 double sf_variance(const double *x, size_t n) { return n < 2 ? NAN : gsl_stats_variance(x, 1, n); }
 
-double sf_semean(const double *x, size_t n)
+double sf_stderr_mean(const double *x, size_t n)
 {
     return n < 2 ? NAN : sqrt(sf_variance(x, n) / (double)n);
 }
