@@ -1,0 +1,212 @@
+/* Narrow phase of the native engine: manifolds of circles and rounded convex polygons. */
+#include "collide.h"
+
+#include <math.h>
+
+static inline double dot(sf_vec2 a, sf_vec2 b) { return a.x * b.x + a.y * b.y; }
+static inline sf_vec2 sub(sf_vec2 a, sf_vec2 b) { return (sf_vec2){a.x - b.x, a.y - b.y}; }
+static inline sf_vec2 madd(sf_vec2 a, double s, sf_vec2 b)
+{
+    return (sf_vec2){a.x + s * b.x, a.y + s * b.y};
+}
+
+void nv_polygon_normals(const sf_vec2 *v, int count, sf_vec2 *normals)
+{
+    for (int i = 0; i < count; ++i) {
+        const sf_vec2 e = sub(v[i + 1 < count ? i + 1 : 0], v[i]);
+        const double len = sqrt(e.x * e.x + e.y * e.y);
+        normals[i] = (sf_vec2){e.y / len, -e.x / len};
+    }
+}
+
+/* Feature ids: bit 31 set when b's face is the reference, edge and vertex indices in the rest. */
+#define ID_FLIP (1u << 31)
+#define ID_VERTEX (1u << 30)
+
+static void circles(const nv_shape *a, const nv_shape *b, double keep, nv_manifold *m)
+{
+    const sf_vec2 d = sub(b->center, a->center);
+    const double dist = sqrt(dot(d, d));
+    const double sep = dist - a->radius - b->radius;
+    if (sep > keep)
+        return;
+    /* Concentric disks have no preferred direction; any fixed one keeps the result reproducible. */
+    const sf_vec2 n = dist > 0.0 ? (sf_vec2){d.x / dist, d.y / dist} : (sf_vec2){0.0, 1.0};
+    m->count = 1;
+    m->normal = n;
+    m->sep[0] = sep;
+    m->point[0] = madd(a->center, a->radius + 0.5 * sep, n);
+    m->id[0] = 0;
+}
+
+/* Polygon p against circle c; the normal points from p to c. */
+static void polygon_circle(const nv_shape *p, const nv_shape *c, double keep, nv_manifold *m)
+{
+    const double rsum = p->radius + c->radius;
+    const sf_vec2 x = c->center;
+    int face = 0;
+    double smax = -INFINITY;
+    for (int i = 0; i < p->count; ++i) {
+        const double s = dot(p->n[i], sub(x, p->v[i]));
+        if (s > smax) {
+            smax = s;
+            face = i;
+        }
+    }
+    if (smax - rsum > keep)
+        return;
+    const sf_vec2 v1 = p->v[face], v2 = p->v[face + 1 < p->count ? face + 1 : 0];
+    sf_vec2 n = p->n[face];
+    double sep = smax - rsum;
+    sf_vec2 core = madd(x, -smax, n); /* closest point of the polygon's core */
+    uint32_t id = (uint32_t)face;
+    if (smax > 0.0) {
+        int vertex = -1;
+        if (dot(sub(x, v1), sub(v2, v1)) <= 0.0)
+            vertex = face;
+        else if (dot(sub(x, v2), sub(v1, v2)) <= 0.0)
+            vertex = face + 1 < p->count ? face + 1 : 0;
+        if (vertex >= 0) {
+            const sf_vec2 d = sub(x, p->v[vertex]);
+            const double dist = sqrt(dot(d, d));
+            sep = dist - rsum;
+            if (sep > keep)
+                return;
+            if (dist > 0.0)
+                n = (sf_vec2){d.x / dist, d.y / dist};
+            core = p->v[vertex];
+            id = ID_VERTEX | (uint32_t)vertex;
+        }
+    }
+    m->count = 1;
+    m->normal = n;
+    m->sep[0] = sep;
+    m->point[0] = madd(core, p->radius + 0.5 * sep, n);
+    m->id[0] = id;
+}
+
+/*
+ * Largest separation of q from p over p's edge normals. Stops early once it exceeds `limit`,
+ * because the pair is then known to be apart.
+ */
+static double max_separation(const nv_shape *p, const nv_shape *q, double limit, int *edge)
+{
+    double best = -INFINITY;
+    int best_i = 0;
+    for (int i = 0; i < p->count; ++i) {
+        const sf_vec2 n = p->n[i], v = p->v[i];
+        double s = INFINITY;
+        for (int j = 0; j < q->count; ++j) {
+            const double sj = n.x * (q->v[j].x - v.x) + n.y * (q->v[j].y - v.y);
+            if (sj < s)
+                s = sj;
+        }
+        if (s > best) {
+            best = s;
+            best_i = i;
+            if (best > limit)
+                break;
+        }
+    }
+    *edge = best_i;
+    return best;
+}
+
+static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manifold *m)
+{
+    const double rsum = a->radius + b->radius;
+    const double limit = keep + rsum;
+    int ea, eb;
+    const double sa = max_separation(a, b, limit, &ea);
+    if (sa > limit)
+        return;
+    const double sb = max_separation(b, a, limit, &eb);
+    if (sb > limit)
+        return;
+    /*
+     * Prefer a's face unless b's is clearly better, so that nearly parallel faces do not swap
+     * roles from step to step and lose their warm start.
+     */
+    const sf_vec2 ea0 = sub(a->v[1], a->v[0]);
+    const double tol = 5e-4 * sqrt(dot(ea0, ea0));
+    const int flip = sb > sa + tol;
+    const nv_shape *ref = flip ? b : a, *inc = flip ? a : b;
+    const int e = flip ? eb : ea;
+    const sf_vec2 n = ref->n[e];
+    const sf_vec2 v1 = ref->v[e], v2 = ref->v[e + 1 < ref->count ? e + 1 : 0];
+
+    int j = 0;
+    double dmin = INFINITY;
+    for (int k = 0; k < inc->count; ++k) {
+        const double d = dot(inc->n[k], n);
+        if (d < dmin) {
+            dmin = d;
+            j = k;
+        }
+    }
+    const int j2 = j + 1 < inc->count ? j + 1 : 0;
+    const sf_vec2 w1 = inc->v[j], w2 = inc->v[j2];
+
+    /* Clip the incident edge w1 + lambda (w2 - w1) to the slab between the reference edge's ends. */
+    const sf_vec2 t = sub(v2, v1);
+    const double len2 = dot(t, t);
+    const double a1 = dot(t, sub(w1, v1)), a2 = dot(t, sub(w2, v1));
+    double lo = 0.0, hi = 1.0;
+    const double da = a2 - a1;
+    if (da != 0.0) {
+        double l0 = (0.0 - a1) / da, l1 = (len2 - a1) / da;
+        if (l0 > l1) {
+            const double tmp = l0;
+            l0 = l1;
+            l1 = tmp;
+        }
+        lo = fmax(lo, l0);
+        hi = fmin(hi, l1);
+    } else if (a1 < 0.0 || a1 > len2) {
+        lo = 1.0, hi = 0.0;
+    }
+    const double rref = ref->radius, rinc = inc->radius;
+    const uint32_t base = (flip ? ID_FLIP : 0u) | ((uint32_t)e << 16) | ((uint32_t)j << 8);
+    m->normal = flip ? (sf_vec2){-n.x, -n.y} : n;
+    m->count = 0;
+    if (lo > hi) {
+        /* The edges do not overlap along the face (corner against corner): keep the deepest vertex. */
+        const sf_vec2 w = dot(n, sub(w1, v1)) <= dot(n, sub(w2, v1)) ? w1 : w2;
+        const double sc = dot(n, sub(w, v1));
+        if (sc - rsum > keep)
+            return;
+        m->count = 1;
+        m->sep[0] = sc - rsum;
+        m->point[0] = madd(w, 0.5 * (rref - sc - rinc), n);
+        m->id[0] = base | ID_VERTEX;
+        return;
+    }
+    const double lam[2] = {lo, hi};
+    const int np = hi > lo ? 2 : 1;
+    for (int k = 0; k < np; ++k) {
+        const sf_vec2 p = madd(w1, lam[k], sub(w2, w1));
+        const double sc = dot(n, sub(p, v1));
+        const double s = sc - rsum;
+        if (s > keep)
+            continue;
+        const int c = m->count++;
+        m->sep[c] = s;
+        m->point[c] = madd(p, 0.5 * (rref - sc - rinc), n);
+        m->id[c] = base | (uint32_t)k;
+    }
+}
+
+void nv_collide(const nv_shape *a, const nv_shape *b, double keep, nv_manifold *m)
+{
+    m->count = 0;
+    if (a->kind == NV_CIRCLE && b->kind == NV_CIRCLE) {
+        circles(a, b, keep, m);
+    } else if (a->kind == NV_POLY && b->kind == NV_CIRCLE) {
+        polygon_circle(a, b, keep, m);
+    } else if (a->kind == NV_CIRCLE) {
+        polygon_circle(b, a, keep, m);
+        m->normal = (sf_vec2){-m->normal.x, -m->normal.y};
+    } else {
+        polygons(a, b, keep, m);
+    }
+}

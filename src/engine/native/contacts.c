@@ -1,0 +1,130 @@
+/*
+ * The contact list of the native engine: manifolds of the broad phase's pairs, warm started from
+ * the previous step's impulses by matching feature ids, and the read-only contact views.
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "native.h"
+
+static int grow_ints(int **p, int *cap, int need)
+{
+    if (need <= *cap)
+        return SF_OK;
+    int c = *cap ? *cap : 1024;
+    while (c < need)
+        c *= 2;
+    int *q = realloc(*p, sizeof *q * (size_t)c);
+    if (!q)
+        return SF_ERR_NOMEM;
+    *p = q;
+    *cap = c;
+    return SF_OK;
+}
+
+int nv_begin_contacts(nv_world *w)
+{
+    /* Last step's contacts become the previous ones; their buffer is reused for the new list. */
+    nv_contact *tmp = w->prev;
+    const int tcap = w->cap_prev;
+    w->prev = w->contacts;
+    w->cap_prev = w->cap_contacts;
+    w->nprev = w->ncontacts;
+    w->contacts = tmp;
+    w->cap_contacts = tcap;
+    w->ncontacts = 0;
+    if (grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
+        grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
+        return SF_ERR_NOMEM;
+    for (int i = 0; i < w->n; ++i)
+        w->prev_head[i] = -1;
+    for (int c = w->nprev - 1; c >= 0; --c) {
+        const int a = w->prev[c].a;
+        w->prev_next[c] = w->prev_head[a];
+        w->prev_head[a] = c;
+    }
+    return SF_OK;
+}
+
+static const nv_contact *find_prev(const nv_world *w, int a, int b)
+{
+    for (int c = w->prev_head[a]; c >= 0; c = w->prev_next[c])
+        if (w->prev[c].b == b)
+            return &w->prev[c];
+    return NULL;
+}
+
+int nv_collide_pair(nv_world *w, int a, int b)
+{
+    nv_shape sa, sb;
+    nv_body_shape(w, a, &sa);
+    nv_body_shape(w, b, &sb);
+    nv_manifold m;
+    nv_collide(&sa, &sb, w->margin[a] + w->margin[b], &m);
+    if (m.count == 0)
+        return SF_OK;
+    if (w->ncontacts == w->cap_contacts) {
+        const int cap = w->cap_contacts ? 2 * w->cap_contacts : 1024;
+        nv_contact *q = realloc(w->contacts, sizeof *q * (size_t)cap);
+        if (!q)
+            return SF_ERR_NOMEM;
+        w->contacts = q;
+        w->cap_contacts = cap;
+    }
+    nv_contact *c = &w->contacts[w->ncontacts++];
+    c->a = a;
+    c->b = b;
+    c->count = m.count;
+    c->nx = m.normal.x;
+    c->ny = m.normal.y;
+    c->friction = sf_mix_friction(w->friction[a], w->friction[b]);
+    c->restitution = sf_mix_restitution(w->restitution[a], w->restitution[b]);
+    const nv_contact *old = w->nprev > 0 ? find_prev(w, a, b) : NULL;
+    /* Impulses are per substep: rescale them if the substep changed since the last step. */
+    const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;
+    for (int k = 0; k < m.count; ++k) {
+        nv_point *p = &c->p[k];
+        memset(p, 0, sizeof *p);
+        p->rax = m.point[k].x - w->px[a];
+        p->ray = m.point[k].y - w->py[a];
+        p->rbx = m.point[k].x - w->px[b];
+        p->rby = m.point[k].y - w->py[b];
+        p->sep0 = m.sep[k];
+        p->sep = m.sep[k];
+        p->px = m.point[k].x;
+        p->py = m.point[k].y;
+        p->id = m.id[k];
+        if (old) {
+            for (int j = 0; j < old->count; ++j) {
+                if (old->p[j].id == m.id[k]) {
+                    p->normal_impulse = scale * old->p[j].normal_impulse;
+                    p->tangent_impulse = scale * old->p[j].tangent_impulse;
+                    break;
+                }
+            }
+        }
+    }
+    return SF_OK;
+}
+
+int nv_backend_contact_count(const void *impl) { return ((const nv_world *)impl)->ncontacts; }
+
+int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out)
+{
+    const nv_world *w = impl;
+    if (index < 0 || index >= w->ncontacts || !out)
+        return SF_ERR_INVALID;
+    const nv_contact *c = &w->contacts[index];
+    memset(out, 0, sizeof *out);
+    out->body_a = w->id[c->a];
+    out->body_b = w->id[c->b];
+    out->point_count = c->count;
+    out->normal = (sf_vec2){c->nx, c->ny};
+    for (int k = 0; k < c->count; ++k) {
+        out->points[k] = (sf_vec2){c->p[k].px, c->p[k].py};
+        out->separation[k] = c->p[k].sep;
+        out->normal_impulse[k] = c->p[k].total_normal;
+        out->tangent_impulse[k] = c->p[k].total_tangent;
+    }
+    return SF_OK;
+}

@@ -1,0 +1,147 @@
+/*
+ * The native soft-step engine's world (private to src/engine/native/).
+ *
+ * Bodies live in dense arrays kept in id order (removal compacts them), so a dense index is a
+ * stable, address-free way to refer to a body within a step. Per-body data that the contact solver
+ * reads and writes at random (velocities, the displacement since the start of the step and the
+ * inverse masses) is packed in one 64-byte record per body so that a contact touches one cache line
+ * per body; everything else is a structure of arrays walked in order.
+ */
+#ifndef SILOFLOW_NATIVE_H
+#define SILOFLOW_NATIVE_H
+
+#include <stdint.h>
+
+#include "../backend.h"
+#include "collide.h"
+
+/* Solver state of one body; static bodies have zero inverse mass and never move. */
+typedef struct nv_state {
+    double vx, vy, w;     /* m/s, rad/s */
+    double inv_mass;      /* 1/kg */
+    double inv_inertia;   /* 1/(kg m^2) */
+    double dpx, dpy, dq;  /* displacement and rotation since the start of the step, m and rad */
+} nv_state;
+
+/* A contact point as the views and the next step's warm start see it. */
+typedef struct nv_point {
+    double rax, ray, rbx, rby; /* anchors from the centroids at the start of the step, m */
+    double sep0;               /* separation at the start of the step, m */
+    double sep;                /* separation at the end of the step, m */
+    double px, py;             /* point at the end of the step, m */
+    double normal_impulse, tangent_impulse; /* of the last substep, for the warm start, N s */
+    double total_normal, total_tangent;     /* summed over the step's substeps, N s */
+    uint32_t id;
+} nv_point;
+
+typedef struct nv_contact {
+    int a, b;           /* dense body indices, a < b */
+    int count;          /* 1 or 2 */
+    int first;          /* index of the first point's constraint */
+    double nx, ny;      /* unit normal from a to b */
+    double friction, restitution;
+    nv_point p[2];
+} nv_contact;
+
+/*
+ * What the substep loop reads and writes for one contact point, packed so that the passes stream
+ * through memory; two-point manifolds are two consecutive constraints.
+ */
+typedef struct nv_constraint {
+    int a, b;
+    int fixed_a, fixed_b;      /* the body is static: never written, and the wall spring applies */
+    double nx, ny, mu;
+    double rna, rnb, rta, rtb; /* cross(anchor, normal) and cross(anchor, tangent), m */
+    double sep0;               /* separation at the start of the step, m */
+    double normal_mass, tangent_mass; /* kg */
+    double normal_impulse, tangent_impulse; /* accumulated in the current substep, N s */
+} nv_constraint;
+
+/* Per constraint data used once per step. */
+typedef struct nv_extra {
+    double approach;    /* relative normal velocity at the start of the step, m/s */
+    double restitution;
+    double total_normal, total_tangent; /* N s */
+} nv_extra;
+
+/* The broad-phase grid's buffers, reused from step to step. */
+typedef struct nv_grid {
+    int cap_cells, cap_entries, cap_fill;
+    int *cell_start; /* cap_cells + 1 */
+    int *entries;    /* body indices, cell by cell */
+    int *fill;       /* per-cell fill cursor */
+} nv_grid;
+
+typedef struct nv_world {
+    sf_world_def def;
+
+    /* bodies, dense, in id order */
+    int n, cap;
+    sf_body_id *id;
+    uint8_t *type;      /* sf_shape_type */
+    uint8_t *is_static;
+    double *px, *py, *angle; /* centroid and angle */
+    double *mass, *inertia, *area;
+    double *radius;     /* disk radius, polygon skin-free circumradius, box/segment half diagonal */
+    double *friction, *restitution;
+    uint64_t *user;
+    sf_vec2 *half_extents, *p1, *p2;
+    int *vert_off, *vert_count; /* into the vertex pool (polygons and boxes) */
+    nv_state *state;
+    /* per step scratch per body */
+    double *cos_a, *sin_a;
+    double *margin;     /* speculative reach of a body this step, m */
+    double *box;        /* 4 per body: min x, min y, max x, max y */
+
+    /* vertex pool: local vertices about the centroid, and world vertices and normals */
+    int nverts, cap_verts;
+    sf_vec2 *local, *world_v, *world_n;
+    int world_valid; /* world_v of static bodies are computed once when added */
+
+    /* contacts of the last step, and the previous step's during collide */
+    int ncontacts, cap_contacts;
+    nv_contact *contacts;
+    int nprev, cap_prev;
+    nv_contact *prev;
+    int *prev_head, *prev_next; /* previous contacts chained by body a */
+    int cap_prev_head, cap_prev_next;
+
+    int ncons, cap_cons;
+    nv_constraint *cons;
+    nv_extra *extra;
+    int *color_order;   /* contacts by solver colour, cap_cons */
+    uint64_t *body_colors; /* colours used at each body while colouring, cap */
+
+    nv_grid grid;
+    double h;      /* substep of the current step, s */
+    double last_h; /* substep of the previous step, s (0 before the first) */
+    sf_step_profile profile;
+} nv_world;
+
+/* bodies.c */
+int nv_backend_add_body(void *impl, const sf_valid_body *b, sf_body_id id, char *msg, size_t len);
+int nv_backend_remove_body(void *impl, sf_body_id id);
+int nv_backend_body_count(const void *impl);
+int nv_backend_get_body(const void *impl, int index, sf_body_view *out);
+int nv_backend_find_body(const void *impl, sf_body_id id, sf_body_view *out);
+int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle, sf_vec2 v,
+                              double omega);
+int nv_grow_bodies(nv_world *w, int need);
+int nv_find_index(const nv_world *w, sf_body_id id);
+void nv_update_world_vertices(nv_world *w, int i);
+void nv_body_shape(const nv_world *w, int i, nv_shape *s);
+
+/* broadphase.c: calls nv_collide_pair for every candidate pair in a fixed order */
+int nv_find_pairs(nv_world *w);
+
+/* contacts.c */
+int nv_begin_contacts(nv_world *w);
+int nv_collide_pair(nv_world *w, int a, int b);
+int nv_backend_contact_count(const void *impl);
+int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out);
+
+/* solver.c */
+int nv_solve(nv_world *w, double dt);
+void nv_finish_contacts(nv_world *w);
+
+#endif

@@ -1,0 +1,152 @@
+/*
+ * The native engine's step pipeline and its back-end table:
+ * body bounds -> broad phase and manifolds (once per step) -> soft-step solve -> checks.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "native.h"
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int native_create(const sf_world_def *def, void **impl, char *msg, size_t msg_len)
+{
+    nv_world *w = calloc(1, sizeof *w);
+    if (!w) {
+        snprintf(msg, msg_len, "out of memory creating a native world");
+        return SF_ERR_NOMEM;
+    }
+    w->def = *def;
+    *impl = w;
+    return SF_OK;
+}
+
+static void native_destroy(void *impl)
+{
+    nv_world *w = impl;
+    if (!w)
+        return;
+    void *arrays[] = {w->id, w->type, w->is_static, w->px, w->py, w->angle, w->mass,
+                      w->inertia, w->area, w->radius, w->friction, w->restitution, w->user,
+                      w->half_extents, w->p1, w->p2, w->vert_off, w->vert_count, w->state,
+                      w->cos_a, w->sin_a, w->margin, w->box, w->local, w->world_v, w->world_n,
+                      w->contacts, w->prev, w->cons, w->extra, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->grid.cell_start,
+                      w->grid.entries, w->grid.fill};
+    for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; ++k)
+        free(arrays[k]);
+    free(w);
+}
+
+/*
+ * Rotations, world vertices and bounding boxes for this step. A body's reach is half the
+ * speculative distance plus how far it can move in the step, so a pair is kept whenever the two
+ * could meet before the next narrow phase, however fast they move.
+ */
+static void prepare_bodies(nv_world *w, double dt)
+{
+    const double half_spec = 0.5 * w->def.speculative_distance;
+    const double skin = w->def.polygon_radius;
+    const double g = hypot(w->def.gravity.x, w->def.gravity.y);
+    for (int i = 0; i < w->n; ++i) {
+        double *b = w->box + 4 * i;
+        if (w->is_static[i]) {
+            w->margin[i] = half_spec;
+            const sf_vec2 *v = w->world_v + w->vert_off[i];
+            double lx = INFINITY, ly = INFINITY, hx = -INFINITY, hy = -INFINITY;
+            for (int k = 0; k < w->vert_count[i]; ++k) {
+                lx = fmin(lx, v[k].x);
+                ly = fmin(ly, v[k].y);
+                hx = fmax(hx, v[k].x);
+                hy = fmax(hy, v[k].y);
+            }
+            b[0] = lx - half_spec;
+            b[1] = ly - half_spec;
+            b[2] = hx + half_spec;
+            b[3] = hy + half_spec;
+            continue;
+        }
+        const nv_state *s = &w->state[i];
+        double r = w->radius[i];
+        if (w->type[i] == SF_SHAPE_POLYGON) {
+            w->cos_a[i] = cos(w->angle[i]);
+            w->sin_a[i] = sin(w->angle[i]);
+            nv_update_world_vertices(w, i);
+            r += skin;
+        }
+        const double speed = sqrt(s->vx * s->vx + s->vy * s->vy) + fabs(s->w) * w->radius[i];
+        const double m = half_spec + dt * (speed + g * dt);
+        w->margin[i] = m;
+        b[0] = w->px[i] - r - m;
+        b[1] = w->py[i] - r - m;
+        b[2] = w->px[i] + r + m;
+        b[3] = w->py[i] + r + m;
+    }
+}
+
+static int check_finite(const nv_world *w, char *msg, size_t msg_len)
+{
+    for (int i = 0; i < w->n; ++i) {
+        const nv_state *s = &w->state[i];
+        if (isfinite(w->px[i]) && isfinite(w->py[i]) && isfinite(w->angle[i]) && isfinite(s->vx) &&
+            isfinite(s->vy) && isfinite(s->w))
+            continue;
+        snprintf(msg, msg_len,
+                 "native step: body %d became non-finite (position (%g, %g), angle %g, "
+                 "velocity (%g, %g), angular velocity %g)",
+                 (int)w->id[i], w->px[i], w->py[i], w->angle[i], s->vx, s->vy, s->w);
+        return SF_ERR_NONFINITE;
+    }
+    return SF_OK;
+}
+
+static int native_step(void *impl, double dt, char *msg, size_t msg_len)
+{
+    nv_world *w = impl;
+    const double t0 = now();
+    w->h = dt / w->def.substeps;
+    prepare_bodies(w, dt);
+    int rc = nv_begin_contacts(w);
+    if (rc == SF_OK)
+        rc = nv_find_pairs(w);
+    if (rc != SF_OK) {
+        snprintf(msg, msg_len, "native step: out of memory growing the contact buffers");
+        return rc;
+    }
+    const double t1 = now();
+    rc = nv_solve(w, dt);
+    if (rc != SF_OK) {
+        snprintf(msg, msg_len, "native step: out of memory growing the constraint buffers");
+        return rc;
+    }
+    nv_finish_contacts(w);
+    const double t2 = now();
+    w->last_h = w->h;
+    w->profile = (sf_step_profile){t1 - t0, t2 - t1, t2 - t0};
+    return check_finite(w, msg, msg_len);
+}
+
+static sf_step_profile native_profile(const void *impl) { return ((const nv_world *)impl)->profile; }
+
+const sf_backend sf_native_backend = {
+    .name = "native",
+    .create = native_create,
+    .destroy = native_destroy,
+    .add_body = nv_backend_add_body,
+    .remove_body = nv_backend_remove_body,
+    .step = native_step,
+    .body_count = nv_backend_body_count,
+    .get_body = nv_backend_get_body,
+    .find_body = nv_backend_find_body,
+    .set_body_state = nv_backend_set_body_state,
+    .contact_count = nv_backend_contact_count,
+    .get_contact = nv_backend_get_contact,
+    .profile = native_profile,
+};
