@@ -1,0 +1,1 @@
+sf_test(test_stats SOURCES test_stats.c LIBS sf_analysis)
