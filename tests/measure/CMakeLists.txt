@@ -1,0 +1,10 @@
+# Cell fields, outlet profiles and their geometry; GEOS is the overlap oracle (tests only).
+if(GEOS_FOUND)
+  sf_test(test_overlap SOURCES test_overlap.c LIBS sf_measure PkgConfig::GEOS PkgConfig::GSL)
+else()
+  message(WARNING "GEOS not found: test_overlap is not built (apt-get install libgeos-dev)")
+endif()
+sf_test(test_fields SOURCES test_fields.c LIBS sf_measure)
+sf_test(test_profiles SOURCES test_profiles.c LIBS sf_measure)
+sf_test(test_nlfit SOURCES test_nlfit.c LIBS sf_analysis)
+sf_test(test_flow_rate SOURCES test_flow_rate.c LIBS sf_measure)
