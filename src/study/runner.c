@@ -1,0 +1,535 @@
+/* The sweep runner: forked workers, one locked run folder each, resumable. */
+#include "siloflow/study.h"
+
+#include <cjson/cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "siloflow/engine.h"
+#include "siloflow/io.h"
+#include "study_internal.h"
+
+uint64_t sf_study_config_hash(const char *text)
+{
+    uint64_t h = UINT64_C(0xcbf29ce484222325);
+    const char *p = text;
+    while (p && *p) {
+        const char *e = strchr(p, '\n');
+        size_t n = e ? (size_t)(e - p) : strlen(p);
+        size_t k = 0;
+        while (k < n && (p[k] == ' ' || p[k] == '\t'))
+            k++;
+        int skip = k == n || p[k] == '#' || p[k] == ';' || (k + 1 == n && p[k] == '\r');
+        if (!skip) {
+            for (size_t i = k; i < n; i++) {
+                h ^= (unsigned char)p[i];
+                h *= UINT64_C(0x100000001b3);
+            }
+            h ^= '\n';
+            h *= UINT64_C(0x100000001b3);
+        }
+        p = e ? e + 1 : NULL;
+    }
+    return h;
+}
+
+char *sf_study_read_text(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 4096, n = 0;
+    char *buf = malloc(cap);
+    while (buf) {
+        if (n + 1 >= cap) {
+            char *b = realloc(buf, cap * 2);
+            if (!b) {
+                free(buf);
+                buf = NULL;
+                break;
+            }
+            buf = b;
+            cap *= 2;
+        }
+        size_t r = fread(buf + n, 1, cap - n - 1, f);
+        n += r;
+        if (r == 0)
+            break;
+    }
+    int err = ferror(f);
+    fclose(f);
+    if (!buf || err) {
+        free(buf);
+        return NULL;
+    }
+    buf[n] = '\0';
+    if (len)
+        *len = n;
+    return buf;
+}
+
+sf_sweep_options sf_default_sweep_options(void)
+{
+    sf_sweep_options o;
+    memset(&o, 0, sizeof o);
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    o.jobs = n > 0 ? (int)n : 1;
+    o.task = 0;
+    o.tasks = 1;
+    return o;
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Status of a complete run ("completed", "clogged", "time_limit"), or "" when the folder holds
+ * no valid summary.json. */
+static void summary_status(const char *run_dir, char *status, size_t len)
+{
+    char path[4096];
+    status[0] = '\0';
+    if (sf_path_join(path, sizeof path, run_dir, "summary.json") != SF_OK)
+        return;
+    char *text = sf_study_read_text(path, NULL);
+    if (!text)
+        return;
+    cJSON *root = cJSON_Parse(text);
+    free(text);
+    const cJSON *s = cJSON_GetObjectItemCaseSensitive(root, "status");
+    if (cJSON_IsString(s) && s->valuestring[0])
+        snprintf(status, len, "%s", s->valuestring);
+    cJSON_Delete(root);
+}
+
+/* The first key=value line where two configurations differ, for the refusal message. */
+static void first_difference(const char *a, const char *b, char *out, size_t len)
+{
+    snprintf(out, len, "(no single line differs)");
+    const char *pa = a, *pb = b;
+    for (;;) {
+        while (pa && (*pa == '#' || *pa == ';' || *pa == '\n')) {
+            const char *e = strchr(pa, '\n');
+            pa = e ? e + 1 : NULL;
+        }
+        while (pb && (*pb == '#' || *pb == ';' || *pb == '\n')) {
+            const char *e = strchr(pb, '\n');
+            pb = e ? e + 1 : NULL;
+        }
+        if (!pa || !pb || !*pa || !*pb)
+            return;
+        const char *ea = strchr(pa, '\n'), *eb = strchr(pb, '\n');
+        size_t na = ea ? (size_t)(ea - pa) : strlen(pa), nb = eb ? (size_t)(eb - pb) : strlen(pb);
+        if (na != nb || memcmp(pa, pb, na) != 0) {
+            snprintf(out, len, "'%.*s' there, '%.*s' now", (int)na, pa, (int)nb, pb);
+            return;
+        }
+        pa = ea ? ea + 1 : NULL;
+        pb = eb ? eb + 1 : NULL;
+    }
+}
+
+typedef struct slot {
+    pid_t pid;
+    int run;        /* index into the task's list */
+    double started; /* s */
+} slot;
+
+typedef struct sweep_state {
+    const sf_study *st;
+    const char *dir;
+    const sf_sweep_options *o;
+    sf_sweep_progress p;
+    double t0;
+    double first_launch;
+    int finished_here; /* runs this sweep ran to an end (success or failure) */
+} sweep_state;
+
+static void report(sweep_state *s)
+{
+    s->p.elapsed = now_s() - s->t0;
+    int left = s->p.total - s->p.done - s->p.busy;
+    if (left <= 0) {
+        s->p.eta = 0.0;
+    } else if (s->finished_here > 0) {
+        double rate = s->finished_here / (now_s() - s->first_launch);
+        s->p.eta = left / rate;
+    } else {
+        s->p.eta = -1.0;
+    }
+    if (s->o->progress)
+        s->o->progress(&s->p, s->o->progress_user);
+}
+
+static void write_error(const char *run_dir, const char *text)
+{
+    char path[4096], m[256];
+    if (sf_path_join(path, sizeof path, run_dir, "error.txt") != SF_OK)
+        return;
+    size_t n = strlen(text);
+    char *buf = malloc(n + 2);
+    if (!buf)
+        return;
+    memcpy(buf, text, n);
+    buf[n] = '\n';
+    buf[n + 1] = '\0';
+    sf_atomic_write(path, buf, n + 1, m, sizeof m);
+    free(buf);
+}
+
+/* Writes config.ini and study.json for a run about to start. */
+static int write_records(const sf_study *st, const sf_study_run *run, const char *run_dir,
+                         const char *ini, char *msg, size_t msg_len)
+{
+    char path[4096];
+    int rc = sf_path_join(path, sizeof path, run_dir, "config.ini");
+    if (rc == SF_OK)
+        rc = sf_atomic_write(path, ini, strlen(ini), msg, msg_len);
+    if (rc)
+        return rc;
+    cJSON *root = cJSON_CreateObject();
+    char seed[32], hash[32];
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)run->seed);
+    snprintf(hash, sizeof hash, "%016llx", (unsigned long long)sf_study_config_hash(ini));
+    cJSON_AddStringToObject(root, "name", run->name);
+    cJSON_AddNumberToObject(root, "realization", run->realization);
+    /* As text: a 64-bit seed does not survive a JSON number (a double). */
+    cJSON_AddStringToObject(root, "seed", seed);
+    cJSON_AddStringToObject(root, "base_seed_rule", "splitmix64(base_seed, realization + 1)");
+    char base[32];
+    snprintf(base, sizeof base, "%llu", (unsigned long long)st->base_seed);
+    cJSON_AddStringToObject(root, "base_seed", base);
+    cJSON_AddStringToObject(root, "study", st->path);
+    cJSON_AddStringToObject(root, "config_hash", hash);
+    cJSON *varied = cJSON_AddArrayToObject(root, "varied");
+    cJSON *values = cJSON_AddObjectToObject(root, "values");
+    for (int a = 0; a < st->axis_count; a++) {
+        const sf_study_axis *ax = &st->axes[a];
+        const char *v = ax->values[sf_study_value_index(st, run->condition, a)];
+        cJSON_AddStringToObject(values, ax->key, v);
+        if (ax->count > 1)
+            cJSON_AddItemToArray(varied, cJSON_CreateString(ax->key));
+    }
+    rc = sf_path_join(path, sizeof path, run_dir, "study.json");
+    if (rc == SF_OK)
+        rc = sf_json_write(path, root, msg, msg_len);
+    cJSON_Delete(root);
+    return rc;
+}
+
+/* The child: one discharge, then _exit (no atexit handlers, no stdio buffers of the parent). */
+static void child_main(const sf_sweep_options *o, const sf_config *cfg, const char *run_dir)
+{
+    /* The parent may catch these to stop cleanly; a worker just dies, and since summary.json
+     * is written last and atomically, a killed run is simply not complete. */
+    signal(SIGINT, SIG_DFL);
+    signal(SIGTERM, SIG_DFL);
+    signal(SIGPIPE, SIG_DFL);
+    char msg[4096] = "";
+    sf_study_run_fn fn = o->run ? o->run : sf_study_default_run;
+    int rc = fn(cfg, run_dir, msg, sizeof msg, o->run_user);
+    if (rc != SF_OK) {
+        char text[4200];
+        snprintf(text, sizeof text, "%s: %s", sf_status_str(rc), msg[0] ? msg : "(no message)");
+        write_error(run_dir, text);
+        _exit(1);
+    }
+    _exit(0);
+}
+
+int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
+             sf_sweep_progress *result, char *msg, size_t msg_len)
+{
+    char dummy[1];
+    if (!msg || !msg_len) {
+        msg = dummy;
+        msg_len = sizeof dummy;
+    }
+    msg[0] = '\0';
+    sf_sweep_options o = opts ? *opts : sf_default_sweep_options();
+    if (!st || !dir || o.jobs < 1 || o.tasks < 1 || o.task < 0 || o.task >= o.tasks) {
+        snprintf(msg, msg_len, "sweep: jobs must be >= 1 and 0 <= task < tasks (got -j %d, task %d "
+                               "of %d)",
+                 o.jobs, o.task, o.tasks);
+        return SF_ERR_INVALID;
+    }
+    char runs_dir[4096];
+    int rc = sf_path_join(runs_dir, sizeof runs_dir, dir, "runs");
+    if (rc == SF_OK)
+        rc = sf_make_dirs(runs_dir, msg, msg_len);
+    if (rc)
+        return rc;
+
+    int total = sf_study_run_count(st);
+    int *mine = malloc(((size_t)total / (size_t)o.tasks + 1) * sizeof *mine);
+    char *state = calloc((size_t)total + 1, 1); /* 0 to do, 1 done */
+    slot *slots = calloc((size_t)o.jobs, sizeof *slots);
+    if (!mine || !state || !slots) {
+        free(mine);
+        free(state);
+        free(slots);
+        snprintf(msg, msg_len, "sweep: out of memory");
+        return SF_ERR_NOMEM;
+    }
+    sweep_state s = {st, dir, &o, {0}, now_s(), 0.0, 0};
+    int n = 0;
+    for (int i = o.task; i < total; i += o.tasks)
+        mine[n++] = i;
+    s.p.total = n;
+
+    /* Skip complete runs; refuse folders holding another configuration's results. */
+    int conflicts = 0;
+    size_t used = 0;
+    for (int k = 0; k < n; k++) {
+        sf_study_run run;
+        sf_study_run_at(st, mine[k], &run);
+        char run_dir[4096], status[32];
+        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        summary_status(run_dir, status, sizeof status);
+        if (!status[0])
+            continue;
+        sf_config cfg;
+        char m[2048];
+        if (sf_study_run_config(st, &run, &cfg, m, sizeof m) != SF_OK) {
+            snprintf(msg, msg_len, "%s", m);
+            free(mine);
+            free(state);
+            free(slots);
+            return SF_ERR_INVALID;
+        }
+        char *ini = sf_config_to_ini(&cfg);
+        char path[4200];
+        snprintf(path, sizeof path, "%s/config.ini", run_dir);
+        char *old = sf_study_read_text(path, NULL);
+        if (ini && old && sf_study_config_hash(ini) == sf_study_config_hash(old)) {
+            state[k] = 1;
+            s.p.skipped++;
+            s.p.done++;
+            if (strcmp(status, "clogged") == 0)
+                s.p.clogged++;
+        } else if (ini) {
+            char diff[600];
+            if (old)
+                first_difference(old, ini, diff, sizeof diff);
+            else
+                snprintf(diff, sizeof diff, "it has no config.ini");
+            if (conflicts++ < 5 && used + 1 < msg_len) {
+                int w = snprintf(msg + used, msg_len - used,
+                                 "%s%s holds a complete run of another configuration (%s)",
+                                 used ? "\n" : "", run_dir, diff);
+                if (w > 0)
+                    used += (size_t)w < msg_len - used ? (size_t)w : msg_len - used - 1;
+            }
+        }
+        free(ini);
+        free(old);
+    }
+    if (conflicts) {
+        if (used + 1 < msg_len)
+            snprintf(msg + used, msg_len - used,
+                     "\n%d such folder(s): the study changed a value that is not in the run names; "
+                     "use another --out or remove those folders",
+                     conflicts);
+        free(mine);
+        free(state);
+        free(slots);
+        return SF_ERR_INVALID;
+    }
+    report(&s);
+
+    int next = 0;
+    int running = 0;
+    int interrupted = 0;
+    int launch_error = SF_OK;
+    double last_report = now_s();
+    for (;;) {
+        int stopping = (o.stop && *o.stop) || launch_error;
+        while (!stopping && running < o.jobs && next < n) {
+            int k = next++;
+            if (state[k])
+                continue;
+            sf_study_run run;
+            sf_study_run_at(st, mine[k], &run);
+            char run_dir[4096];
+            sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+            char m[2048];
+            if (sf_make_dirs(run_dir, m, sizeof m) != SF_OK) {
+                s.p.failed++;
+                s.p.done++;
+                s.finished_here++;
+                continue;
+            }
+            char lock_path[4200];
+            snprintf(lock_path, sizeof lock_path, "%s/.lock", run_dir);
+            int fd = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+            if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
+                if (fd >= 0)
+                    close(fd);
+                s.p.busy++;
+                report(&s);
+                continue;
+            }
+            /* Another sweep may have finished it between the scan and the lock. */
+            char status[32];
+            summary_status(run_dir, status, sizeof status);
+            if (status[0]) {
+                close(fd);
+                s.p.skipped++;
+                s.p.done++;
+                s.p.clogged += strcmp(status, "clogged") == 0;
+                report(&s);
+                continue;
+            }
+            sf_config cfg;
+            char *ini = NULL;
+            int prc = sf_study_run_config(st, &run, &cfg, m, sizeof m);
+            if (prc == SF_OK) {
+                ini = sf_config_to_ini(&cfg);
+                prc = ini ? write_records(st, &run, run_dir, ini, m, sizeof m) : SF_ERR_NOMEM;
+            }
+            free(ini);
+            if (prc != SF_OK) {
+                write_error(run_dir, m);
+                close(fd);
+                s.p.failed++;
+                s.p.done++;
+                s.finished_here++;
+                report(&s);
+                continue;
+            }
+            char err_path[4200];
+            snprintf(err_path, sizeof err_path, "%s/error.txt", run_dir);
+            unlink(err_path);
+            fflush(NULL);
+            pid_t pid = fork();
+            if (pid < 0) {
+                snprintf(msg, msg_len, "sweep: cannot start a worker: %s", strerror(errno));
+                close(fd);
+                launch_error = SF_ERR_IO;
+                break;
+            }
+            if (pid == 0)
+                child_main(&o, &cfg, run_dir);
+            /* The child holds the lock through its copy of the descriptor until it ends. */
+            close(fd);
+            if (s.first_launch == 0.0)
+                s.first_launch = now_s();
+            for (int j = 0; j < o.jobs; j++)
+                if (slots[j].pid == 0) {
+                    slots[j].pid = pid;
+                    slots[j].run = k;
+                    slots[j].started = now_s();
+                    break;
+                }
+            running++;
+            s.p.running = running;
+            report(&s);
+        }
+        if (running == 0 && (next >= n || stopping))
+            break;
+
+        /* Only our own workers: a caller's other children are not ours to reap. */
+        int wstatus = 0, j = 0;
+        pid_t pid = 0;
+        for (j = 0; j < o.jobs; j++) {
+            if (slots[j].pid == 0)
+                continue;
+            pid = waitpid(slots[j].pid, &wstatus, WNOHANG);
+            if (pid == slots[j].pid)
+                break;
+            if (pid < 0 && errno == ECHILD) {
+                /* Reaped elsewhere (a caller's SIGCHLD handler): its status is lost. */
+                wstatus = 0x7f00; /* as if it exited with status 127 */
+                pid = slots[j].pid;
+                break;
+            }
+            pid = 0;
+        }
+        if (pid == 0) {
+            struct timespec ts = {0, 50 * 1000 * 1000};
+            nanosleep(&ts, NULL);
+            if (now_s() - last_report >= 1.0) {
+                last_report = now_s();
+                report(&s);
+            }
+            continue;
+        }
+        int k = slots[j].run;
+        slots[j].pid = 0;
+        running--;
+        s.p.running = running;
+        sf_study_run run;
+        sf_study_run_at(st, mine[k], &run);
+        char run_dir[4096];
+        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        char status[32];
+        summary_status(run_dir, status, sizeof status);
+        if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && status[0]) {
+            s.p.ran++;
+            s.p.done++;
+            s.p.clogged += strcmp(status, "clogged") == 0;
+            s.finished_here++;
+        } else if (WIFSIGNALED(wstatus) && o.stop && *o.stop) {
+            interrupted++;
+        } else {
+            if (WIFSIGNALED(wstatus)) {
+                char text[128];
+                snprintf(text, sizeof text, "the worker was killed by signal %d (%s)",
+                         WTERMSIG(wstatus), strsignal(WTERMSIG(wstatus)));
+                write_error(run_dir, text);
+            } else if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) {
+                write_error(run_dir, "the run ended without writing summary.json");
+            } else {
+                char path[4200];
+                snprintf(path, sizeof path, "%s/error.txt", run_dir);
+                if (access(path, F_OK) != 0) {
+                    char text[128];
+                    snprintf(text, sizeof text, "the worker exited with status %d",
+                             WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1);
+                    write_error(run_dir, text);
+                }
+            }
+            s.p.failed++;
+            s.p.done++;
+            s.finished_here++;
+        }
+        report(&s);
+    }
+    report(&s);
+
+    char tmsg[1024];
+    int trc = sf_study_table(dir, NULL, tmsg, sizeof tmsg);
+    if (result)
+        *result = s.p;
+    free(mine);
+    free(state);
+    free(slots);
+    if (launch_error)
+        return launch_error;
+    if (trc != SF_OK) {
+        snprintf(msg, msg_len, "%s", tmsg);
+        return trc;
+    }
+    if ((o.stop && *o.stop) || interrupted) {
+        snprintf(msg, msg_len, "sweep stopped: %d run(s) interrupted, %d left to do", interrupted,
+                 s.p.total - s.p.done - s.p.busy);
+        return SF_ERR_INTERRUPTED;
+    }
+    if (s.p.failed) {
+        snprintf(msg, msg_len, "%d of %d run(s) failed (see error.txt in their folders)",
+                 s.p.failed, s.p.total);
+        return SF_ERR_INVALID;
+    }
+    return SF_OK;
+}

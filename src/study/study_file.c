@@ -1,0 +1,470 @@
+/* Study files: parsing, checking every combination, run names and configurations. */
+#include "siloflow/study.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "siloflow/engine.h"
+#include "study_internal.h"
+
+/* ---- parsing -------------------------------------------------------------------------------- */
+
+typedef struct parse_state {
+    sf_study *study;
+    const char *name; /* file name for messages */
+    int line;         /* of the last line handed to inih */
+    char *msg;
+    size_t msg_len;
+    size_t used;
+    int errors;
+    int have_realizations, have_base_seed;
+    const char *text; /* in-memory reader */
+    size_t pos;
+} parse_state;
+
+static void add_error(parse_state *ps, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+static void add_error(parse_state *ps, const char *fmt, ...)
+{
+    ps->errors++;
+    if (!ps->msg || ps->used + 1 >= ps->msg_len)
+        return;
+    if (ps->used > 0)
+        ps->msg[ps->used++] = '\n';
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vsnprintf(ps->msg + ps->used, ps->msg_len - ps->used, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        ps->used += (size_t)n < ps->msg_len - ps->used ? (size_t)n : ps->msg_len - ps->used - 1;
+}
+
+/* Line-counting readers: inih calls the handler right after reading an entry's line. */
+static char *read_file_line(char *str, int num, void *stream)
+{
+    parse_state *ps = stream;
+    FILE *f = (FILE *)ps->text;
+    char *r = fgets(str, num, f);
+    if (r)
+        ps->line++;
+    return r;
+}
+
+static char *read_string_line(char *str, int num, void *stream)
+{
+    parse_state *ps = stream;
+    if (!ps->text[ps->pos] || num < 2)
+        return NULL;
+    int n = 0;
+    while (n < num - 1 && ps->text[ps->pos]) {
+        char ch = ps->text[ps->pos++];
+        str[n++] = ch;
+        if (ch == '\n')
+            break;
+    }
+    str[n] = '\0';
+    ps->line++;
+    return str;
+}
+
+static int parse_u64(const char *s, uint64_t *out)
+{
+    if (!*s || *s == '-' || *s == '+')
+        return -1;
+    char *end;
+    errno = 0;
+    unsigned long long v = strtoull(s, &end, 10);
+    if (errno || *end)
+        return -1;
+    *out = (uint64_t)v;
+    return 0;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    parse_state *ps = user;
+    sf_study *st = ps->study;
+    if (!name) /* a section header alone */
+        return 1;
+    if (strcmp(section, "sweep") == 0) {
+        if (strcmp(name, "realizations") == 0) {
+            uint64_t v;
+            if (ps->have_realizations)
+                add_error(ps, "%s:%d: sweep.realizations is given twice", ps->name, ps->line);
+            else if (parse_u64(value, &v) != 0 || v < 1 || v > 100000)
+                add_error(ps, "%s:%d: sweep.realizations: '%s' is not an integer in [1, 100000]",
+                          ps->name, ps->line, value);
+            else
+                st->realizations = (int)v;
+            ps->have_realizations = 1;
+        } else if (strcmp(name, "base_seed") == 0) {
+            if (ps->have_base_seed)
+                add_error(ps, "%s:%d: sweep.base_seed is given twice", ps->name, ps->line);
+            else if (parse_u64(value, &st->base_seed) != 0)
+                add_error(ps, "%s:%d: sweep.base_seed: '%s' is not an integer in [0, 2^64-1]",
+                          ps->name, ps->line, value);
+            ps->have_base_seed = 1;
+        } else {
+            add_error(ps, "%s:%d: unknown key sweep.%s; keys of [sweep]: realizations, base_seed",
+                      ps->name, ps->line, name);
+        }
+        return 1;
+    }
+    char key[64];
+    if ((size_t)snprintf(key, sizeof key, "%s.%s", section, name) >= sizeof key) {
+        add_error(ps, "%s:%d: key %s.%s is too long", ps->name, ps->line, section, name);
+        return 1;
+    }
+    if (strcmp(key, "run.seed") == 0) {
+        add_error(ps,
+                  "%s:%d: run.seed cannot be set in a study: each realisation's seed comes from "
+                  "[sweep] base_seed (set that instead)",
+                  ps->name, ps->line);
+        return 1;
+    }
+    for (int i = 0; i < st->axis_count; i++)
+        if (strcmp(st->axes[i].key, key) == 0) {
+            add_error(ps, "%s:%d: %s is given twice (first on line %d); give all its values on "
+                          "one line, separated by commas",
+                      ps->name, ps->line, key, st->axes[i].line);
+            return 1;
+        }
+    char why[256];
+    char **values = NULL;
+    int count = 0;
+    if (sf_study_expand_value(value, &values, &count, why, sizeof why) != SF_OK) {
+        add_error(ps, "%s:%d: %s = %s: %s", ps->name, ps->line, key, value, why);
+        return 1;
+    }
+    /* Each value on its own, so a bad one is named with its line before any combination. */
+    char where[SF_CONFIG_WHERE_LEN];
+    snprintf(where, sizeof where, "%s:%d", ps->name, ps->line);
+    int bad = 0;
+    for (int v = 0; v < count && !bad; v++) {
+        sf_config c;
+        sf_config_default(&c);
+        char m[1024];
+        if (sf_config_set_value(&c, key, values[v], where, m, sizeof m) != SF_OK) {
+            add_error(ps, "%s", m);
+            bad = 1;
+        }
+    }
+    if (bad) {
+        sf_study_free_values(values, count);
+        return 1;
+    }
+    sf_study_axis *axes = realloc(st->axes, (size_t)(st->axis_count + 1) * sizeof *axes);
+    if (!axes) {
+        sf_study_free_values(values, count);
+        add_error(ps, "out of memory");
+        return 0;
+    }
+    st->axes = axes;
+    sf_study_axis *a = &st->axes[st->axis_count++];
+    memset(a, 0, sizeof *a);
+    snprintf(a->key, sizeof a->key, "%s", key);
+    a->line = ps->line;
+    a->count = count;
+    a->values = values;
+    return 1;
+}
+
+/* ---- combinations and names ------------------------------------------------------------------ */
+
+/* Value index of axis a in condition c: the last axis varies fastest, as nested loops would. */
+int sf_study_value_index(const sf_study *st, int condition, int axis)
+{
+    int stride = 1;
+    for (int a = st->axis_count - 1; a > axis; a--)
+        stride *= st->axes[a].count;
+    return (condition / stride) % st->axes[axis].count;
+}
+
+static int apply_condition(const sf_study *st, int condition, sf_config *c, char *msg,
+                           size_t msg_len)
+{
+    sf_config_default(c);
+    for (int a = 0; a < st->axis_count; a++) {
+        const sf_study_axis *ax = &st->axes[a];
+        char where[SF_CONFIG_WHERE_LEN];
+        snprintf(where, sizeof where, "%s:%d", st->path, ax->line);
+        int rc = sf_config_set_value(c, ax->key, ax->values[sf_study_value_index(st, condition, a)],
+                                     where, msg, msg_len);
+        if (rc)
+            return rc;
+    }
+    return SF_OK;
+}
+
+void sf_study_key_text(const sf_config *c, const char *dotted, char *buf, size_t len)
+{
+    char section[32];
+    const char *dot = strchr(dotted, '.');
+    buf[0] = '\0';
+    if (!dot || (size_t)(dot - dotted) >= sizeof section)
+        return;
+    memcpy(section, dotted, (size_t)(dot - dotted));
+    section[dot - dotted] = '\0';
+    int i = sf_config_key_find(section, dot + 1);
+    if (i < 0)
+        return;
+    if (sf_config_key_at(i)->type == SF_CONFIG_DOUBLE)
+        sf_study_format_number(sf_config_value_number(c, i), buf, len);
+    else
+        sf_config_value_string(c, i, buf, len);
+}
+
+/* Keeps names portable: anything but letters, digits and ._+- becomes '_'. */
+static void append_clean(char *name, size_t len, const char *text)
+{
+    size_t n = strlen(name);
+    for (const char *p = text; *p && n + 1 < len; p++) {
+        char ch = *p;
+        int ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') ||
+                 ch == '.' || ch == '_' || ch == '+' || ch == '-';
+        name[n++] = ok ? ch : '_';
+    }
+    name[n] = '\0';
+}
+
+int sf_study_is_condition_key(const char *key)
+{
+    return strcmp(key, "grains.shape") == 0 || strcmp(key, "grains.size_match") == 0 ||
+           strcmp(key, "grains.friction") == 0 || strcmp(key, "silo.aperture") == 0 ||
+           strcmp(key, "grains.sides") == 0;
+}
+
+void sf_study_shape_label(const sf_config *c, char *buf, size_t len)
+{
+    char shape[32];
+    sf_study_key_text(c, "grains.shape", shape, sizeof shape);
+    if (strcmp(shape, "polygon") == 0)
+        snprintf(buf, len, "polygon%d", c->silo.sides);
+    else
+        snprintf(buf, len, "%s", shape);
+}
+
+static void condition_name(const sf_study *st, int condition, const sf_config *c, char *name,
+                           size_t len)
+{
+    char v[128];
+    name[0] = '\0';
+    sf_study_shape_label(c, v, sizeof v);
+    append_clean(name, len, v);
+    append_clean(name, len, "_");
+    sf_study_key_text(c, "grains.size_match", v, sizeof v);
+    append_clean(name, len, v);
+    append_clean(name, len, "_mu");
+    sf_study_key_text(c, "grains.friction", v, sizeof v);
+    append_clean(name, len, v);
+    append_clean(name, len, "_D");
+    sf_study_key_text(c, "silo.aperture", v, sizeof v);
+    append_clean(name, len, v);
+    for (int a = 0; a < st->axis_count; a++) {
+        const sf_study_axis *ax = &st->axes[a];
+        if (ax->count < 2 || sf_study_is_condition_key(ax->key))
+            continue;
+        append_clean(name, len, "_");
+        append_clean(name, len, ax->key);
+        append_clean(name, len, "-");
+        append_clean(name, len, ax->values[sf_study_value_index(st, condition, a)]);
+    }
+}
+
+static int cmp_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static int finish(sf_study *st, parse_state *ps)
+{
+    long long product = 1;
+    for (int a = 0; a < st->axis_count; a++) {
+        product *= st->axes[a].count;
+        if (product * st->realizations > 10000000LL) {
+            add_error(ps, "%s: the study has more than 10^7 runs", st->path);
+            return SF_ERR_INVALID;
+        }
+    }
+    st->condition_count = (int)product;
+    st->condition_names = calloc((size_t)st->condition_count, sizeof *st->condition_names);
+    if (!st->condition_names) {
+        add_error(ps, "out of memory");
+        return SF_ERR_NOMEM;
+    }
+    int reported = 0;
+    for (int cond = 0; cond < st->condition_count; cond++) {
+        sf_config c;
+        char m[2048];
+        int rc = apply_condition(st, cond, &c, m, sizeof m);
+        if (rc == SF_OK)
+            rc = sf_config_resolve(&c, m, sizeof m);
+        char name[SF_STUDY_NAME_LEN - 8];
+        if (rc == SF_OK) {
+            condition_name(st, cond, &c, name, sizeof name);
+        } else {
+            /* Name the combination by its values, since it has no resolved name. */
+            name[0] = '\0';
+            for (int a = 0; a < st->axis_count; a++)
+                if (st->axes[a].count > 1) {
+                    char part[160];
+                    snprintf(part, sizeof part, "%s%s=%s", name[0] ? ", " : "", st->axes[a].key,
+                             st->axes[a].values[sf_study_value_index(st, cond, a)]);
+                    strncat(name, part, sizeof name - strlen(name) - 1);
+                }
+            if (reported++ < 5)
+                add_error(ps, "%s: the combination %s is not a valid run:\n%s", st->path,
+                          name[0] ? name : "(the only one)", m);
+            else
+                ps->errors++;
+            continue;
+        }
+        st->condition_names[cond] = strdup(name);
+        if (!st->condition_names[cond]) {
+            add_error(ps, "out of memory");
+            return SF_ERR_NOMEM;
+        }
+    }
+    if (reported > 5)
+        add_error(ps, "%s: %d more invalid combinations", st->path, reported - 5);
+    if (ps->errors)
+        return SF_ERR_INVALID;
+    char **sorted = malloc((size_t)st->condition_count * sizeof *sorted);
+    if (!sorted)
+        return SF_ERR_NOMEM;
+    memcpy(sorted, st->condition_names, (size_t)st->condition_count * sizeof *sorted);
+    qsort(sorted, (size_t)st->condition_count, sizeof *sorted, cmp_name);
+    for (int i = 1; i < st->condition_count; i++)
+        if (strcmp(sorted[i - 1], sorted[i]) == 0) {
+            add_error(ps, "%s: two conditions share the run name %s (values that differ only in "
+                          "characters a folder name cannot hold?)",
+                      st->path, sorted[i]);
+            break;
+        }
+    free(sorted);
+    return ps->errors ? SF_ERR_INVALID : SF_OK;
+}
+
+static int load(parse_state *ps, int from_file, const char *name, sf_study **out)
+{
+    *out = NULL;
+    sf_study *st = calloc(1, sizeof *st);
+    if (!st)
+        return SF_ERR_NOMEM;
+    st->realizations = 1;
+    st->base_seed = 1;
+    st->path = strdup(name);
+    ps->study = st;
+    ps->name = name;
+    int rc;
+    if (from_file) {
+        FILE *f = fopen(name, "r");
+        if (!f) {
+            add_error(ps, "%s: cannot read the study file: %s", name, strerror(errno));
+            sf_study_free(st);
+            return SF_ERR_IO;
+        }
+        const char *saved = ps->text;
+        ps->text = (const char *)f;
+        rc = ini_parse_stream(read_file_line, ps, handler, ps);
+        ps->text = saved;
+        fclose(f);
+    } else {
+        rc = ini_parse_stream(read_string_line, ps, handler, ps);
+    }
+    if (rc > 0)
+        add_error(ps, "%s:%d: syntax error (expected [section] or key = value)", name, rc);
+    else if (rc < 0)
+        add_error(ps, "%s: could not be parsed (out of memory)", name);
+    if (!st->path) {
+        sf_study_free(st);
+        return SF_ERR_NOMEM;
+    }
+    int status = ps->errors ? SF_ERR_INVALID : finish(st, ps);
+    if (status != SF_OK) {
+        sf_study_free(st);
+        return status;
+    }
+    *out = st;
+    return SF_OK;
+}
+
+int sf_study_load(const char *path, sf_study **out, char *msg, size_t msg_len)
+{
+    if (msg && msg_len)
+        msg[0] = '\0';
+    if (!path || !out)
+        return SF_ERR_INVALID;
+    parse_state ps = {0};
+    ps.msg = msg;
+    ps.msg_len = msg_len;
+    return load(&ps, 1, path, out);
+}
+
+int sf_study_load_string(const char *text, const char *name, sf_study **out, char *msg,
+                         size_t msg_len)
+{
+    if (msg && msg_len)
+        msg[0] = '\0';
+    if (!text || !out)
+        return SF_ERR_INVALID;
+    parse_state ps = {0};
+    ps.msg = msg;
+    ps.msg_len = msg_len;
+    ps.text = text;
+    return load(&ps, 0, name ? name : "(study)", out);
+}
+
+void sf_study_free(sf_study *st)
+{
+    if (!st)
+        return;
+    for (int a = 0; a < st->axis_count; a++)
+        sf_study_free_values(st->axes[a].values, st->axes[a].count);
+    free(st->axes);
+    if (st->condition_names)
+        for (int i = 0; i < st->condition_count; i++)
+            free(st->condition_names[i]);
+    free(st->condition_names);
+    free(st->path);
+    free(st);
+}
+
+int sf_study_run_count(const sf_study *st)
+{
+    return st ? st->condition_count * st->realizations : 0;
+}
+
+int sf_study_run_at(const sf_study *st, int index, sf_study_run *out)
+{
+    if (!st || !out || index < 0 || index >= sf_study_run_count(st))
+        return SF_ERR_INVALID;
+    memset(out, 0, sizeof *out);
+    out->index = index;
+    out->condition = index / st->realizations;
+    out->realization = index % st->realizations;
+    out->seed = sf_study_seed(st->base_seed, out->realization);
+    snprintf(out->name, sizeof out->name, "%s_r%03d", st->condition_names[out->condition],
+             out->realization);
+    return SF_OK;
+}
+
+int sf_study_run_config(const sf_study *st, const sf_study_run *run, sf_config *out, char *msg,
+                        size_t msg_len)
+{
+    if (!st || !run || !out)
+        return SF_ERR_INVALID;
+    int rc = apply_condition(st, run->condition, out, msg, msg_len);
+    if (rc)
+        return rc;
+    char seed[32], where[SF_CONFIG_WHERE_LEN];
+    snprintf(seed, sizeof seed, "%llu", (unsigned long long)run->seed);
+    snprintf(where, sizeof where, "%s: [sweep] seed of realisation %d", st->path, run->realization);
+    rc = sf_config_set_value(out, "run.seed", seed, where, msg, msg_len);
+    if (rc)
+        return rc;
+    return sf_config_resolve(out, msg, msg_len);
+}
