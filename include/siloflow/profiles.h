@@ -87,6 +87,8 @@ int sf_profiles_bin_count(const sf_profiles *p);
 int sf_profiles_bin(const sf_profiles *p, int k, sf_profile_bin *out);
 /** Aperture width D, m. */
 double sf_profiles_aperture(const sf_profiles *p);
+/** Aperture width D in units of d. */
+double sf_profiles_aperture_d(const sf_profiles *p);
 
 /**
  * Fits both forms to the bins that have data (v: count > 0; phi: every bin once sampled).

@@ -259,6 +259,11 @@ double sf_profiles_aperture(const sf_profiles *p)
     return p != NULL ? p->x_right - p->x_left : 0.0;
 }
 
+double sf_profiles_aperture_d(const sf_profiles *p)
+{
+    return p != NULL ? (p->x_right - p->x_left) / p->d : 0.0;
+}
+
 int sf_profiles_bin(const sf_profiles *p, int k, sf_profile_bin *out)
 {
     if (p == NULL || out == NULL || k < 0 || k >= p->nb)
