@@ -70,9 +70,9 @@ static void test_equal_area_ratios(void **state)
 static void test_ordering_of_sizes(void **state)
 {
     (void)state;
-    /* For every n-gon: inradius-matched > side-matched (n >= 6 has side >= R) ... checked by
-     * the inequalities that must hold for all n: circumradius match is the smallest polygon,
-     * inradius match the largest, area and perimeter in between. */
+    /* Inequalities that hold for every n: the circumradius-matched polygon is inscribed in the
+     * disk and the inradius-matched one circumscribes it; at equal perimeter a polygon has
+     * less area than the disk (isoperimetric inequality), so the area-matched one is larger. */
     for (int n = 3; n <= 8; ++n) {
         sf_grain_geometry c, a, p, i;
         sf_grain_geometry_make(n, SF_MATCH_CIRCUMRADIUS, 1.0, &c);
