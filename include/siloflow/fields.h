@@ -31,10 +31,16 @@
 extern "C" {
 #endif
 
+/** Defaults of sf_fields_def (also the configuration's defaults). */
+#define SF_FIELDS_DEFAULT_CELL 1.0
+#define SF_FIELDS_DEFAULT_EVERY 10
+
 /** Sampling choices. Start from sf_default_fields_def(). */
 typedef struct sf_fields_def {
-    double cell; /**< side of the square cells, units of d, > 0 (1, as in the paper) */
-    int every;   /**< sf_fields_observe() samples one step in this many, >= 1 (10) */
+    double cell; /**< side of the square cells, units of d, > 0 (SF_FIELDS_DEFAULT_CELL: 1,
+                      as in the paper) */
+    int every;   /**< sf_fields_observe() samples one step in this many, >= 1
+                      (SF_FIELDS_DEFAULT_EVERY: 10) */
 } sf_fields_def;
 
 sf_fields_def sf_default_fields_def(void);

@@ -27,6 +27,10 @@
 extern "C" {
 #endif
 
+/** Defaults of sf_profiles_def (also the configuration's defaults). */
+#define SF_PROFILES_DEFAULT_STRIP 1.0
+#define SF_PROFILES_DEFAULT_BIN 0.5
+
 typedef struct sf_profiles_def {
     double strip; /**< height of the strip above the base, units of d, > 0 (1) */
     double bin;   /**< bin width across the aperture, units of d, > 0 (0.5) */

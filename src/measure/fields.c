@@ -26,7 +26,7 @@ sf_fields_def sf_default_fields_def(void)
     /* Sampling every 10 steps (0.25 sqrt(d/g) at the default time step): a grain near the
      * outlet moves a fraction of d between samples, so samples are nearly independent, and
      * the sampling stays a small part of the step cost (docs/outputs.md gives the figure). */
-    sf_fields_def def = {1.0, 10};
+    sf_fields_def def = {SF_FIELDS_DEFAULT_CELL, SF_FIELDS_DEFAULT_EVERY};
     return def;
 }
 

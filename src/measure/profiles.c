@@ -27,7 +27,7 @@ sf_profiles_def sf_default_profiles_def(void)
 {
     /* One grain diameter of strip keeps the grains that are about to leave, and half-d bins
      * give 2 D / d points across the outlet for the fits. */
-    sf_profiles_def def = {1.0, 0.5};
+    sf_profiles_def def = {SF_PROFILES_DEFAULT_STRIP, SF_PROFILES_DEFAULT_BIN};
     return def;
 }
 
