@@ -50,6 +50,14 @@ int sf_path_join(char *buf, size_t len, const char *dir, const char *name);
 
 /* ---- JSON ---------------------------------------------------------------------------------- */
 
+/**
+ * Adds a number to a JSON object with the shortest text that reads back to exactly v (cJSON's
+ * own printing keeps only 15 digits), or null when v is not finite. Returns the item or NULL.
+ */
+cJSON *sf_json_add_number(cJSON *object, const char *key, double v);
+/** The same number as a free-standing item (to replace or put in an array). */
+cJSON *sf_json_number(double v);
+
 /** Writes a JSON document atomically, indented, with a final newline. */
 int sf_json_write(const char *path, const cJSON *root, char *msg, size_t msg_len);
 

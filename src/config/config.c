@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "config_keys.h"
+#include "siloflow/flow_rate.h"
 #include "config_load.h"
 
 static const int shape_sides[] = {0, 3, 4, 5, 6, -1};
@@ -34,11 +35,10 @@ void sf_config_default(sf_config *c)
     c->engine = (int)c->silo.engine;
     c->size_match = (int)c->silo.size_match;
     c->gravity = -c->silo.world.gravity.y;
-    /* The paper lets the transient fade before measuring; 10 % to 70 % of the grains is well
-     * inside the steady part of a 2000-grain discharge that stops at 90 %. */
-    c->window_start = 0.1;
-    c->window_end = 0.7;
-    c->flow_batches = 10;
+    const sf_flow_def flow = sf_default_flow_def();
+    c->window_start = flow.window_start;
+    c->window_end = flow.window_end;
+    c->flow_batches = flow.batches;
     c->snapshots = true;
     c->snapshot_scale = 8.0;
     c->snapshot_speed_max = 0.0;

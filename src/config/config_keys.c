@@ -28,20 +28,20 @@ const char *const sf_config_sections[] = {"silo",   "grains",   "walls", "run",
 #define BOOL(s, n, field, h) {{s, n, SF_CONFIG_BOOL, "", 0, 1, false, false, NULL, h}, OFF(field)}
 
 const sf_key_entry sf_config_keys[] = {
+    NUM("silo", "d", "m", 0, 1e6, true, false, silo.d,
+        "reference disk diameter d, the unit of every length given in d"),
     NUM("silo", "width", "d", 0, 10000, true, false, silo.width, "inner width of the silo"),
     NUM("silo", "height", "d", 0, 1e6, true, false, silo.height,
         "height of the column the grains are placed in"),
     NUM("silo", "aperture", "d", 0, 10000, true, false, silo.aperture,
         "outlet width D, centred in the flat base; less than silo.width"),
 
-    INT("grains", "count", 1, 1000000, silo.grain_count, "number of grains, not reinjected"),
+    INT("grains", "count", 1, 10000000, silo.grain_count, "number of grains, not reinjected"),
     ENUM("grains", "shape", shape_names, shape, "grain shape; polygon takes grains.sides"),
     INT("grains", "sides", 0, SF_MAX_POLYGON_VERTICES, sides,
         "sides of a regular polygon (3..64) for shape = polygon; 0 = implied by the shape"),
     ENUM("grains", "size_match", match_names, size_match,
          "measure a polygon shares with the disk of diameter d (side: side = d)"),
-    NUM("grains", "diameter", "m", 0, 1e6, true, false, silo.d,
-        "reference disk diameter d, the unit of every length given in d"),
     NUM("grains", "density", "kg/m^2", 0, INF, true, false, silo.density, "material density rho"),
     NUM("grains", "friction", "", 0, 100, false, false, silo.friction,
         "grain-grain Coulomb friction coefficient mu"),
@@ -155,6 +155,11 @@ int sf_config_index(const char *dotted)
 
 void sf_config_format_double(double x, char *buf, size_t len)
 {
+    /* Whole numbers as people write them ("10000", not "1e+04"). */
+    if (x == floor(x) && fabs(x) < 1e15) {
+        snprintf(buf, len, "%.0f", x);
+        return;
+    }
     for (int prec = 1; prec <= 17; prec++) {
         snprintf(buf, len, "%.*g", prec, x);
         if (strtod(buf, NULL) == x)

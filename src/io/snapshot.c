@@ -209,7 +209,7 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
 
     /* Title. */
     cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-    cairo_set_font_size(cr, 12.0);
+    cairo_set_font_size(cr, 11.0);
     cairo_set_source_rgb(cr, 0, 0, 0);
     if (def.title) {
         cairo_move_to(cr, 4.0, 15.0);
@@ -217,7 +217,7 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
     }
     /* Colour bar: speed in m/s, 0 at the bottom. */
     const double bx = plot_w + 12.0, bw = 16.0;
-    const double bh = fmin(300.0, plot_h - 20.0 > 40.0 ? plot_h - 20.0 : 40.0);
+    const double bh = fmin(300.0, plot_h - 40.0 > 40.0 ? plot_h - 40.0 : 40.0);
     const double by = title_px + 10.0;
     for (int k = 0; k < (int)bh; k++) {
         double rgb[3];

@@ -1,0 +1,2 @@
+sf_test(test_config SOURCES test_config.c LIBS sf_config)
+target_compile_definitions(test_config PRIVATE SF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

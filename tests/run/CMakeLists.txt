@@ -1,0 +1,1 @@
+sf_test(test_run SOURCES test_run.c LIBS sf_run)

@@ -1,0 +1,457 @@
+/* One discharge end to end: outputs and their agreement, reproducibility, refusing to clobber,
+ * cancellation, clogging, observers and progress. Small silos, so each run takes well under a
+ * second. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include <dirent.h>
+#include <math.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "siloflow/run.h"
+
+static char msg[4096];
+
+#define assert_contains(hay, needle)                                                              \
+    do {                                                                                          \
+        if (!strstr((hay), (needle)))                                                             \
+            fail_msg("expected \"%s\" in:\n%s", (needle), (hay));                                 \
+    } while (0)
+
+static char *make_tmpdir(void)
+{
+    char buf[64] = "/tmp/sf_test_run_XXXXXX";
+    assert_non_null(mkdtemp(buf));
+    char *d = malloc(strlen(buf) + 1);
+    strcpy(d, buf);
+    return d;
+}
+
+static void remove_tree(const char *dir)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static char *read_file(const char *dir, const char *name, size_t *len)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *s = malloc((size_t)n + 1);
+    size_t got = fread(s, 1, (size_t)n, f);
+    fclose(f);
+    s[got] = '\0';
+    if (len)
+        *len = got;
+    return s;
+}
+
+static bool exists(const char *dir, const char *name)
+{
+    char path[512];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+/* A silo small enough for a fast test, wide open so that it never clogs (D = 8 d). */
+static void small_config(sf_config *c, const char *extra)
+{
+    sf_config_default(c);
+    const char *sets[] = {"grains.count=150", "silo.width=14", "silo.height=40",
+                          "silo.aperture=8", "output.snapshot_scale=4"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(c, sets[i], msg, sizeof msg), SF_OK);
+    if (extra)
+        assert_int_equal(sf_config_set(c, extra, msg, sizeof msg), SF_OK);
+    if (sf_config_resolve(c, msg, sizeof msg) != SF_OK)
+        fail_msg("%s", msg);
+}
+
+static int run_into(const sf_config *c, const char *dir, bool force, sf_run_result *res)
+{
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = dir;
+    o.force = force;
+    return sf_run(c, &o, res, msg, sizeof msg);
+}
+
+static int count_lines(const char *s)
+{
+    int n = 0;
+    for (; *s; s++)
+        n += *s == '\n';
+    return n;
+}
+
+static void test_outputs_agree(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    char dir[256];
+    snprintf(dir, sizeof dir, "%s/nested/out", base); /* parents are created */
+    sf_config c;
+    small_config(&c, NULL);
+    sf_run_result r;
+    int rc = run_into(&c, dir, false, &r);
+    if (rc != SF_OK)
+        fail_msg("%s", msg);
+    assert_int_equal(r.end, SF_END_COMPLETED);
+    assert_int_equal(r.grains_exited, 135); /* ceil(0.9 * 150) */
+    assert_int_equal(r.escaped, 0);
+    for (int i = 0; sf_run_output_files[i]; i++)
+        assert_true(exists(dir, sf_run_output_files[i]));
+    /* no temporary files left behind */
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    while ((e = readdir(d)) != NULL)
+        if (e->d_name[0] == '.' && strcmp(e->d_name, ".") && strcmp(e->d_name, ".."))
+            fail_msg("left behind: %s", e->d_name);
+    closedir(d);
+
+    char *csv = read_file(dir, "exits.csv", NULL);
+    assert_int_equal(strncmp(csv, "grain,t,x,vx,vy,omega,mass\n", 27), 0);
+    assert_int_equal(count_lines(csv), 1 + r.grains_exited);
+    /* every row: 7 fields, each grain once, times in order, centre inside the outlet */
+    bool seen[150] = {false};
+    double t_prev = -1.0;
+    const char *p = strchr(csv, '\n') + 1;
+    while (*p) {
+        int g;
+        double t, x, vx, vy, w, m;
+        assert_int_equal(sscanf(p, "%d,%lf,%lf,%lf,%lf,%lf,%lf", &g, &t, &x, &vx, &vy, &w, &m), 7);
+        int commas = 0;
+        for (const char *q = p; *q && *q != '\n'; q++)
+            commas += *q == ',';
+        assert_int_equal(commas, 6);
+        assert_true(g >= 0 && g < 150 && !seen[g]);
+        seen[g] = true;
+        assert_true(t >= t_prev);
+        t_prev = t;
+        assert_true(fabs(x) <= 4.0);
+        assert_true(vy < 0.0);
+        assert_true(fabs(m - 0.01 * M_PI / 4.0) < 1e-12);
+        p = strchr(p, '\n') + 1;
+    }
+    free(csv);
+
+    char *js = read_file(dir, "summary.json", NULL);
+    cJSON *s = cJSON_Parse(js);
+    assert_non_null(s);
+    assert_string_equal(cJSON_GetObjectItem(s, "status")->valuestring, "completed");
+    assert_int_equal(cJSON_GetObjectItem(s, "grains_exited")->valueint, r.grains_exited);
+    assert_int_equal(cJSON_GetObjectItem(s, "seed")->valueint, 1);
+    assert_int_equal(cJSON_GetObjectItem(s, "escaped")->valueint, 0);
+    assert_string_equal(cJSON_GetObjectItem(s, "version")->valuestring, sf_version());
+    assert_string_equal(cJSON_GetObjectItem(s, "engine")->valuestring, "native");
+    assert_true(cJSON_GetObjectItem(s, "steps")->valuedouble == (double)r.steps);
+    assert_true(cJSON_GetObjectItem(s, "wall_seconds")->valuedouble > 0.0);
+    cJSON *flow = cJSON_GetObjectItem(s, "flow");
+    assert_true(r.flow.valid);
+    assert_true(cJSON_GetObjectItem(flow, "mass_rate")->valuedouble == r.flow.mass_rate);
+    assert_true(r.flow.mass_rate_stderr > 0.0 && r.flow.mass_rate_stderr < r.flow.mass_rate);
+    /* Q = m Q_p for monosized grains; Q* = Q / (rho g^1/2 d^3/2) */
+    assert_true(fabs(r.flow.mass_rate - 0.01 * M_PI / 4.0 * r.flow.particle_rate) <
+                1e-9 * r.flow.mass_rate);
+    assert_true(fabs(r.flow.mass_rate_dimensionless - r.flow.mass_rate / (0.01 * sqrt(9.81))) <
+                1e-9 * r.flow.mass_rate_dimensionless);
+    cJSON *win = cJSON_GetObjectItem(flow, "window");
+    assert_int_equal(cJSON_GetObjectItem(win, "rank_start")->valueint, 15);  /* 10 % of 150 */
+    assert_int_equal(cJSON_GetObjectItem(win, "rank_end")->valueint, 105);   /* 70 % of 150 */
+    assert_true(cJSON_GetObjectItem(win, "t1")->valuedouble > cJSON_GetObjectItem(win, "t0")->valuedouble);
+    assert_non_null(cJSON_GetObjectItem(flow, "method"));
+    cJSON *conf = cJSON_GetObjectItem(s, "config");
+    assert_int_equal(cJSON_GetObjectItem(cJSON_GetObjectItem(conf, "grains"), "count")->valueint, 150);
+    assert_true(cJSON_GetObjectItem(cJSON_GetObjectItem(conf, "silo"), "aperture")->valuedouble == 8.0);
+    /* every key of the configuration is in the summary */
+    for (int i = 0; i < sf_config_key_count(); i++) {
+        const sf_config_key *k = sf_config_key_at(i);
+        assert_non_null(cJSON_GetObjectItem(cJSON_GetObjectItem(conf, k->section), k->name));
+    }
+    cJSON *settle = cJSON_GetObjectItem(s, "settle");
+    assert_true(cJSON_GetObjectItem(settle, "open_time")->valuedouble == r.open_time);
+    cJSON_Delete(s);
+    free(js);
+    remove_tree(base);
+    free(base);
+}
+
+static void test_same_seed_same_exits(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    char a[256], b[256], other[256];
+    snprintf(a, sizeof a, "%s/a", base);
+    snprintf(b, sizeof b, "%s/b", base);
+    snprintf(other, sizeof other, "%s/other", base);
+    sf_config c, c2;
+    small_config(&c, "run.seed=42");
+    small_config(&c2, "run.seed=43");
+    sf_run_result ra, rb, ro;
+    assert_int_equal(run_into(&c, a, false, &ra), SF_OK);
+    assert_int_equal(run_into(&c, b, false, &rb), SF_OK); /* a second run in the same process */
+    assert_int_equal(run_into(&c2, other, false, &ro), SF_OK);
+    size_t na, nb, no;
+    char *ea = read_file(a, "exits.csv", &na);
+    char *eb = read_file(b, "exits.csv", &nb);
+    char *eo = read_file(other, "exits.csv", &no);
+    assert_true(na == nb && memcmp(ea, eb, na) == 0);
+    assert_true(na != no || memcmp(ea, eo, na) != 0);
+    assert_int_equal(ra.steps, rb.steps);
+    assert_true(ra.flow.mass_rate == rb.flow.mass_rate);
+    char *sa = read_file(a, "summary.json", NULL);
+    assert_contains(sa, "\"seed\":\t42");
+    free(sa);
+    free(ea);
+    free(eb);
+    free(eo);
+    remove_tree(base);
+    free(base);
+}
+
+static void test_refuses_to_clobber(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    sf_config c;
+    small_config(&c, NULL);
+    assert_int_equal(run_into(&c, dir, false, NULL), SF_OK);
+    char *before = read_file(dir, "summary.json", NULL);
+    sf_config c2;
+    small_config(&c2, "run.seed=7");
+    assert_int_equal(run_into(&c2, dir, false, NULL), SF_ERR_INVALID);
+    assert_contains(msg, "already holds a result");
+    assert_contains(msg, "--force");
+    char *after = read_file(dir, "summary.json", NULL);
+    assert_string_equal(before, after);
+    free(after);
+    assert_int_equal(run_into(&c2, dir, true, NULL), SF_OK);
+    after = read_file(dir, "summary.json", NULL);
+    assert_contains(after, "\"seed\":\t7");
+    free(before);
+    free(after);
+    remove_tree(dir);
+    free(dir);
+}
+
+static void test_bad_input_writes_nothing(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    char dir[256];
+    snprintf(dir, sizeof dir, "%s/never", base);
+    sf_config c;
+    small_config(&c, NULL);
+    assert_int_equal(sf_config_set(&c, "silo.aperture=3", msg, sizeof msg), SF_OK);
+    /* changed since resolved: refused */
+    assert_int_equal(run_into(&c, dir, false, NULL), SF_ERR_INVALID);
+    assert_contains(msg, "not resolved");
+    assert_false(exists(base, "never"));
+    /* an output path that is a file */
+    char file[256];
+    snprintf(file, sizeof file, "%s/plain", base);
+    FILE *f = fopen(file, "w");
+    fclose(f);
+    small_config(&c, NULL);
+    assert_int_equal(run_into(&c, file, false, NULL), SF_ERR_INVALID);
+    assert_contains(msg, "not a folder");
+    remove_tree(base);
+    free(base);
+}
+
+typedef struct cancel_probe {
+    atomic_int *flag;
+    int calls;
+    int last_out;
+    bool monotonic;
+    bool saw_discharge;
+} cancel_probe;
+
+static void stop_when_flowing(const sf_run_progress *p, void *user)
+{
+    cancel_probe *cp = user;
+    cp->calls++;
+    if (p->grains_out < cp->last_out)
+        cp->monotonic = false;
+    cp->last_out = p->grains_out;
+    if (p->phase == SF_PHASE_DISCHARGE)
+        cp->saw_discharge = true;
+    if (cp->flag && p->grains_out >= 20)
+        atomic_store(cp->flag, 1);
+}
+
+static void test_cancel_leaves_no_summary(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    sf_config c;
+    small_config(&c, NULL);
+    atomic_int flag = 0;
+    cancel_probe cp = {&flag, 0, 0, true, false};
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = dir;
+    o.cancel = &flag;
+    o.progress = stop_when_flowing;
+    o.progress_user = &cp;
+    o.progress_interval = 0.0; /* every step */
+    sf_run_result r;
+    assert_int_equal(sf_run(&c, &o, &r, msg, sizeof msg), SF_ERR_INTERRUPTED);
+    assert_contains(msg, "interrupted");
+    assert_false(exists(dir, "summary.json"));
+    assert_false(exists(dir, "exits.csv"));
+    assert_true(r.grains_exited >= 20 && r.grains_exited < 135);
+    assert_true(cp.monotonic && cp.saw_discharge);
+    /* the folder can be used again without force: it holds no result */
+    assert_int_equal(run_into(&c, dir, false, NULL), SF_OK);
+    remove_tree(dir);
+    free(dir);
+}
+
+static void test_narrow_outlet_clogs(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    sf_config c;
+    sf_config_default(&c);
+    const char *sets[] = {"grains.count=120", "silo.width=10", "silo.height=40",
+                          "silo.aperture=0.8", "protocol.clog_timeout=0.5",
+                          "output.snapshot_scale=4"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(&c, sets[i], msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    sf_run_result r;
+    int rc = run_into(&c, dir, false, &r);
+    if (rc != SF_OK)
+        fail_msg("%s", msg);
+    assert_int_equal(r.end, SF_END_CLOGGED);
+    assert_int_equal(r.grains_exited, 0);
+    assert_false(r.flow.valid);
+    char *js = read_file(dir, "summary.json", NULL);
+    cJSON *s = cJSON_Parse(js);
+    assert_string_equal(cJSON_GetObjectItem(s, "status")->valuestring, "clogged");
+    cJSON *flow = cJSON_GetObjectItem(s, "flow");
+    assert_true(cJSON_IsNull(cJSON_GetObjectItem(flow, "mass_rate")));
+    assert_string_equal(cJSON_GetObjectItem(flow, "status")->valuestring, "too_few_exits");
+    /* both pictures exist even though the window was never reached */
+    assert_true(exists(dir, "snapshot_mid.png"));
+    assert_string_equal(cJSON_GetObjectItem(s, "snapshot_mid")->valuestring, "end of run");
+    cJSON_Delete(s);
+    free(js);
+    remove_tree(dir);
+    free(dir);
+}
+
+/* An observer sees every step, finishes before the summary and can add to it. */
+typedef struct counter {
+    long steps;
+    int begun, opened;
+} counter;
+
+static counter g_seen; /* test-only: where the observer reports what it saw */
+
+static int obs_begin(void *user, const sf_run_context *ctx, char *m, size_t len)
+{
+    (void)m;
+    (void)len;
+    counter *k = user;
+    k->begun++;
+    assert_non_null(ctx->silo);
+    return SF_OK;
+}
+
+static int obs_step(void *user, const sf_run_context *ctx, char *m, size_t len)
+{
+    (void)m;
+    (void)len;
+    counter *k = user;
+    k->steps++;
+    k->opened += ctx->just_opened;
+    return SF_OK;
+}
+
+static int obs_finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m, size_t len)
+{
+    (void)m;
+    (void)len;
+    counter *k = user;
+    assert_int_equal(k->steps, sf_silo_steps(ctx->silo));
+    cJSON_AddNumberToObject(summary, "observed_steps", (double)k->steps);
+    return SF_OK;
+}
+
+static void obs_destroy(void *user)
+{
+    g_seen = *(counter *)user;
+    free(user);
+}
+
+static int make_counter(const sf_config *cfg, sf_run_observer *out, char *m, size_t len)
+{
+    (void)cfg;
+    (void)m;
+    (void)len;
+    memset(out, 0, sizeof *out);
+    out->name = "counter";
+    out->user = calloc(1, sizeof(counter));
+    out->begin = obs_begin;
+    out->step = obs_step;
+    out->finish = obs_finish;
+    out->destroy = obs_destroy;
+    return out->user ? SF_OK : SF_ERR_NOMEM;
+}
+
+static void test_observer_hook(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    sf_config c;
+    small_config(&c, "output.snapshots=false");
+    const sf_run_observer_factory extra[] = {make_counter};
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = dir;
+    o.observers = extra;
+    o.observer_count = 1;
+    sf_run_result r;
+    memset(&g_seen, 0, sizeof g_seen);
+    assert_int_equal(sf_run(&c, &o, &r, msg, sizeof msg), SF_OK);
+    assert_int_equal(g_seen.begun, 1);
+    assert_int_equal(g_seen.opened, 1);
+    assert_int_equal(g_seen.steps, r.steps);
+    char *js = read_file(dir, "summary.json", NULL);
+    cJSON *s = cJSON_Parse(js);
+    assert_true(cJSON_GetObjectItem(s, "observed_steps")->valuedouble == (double)r.steps);
+    cJSON_Delete(s);
+    free(js);
+    assert_false(exists(dir, "snapshot_open.png"));
+    remove_tree(dir);
+    free(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_outputs_agree),
+        cmocka_unit_test(test_same_seed_same_exits),
+        cmocka_unit_test(test_refuses_to_clobber),
+        cmocka_unit_test(test_bad_input_writes_nothing),
+        cmocka_unit_test(test_cancel_leaves_no_summary),
+        cmocka_unit_test(test_narrow_outlet_clogs),
+        cmocka_unit_test(test_observer_hook),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
