@@ -66,6 +66,7 @@ add_subdirectory(src/measure)   # sf_measure: flow rate, fields, profiles (obser
 add_subdirectory(src/io)        # sf_io: atomic files, JSON, CSV, snapshots, plots
 add_subdirectory(src/config)    # sf_config: INI configuration
 add_subdirectory(src/run)       # sf_run: one discharge from a configuration to its output folder
+add_subdirectory(src/study)     # sf_study: sweeps of many runs, tables, Slurm job arrays
 add_subdirectory(src/cli)       # siloflow: the command-line program
 add_subdirectory(bench)         # siloflow-bench
 

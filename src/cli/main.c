@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cmd_study.h"
 #include "siloflow/run.h"
 
 static void help_help(FILE *out);
@@ -12,6 +13,10 @@ static int help_main(int argc, char **argv);
 static const sf_command commands[] = {
     {"run", "one discharge of a silo, from a configuration to an output folder", sf_cmd_run,
      sf_cmd_run_help},
+    {"sweep", "a study: many runs in parallel, resumable, or as a Slurm job array", sf_cmd_sweep,
+     sf_cmd_sweep_help},
+    {"table", "rebuild a sweep's table.csv from its runs", sf_cmd_table, sf_cmd_table_help},
+    {"fit", "Beverloo fits of each series of a table.csv", sf_cmd_fit, sf_cmd_fit_help},
     {"help", "help on the program or on one command", help_main, help_help},
 };
 static const int command_count = (int)(sizeof commands / sizeof commands[0]);

@@ -294,13 +294,13 @@ sf_body_def sf_default_body_def(void)
 
 sf_world_def sf_default_world_def(void)
 {
-    /* Initial values; docs/model.md records the measurements behind the final choice. */
+    /* Chosen by measurement on the standard silo scene: docs/engine.md gives the figures. */
     sf_world_def d;
     memset(&d, 0, sizeof d);
     d.gravity = (sf_vec2){0.0, -9.81};
     d.substeps = 4;
     d.relax_iterations = 1;
-    d.contact_hz = 60.0;
+    d.contact_hz = 120.0;
     d.contact_damping = 10.0;
     d.max_push_speed = 3.0;
     d.restitution_threshold = 1.0;

@@ -1,11 +1,11 @@
 /*
  * Broad phase of the native engine: a uniform cell grid rebuilt every step.
  *
- * Every body is entered in each cell its bounding box touches (counting sort, so cells list their
- * bodies in index order). A pair whose boxes overlap is reported only by the cell that contains
- * the lower-left corner of the boxes' intersection, so each pair is seen exactly once and the
- * order of pairs depends only on positions and indices. Grains of one size touch at most four
- * cells; walls span many cells but are few. The cost is O(N) for grains of one size.
+ * Grains whose bounding box fits in a cell are binned by their centre (counting sort, so a cell
+ * lists its grains in index order) and tested against their own cell and the forward half of the
+ * neighbouring cells, so each pair is seen once and the order of pairs depends only on positions
+ * and indices: O(N) for grains of one size. Walls and unusually fast grains are "large" and test
+ * the grains of every cell their box can reach.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -27,6 +27,21 @@ static int grow_int(int **p, int *cap, int need)
     return SF_OK;
 }
 
+static int grow_dbl(double **p, int *cap, int need)
+{
+    if (need <= *cap)
+        return SF_OK;
+    int c = *cap ? *cap : 4096;
+    while (c < need)
+        c *= 2;
+    double *q = realloc(*p, sizeof *q * (size_t)c);
+    if (!q)
+        return SF_ERR_NOMEM;
+    *p = q;
+    *cap = c;
+    return SF_OK;
+}
+
 static inline int cell_of(double x, double lo, double inv_c, int n)
 {
     /* Truncation is floor here because negative values are clamped first. */
@@ -38,96 +53,164 @@ static inline int cell_of(double x, double lo, double inv_c, int n)
     return (int)f;
 }
 
+static inline int overlap(const double *p, const double *q)
+{
+    /* One branch instead of four: the outcome is close to random in a dense pile. */
+    return (p[0] <= q[2]) & (q[0] <= p[2]) & (p[1] <= q[3]) & (q[1] <= p[3]);
+}
+
+static inline int pair(nv_world *w, int i, int j)
+{
+    return i < j ? nv_collide_pair(w, i, j) : nv_collide_pair(w, j, i);
+}
+
 int nv_find_pairs(nv_world *w)
 {
     const int n = w->n;
     const double *box = w->box;
-    double lox = INFINITY, loy = INFINITY, hix = -INFINITY, hiy = -INFINITY, ext = 0.0;
-    int ndyn = 0;
+    nv_grid *g = &w->grid;
+    double rmax = 0.0, ext = 0.0;
     for (int i = 0; i < n; ++i) {
         if (w->is_static[i])
             continue;
         const double *b = box + 4 * i;
-        lox = fmin(lox, b[0]);
-        loy = fmin(loy, b[1]);
-        hix = fmax(hix, b[2]);
-        hiy = fmax(hiy, b[3]);
-        ext = fmax(ext, 2.0 * w->radius[i]);
-        ndyn++;
+        rmax = w->radius[i] > rmax ? w->radius[i] : rmax;
+        const double e = b[2] - b[0] > b[3] - b[1] ? b[2] - b[0] : b[3] - b[1];
+        ext = e > ext ? e : ext;
     }
-    if (ndyn == 0)
-        return SF_OK;
-    /* Cells of one grain's reach: its diameter, skin and speculative gap, not its speed. */
-    double c = w->def.cell_size > 0.0
-                   ? w->def.cell_size
-                   : ext + 2.0 * w->def.polygon_radius + w->def.speculative_distance;
-    /* A stray grain far from the rest must not make the grid huge: coarsen it instead. */
-    const double limit = 4.0 * ndyn + 256.0;
-    const double cells = (floor((hix - lox) / c) + 1.0) * (floor((hiy - loy) / c) + 1.0);
-    if (cells > limit)
-        c *= sqrt(cells / limit) * 1.01;
-    const int nx = (int)floor((hix - lox) / c) + 1, ny = (int)floor((hiy - loy) / c) + 1;
-    const int ncell = nx * ny;
-    const double inv_c = 1.0 / c;
-    nv_grid *g = &w->grid;
-    if (grow_int(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK)
+    /*
+     * Cells a little larger than one grain's reach (diameter, skin, speculative gap) leave room
+     * for the distance it moves in a step; when grains move faster (a column falling) the cells
+     * grow with their boxes, up to twice that size. Bodies whose box is larger than a cell (walls,
+     * the odd very fast grain) are "large".
+     */
+    double c = w->def.cell_size;
+    if (!(c > 0.0)) {
+        c = 2.5 * rmax + 2.0 * w->def.polygon_radius + w->def.speculative_distance;
+        c = ext > 2.0 * c ? 2.0 * c : (ext > c ? ext : c);
+    }
+    const double half = 0.5 * c;
+    if (grow_int(&g->big, &g->cap_big, n) != SF_OK || grow_int(&g->small, &g->cap_small, n) != SF_OK)
         return SF_ERR_NOMEM;
-    if (grow_int(&g->fill, &g->cap_fill, ncell + 1) != SF_OK)
-        return SF_ERR_NOMEM;
-    int *start = g->cell_start, *fill = g->fill;
-    for (int k = 0; k <= ncell; ++k)
-        start[k] = 0;
-    /* Count entries (start[k + 1] counts cell k), skipping static bodies away from all grains. */
-    int total = 0;
+    int nbig = 0, nsmall = 0;
+    double lox = INFINITY, loy = INFINITY, hix = -INFINITY, hiy = -INFINITY;
     for (int i = 0; i < n; ++i) {
         const double *b = box + 4 * i;
-        if (b[2] < lox || b[0] > hix || b[3] < loy || b[1] > hiy)
+        if (w->is_static[i] || b[2] - b[0] > c || b[3] - b[1] > c) {
+            g->big[nbig++] = i;
             continue;
-        const int x0 = cell_of(b[0], lox, inv_c, nx), x1 = cell_of(b[2], lox, inv_c, nx);
-        const int y0 = cell_of(b[1], loy, inv_c, ny), y1 = cell_of(b[3], loy, inv_c, ny);
-        for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x)
-                start[y * nx + x + 1]++;
-        total += (x1 - x0 + 1) * (y1 - y0 + 1);
+        }
+        g->small[nsmall++] = i;
+        const double x = w->px[i], y = w->py[i];
+        lox = x < lox ? x : lox;
+        loy = y < loy ? y : loy;
+        hix = x > hix ? x : hix;
+        hiy = y > hiy ? y : hiy;
     }
-    if (grow_int(&g->entries, &g->cap_entries, total) != SF_OK)
+    int nx = 1, ny = 1;
+    double inv_c = 1.0 / c;
+    if (nsmall > 0) {
+        /* A stray grain far from the rest must not make the grid huge: coarsen it instead. */
+        const double limit = 2.0 * nsmall + 256.0;
+        const double cells = (floor((hix - lox) * inv_c) + 1.0) * (floor((hiy - loy) * inv_c) + 1.0);
+        if (cells > limit) {
+            c *= sqrt(cells / limit) * 1.01;
+            inv_c = 1.0 / c;
+        }
+        nx = (int)floor((hix - lox) * inv_c) + 1;
+        ny = (int)floor((hiy - loy) * inv_c) + 1;
+    }
+    const int ncell = nx * ny;
+    if (grow_int(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
+        grow_int(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||
+        grow_int(&g->entries, &g->cap_entries, nsmall) != SF_OK ||
+        grow_int(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK)
         return SF_ERR_NOMEM;
+    int *start = g->cell_start, *fill = g->fill, *e = g->entries, *home = g->cell_of_small;
+    for (int k = 0; k <= ncell; ++k)
+        start[k] = 0;
+    for (int s = 0; s < nsmall; ++s) {
+        const int i = g->small[s];
+        home[s] = cell_of(w->py[i], loy, inv_c, ny) * nx + cell_of(w->px[i], lox, inv_c, nx);
+        start[home[s] + 1]++;
+    }
     for (int k = 0; k < ncell; ++k) {
         start[k + 1] += start[k];
         fill[k] = start[k];
     }
-    int *e = g->entries;
-    for (int i = 0; i < n; ++i) {
-        const double *b = box + 4 * i;
-        if (b[2] < lox || b[0] > hix || b[3] < loy || b[1] > hiy)
-            continue;
-        const int x0 = cell_of(b[0], lox, inv_c, nx), x1 = cell_of(b[2], lox, inv_c, nx);
-        const int y0 = cell_of(b[1], loy, inv_c, ny), y1 = cell_of(b[3], loy, inv_c, ny);
-        for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x)
-                e[fill[y * nx + x]++] = i;
+    /* Boxes copied in cell order, so that the pair loops below read memory in sequence. */
+    if (grow_dbl(&g->sbox, &g->cap_sbox, 4 * nsmall) != SF_OK)
+        return SF_ERR_NOMEM;
+    double *sb = g->sbox;
+    for (int s = 0; s < nsmall; ++s) {
+        const int p = fill[home[s]]++, i = g->small[s];
+        e[p] = i;
+        for (int k = 0; k < 4; ++k)
+            sb[4 * p + k] = box[4 * i + k];
     }
-    const uint8_t *st = w->is_static;
+
+    /* Grains against grains: own cell, then the forward half of the neighbours. */
+    static const int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
     for (int cy = 0; cy < ny; ++cy) {
         for (int cx = 0; cx < nx; ++cx) {
             const int k = cy * nx + cx, s0 = start[k], s1 = start[k + 1];
-            for (int p = s0; p < s1; ++p) {
-                const int i = e[p];
-                const double *bi = box + 4 * i;
-                for (int q = p + 1; q < s1; ++q) {
-                    const int j = e[q];
-                    if (st[i] && st[j])
-                        continue;
-                    const double *bj = box + 4 * j;
-                    if (bi[0] > bj[2] || bj[0] > bi[2] || bi[1] > bj[3] || bj[1] > bi[3])
-                        continue;
-                    if (cell_of(fmax(bi[0], bj[0]), lox, inv_c, nx) != cx ||
-                        cell_of(fmax(bi[1], bj[1]), loy, inv_c, ny) != cy)
-                        continue;
-                    const int rc = nv_collide_pair(w, i, j);
-                    if (rc != SF_OK)
-                        return rc;
+            if (s0 == s1)
+                continue;
+            for (int p = s0; p < s1; ++p)
+                for (int q = p + 1; q < s1; ++q)
+                    if (overlap(sb + 4 * p, sb + 4 * q)) {
+                        const int rc = nv_collide_pair(w, e[p], e[q]);
+                        if (rc != SF_OK)
+                            return rc;
+                    }
+            for (int d = 0; d < 4; ++d) {
+                const int x = cx + off[d][0], y = cy + off[d][1];
+                if (x < 0 || x >= nx || y >= ny)
+                    continue;
+                const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
+                for (int p = s0; p < s1; ++p)
+                    for (int q = t0; q < t1; ++q)
+                        if (overlap(sb + 4 * p, sb + 4 * q)) {
+                            const int rc = pair(w, e[p], e[q]);
+                            if (rc != SF_OK)
+                                return rc;
+                        }
+            }
+        }
+    }
+    /* Large bodies against the grains in the cells their box can reach. */
+    for (int t = 0; t < nbig; ++t) {
+        const int i = g->big[t];
+        const double *bi = box + 4 * i;
+        if (nsmall == 0 || bi[2] + half < lox || bi[0] - half > lox + nx * c ||
+            bi[3] + half < loy || bi[1] - half > loy + ny * c)
+            continue;
+        const int x0 = cell_of(bi[0] - half, lox, inv_c, nx), x1 = cell_of(bi[2] + half, lox, inv_c, nx);
+        const int y0 = cell_of(bi[1] - half, loy, inv_c, ny), y1 = cell_of(bi[3] + half, loy, inv_c, ny);
+        for (int y = y0; y <= y1; ++y) {
+            for (int x = x0; x <= x1; ++x) {
+                const int kk = y * nx + x;
+                for (int q = start[kk]; q < start[kk + 1]; ++q) {
+                    if (overlap(bi, sb + 4 * q)) {
+                        const int rc = pair(w, i, e[q]);
+                        if (rc != SF_OK)
+                            return rc;
+                    }
                 }
+            }
+        }
+    }
+    /* Large bodies among themselves (few: walls and the odd fast grain). */
+    for (int t = 0; t < nbig; ++t) {
+        const int i = g->big[t];
+        for (int u = t + 1; u < nbig; ++u) {
+            const int j = g->big[u];
+            if (w->is_static[i] && w->is_static[j])
+                continue;
+            if (overlap(box + 4 * i, box + 4 * j)) {
+                const int rc = nv_collide_pair(w, i, j);
+                if (rc != SF_OK)
+                    return rc;
             }
         }
     }

@@ -56,11 +56,17 @@ static const nv_contact *find_prev(const nv_world *w, int a, int b)
 
 int nv_collide_pair(nv_world *w, int a, int b)
 {
+    const double keep = w->margin[a] + w->margin[b];
+    /* Bounding circles first: most candidate pairs of a dense pile end here. */
+    const double dx = w->px[b] - w->px[a], dy = w->py[b] - w->py[a];
+    const double reach = w->radius[a] + w->radius[b] + 2.0 * w->def.polygon_radius + keep;
+    if (dx * dx + dy * dy > reach * reach && !w->is_static[a] && !w->is_static[b])
+        return SF_OK;
     nv_shape sa, sb;
     nv_body_shape(w, a, &sa);
     nv_body_shape(w, b, &sb);
     nv_manifold m;
-    nv_collide(&sa, &sb, w->margin[a] + w->margin[b], &m);
+    nv_collide(&sa, &sb, keep, &m);
     if (m.count == 0)
         return SF_OK;
     if (w->ncontacts == w->cap_contacts) {

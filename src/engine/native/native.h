@@ -66,10 +66,14 @@ typedef struct nv_extra {
 
 /* The broad-phase grid's buffers, reused from step to step. */
 typedef struct nv_grid {
-    int cap_cells, cap_entries, cap_fill;
+    int cap_cells, cap_entries, cap_fill, cap_big, cap_small, cap_cell_of_small;
     int *cell_start; /* cap_cells + 1 */
-    int *entries;    /* body indices, cell by cell */
+    int *entries;    /* indices of the grains binned by cell, cell by cell */
     int *fill;       /* per-cell fill cursor */
+    int *big, *small; /* bodies too large for a cell, and the others */
+    int *cell_of_small;
+    double *sbox; /* boxes of the binned grains in cell order */
+    int cap_sbox;
 } nv_grid;
 
 typedef struct nv_world {

@@ -1,0 +1,418 @@
+/* The sweep runner with a stand-in discharge: skipping, failures, locks, refusals, the table,
+ * and a sweep killed mid-way then resumed. */
+#include <fcntl.h>
+#include <math.h>
+#include <setjmp.h>
+#include <signal.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+#include <cmocka.h>
+
+#include "siloflow/engine.h"
+#include "siloflow/io.h"
+#include "siloflow/study.h"
+
+static const char *const study_text = "[silo]\nwidth = 10\naperture = 3, 4, 5\n"
+                                      "[grains]\ncount = 50\n"
+                                      "[sweep]\nrealizations = 4\nbase_seed = 5\n";
+
+/* Deterministic stand-in results of a run. */
+static double fake_rate(const sf_config *c)
+{
+    return c->silo.aperture + (double)(c->silo.seed >> 11) * 0x1.0p-53;
+}
+static int fake_clogs(const sf_config *c) { return c->silo.aperture == 3.0 && c->silo.seed % 2 == 0; }
+static int fake_fails(const sf_config *c)
+{
+    return c->silo.aperture == 5.0 && c->silo.seed == sf_study_seed(5, 1);
+}
+
+typedef struct fake_opts {
+    const char *log;  /* every call appends a line here */
+    double sleep_s;   /* per run */
+} fake_opts;
+
+static int fake_run(const sf_config *c, const char *dir, char *msg, size_t msg_len, void *user)
+{
+    const fake_opts *fo = user;
+    if (fo && fo->log) {
+        FILE *f = fopen(fo->log, "a");
+        if (f) {
+            fprintf(f, "%s\n", dir);
+            fclose(f);
+        }
+    }
+    if (fo && fo->sleep_s > 0) {
+        struct timespec ts = {0, (long)(fo->sleep_s * 1e9)};
+        nanosleep(&ts, NULL);
+    }
+    if (fake_fails(c)) {
+        snprintf(msg, msg_len, "disk full (test)");
+        return SF_ERR_IO;
+    }
+    cJSON *root = cJSON_CreateObject();
+    cJSON_AddStringToObject(root, "status", fake_clogs(c) ? "clogged" : "completed");
+    cJSON *flow = cJSON_AddObjectToObject(root, "flow");
+    double q = fake_rate(c);
+    cJSON_AddNumberToObject(flow, "mass_rate", q);
+    cJSON_AddNumberToObject(flow, "particle_rate", 10.0 * q);
+    cJSON_AddNumberToObject(flow, "mass_rate_dimensionless", 100.0 * q);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    int rc = sf_json_write(path, root, msg, msg_len);
+    cJSON_Delete(root);
+    return rc;
+}
+
+static char *make_dir(void)
+{
+    char tmpl[] = "/tmp/siloflow-test-sweep-XXXXXX";
+    char *d = mkdtemp(tmpl);
+    assert_non_null(d);
+    return strdup(d);
+}
+
+static void remove_dir(char *d)
+{
+    char cmd[4200];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", d);
+    assert_int_equal(system(cmd), 0);
+    free(d);
+}
+
+static int count_lines(const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (!f)
+        return 0;
+    int n = 0, ch;
+    while ((ch = fgetc(f)) != EOF)
+        n += ch == '\n';
+    fclose(f);
+    return n;
+}
+
+static char *read_all(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    static const size_t cap = 1 << 20;
+    char *buf = calloc(cap, 1);
+    size_t n = fread(buf, 1, cap - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+static sf_study *load(const char *text)
+{
+    sf_study *st = NULL;
+    char msg[4096];
+    int rc = sf_study_load_string(text, "s.ini", &st, msg, sizeof msg);
+    if (rc)
+        print_error("%s\n", msg);
+    assert_int_equal(rc, SF_OK);
+    return st;
+}
+
+static sf_sweep_options options(fake_opts *fo, int jobs)
+{
+    sf_sweep_options o = sf_default_sweep_options();
+    o.jobs = jobs;
+    o.run = fake_run;
+    o.run_user = fo;
+    return o;
+}
+
+static void test_failure_skip_and_table(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    char log[4200];
+    snprintf(log, sizeof log, "%s/calls.log", dir);
+    fake_opts fo = {log, 0.0};
+    sf_study *st = load(study_text);
+    sf_sweep_options o = options(&fo, 2);
+    sf_sweep_progress p;
+    char msg[4096];
+
+    /* One run fails; the other eleven still run. */
+    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "1 of 12 run(s) failed"));
+    assert_int_equal(p.total, 12);
+    assert_int_equal(p.ran, 11);
+    assert_int_equal(p.failed, 1);
+    assert_int_equal(p.skipped, 0);
+    assert_int_equal(p.done, 12);
+    assert_int_equal(count_lines(log), 12);
+    char path[4400];
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D5_r001/error.txt", dir);
+    char *err = read_all(path);
+    assert_non_null(err);
+    assert_non_null(strstr(err, "disk full (test)"));
+    free(err);
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D5_r001/summary.json", dir);
+    assert_int_not_equal(access(path, F_OK), 0);
+
+    /* Expected clogs: realisations of D = 3 with an even seed. */
+    int clog3 = 0;
+    for (int r = 0; r < 4; r++)
+        clog3 += sf_study_seed(5, r) % 2 == 0;
+    assert_int_equal(p.clogged, clog3);
+
+    /* The table: means and standard errors over the runs that did not clog. */
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    char *table = read_all(path);
+    assert_non_null(table);
+    assert_non_null(strstr(table, "shape,size_match,friction,aperture,runs,clogged,failed,averaged,"
+                                  "mass_rate,mass_rate_stderr,particle_rate,particle_rate_stderr,"
+                                  "mass_rate_dimensionless,mass_rate_dimensionless_stderr\n"));
+    for (int a = 3; a <= 5; a++) {
+        double sum = 0, ss = 0, v[4];
+        int n = 0, clogged = 0, failed = 0;
+        for (int r = 0; r < 4; r++) {
+            sf_config c;
+            sf_config_default(&c);
+            c.silo.aperture = a;
+            c.silo.seed = sf_study_seed(5, r);
+            if (fake_fails(&c)) {
+                failed++;
+                continue;
+            }
+            if (fake_clogs(&c)) {
+                clogged++;
+                continue;
+            }
+            v[n++] = fake_rate(&c);
+            sum += fake_rate(&c);
+        }
+        double mean = sum / n;
+        for (int i = 0; i < n; i++)
+            ss += (v[i] - mean) * (v[i] - mean);
+        double se = sqrt(ss / (n - 1) / n);
+        char want[512];
+        snprintf(want, sizeof want, "disk,area,0.5,%d,%d,%d,%d,%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+                 a, 4 - failed, clogged, failed, n, mean, se, 10 * mean, 10 * se, 100 * mean,
+                 100 * se);
+        if (!strstr(table, want))
+            print_error("table lacks row %s in:\n%s", want, table);
+        assert_non_null(strstr(table, want));
+    }
+    free(table);
+
+    /* Again: complete runs are skipped, the failed one is tried again. */
+    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(p.skipped, 11);
+    assert_int_equal(p.ran, 0);
+    assert_int_equal(p.failed, 1);
+    assert_int_equal(count_lines(log), 13);
+
+    /* One more aperture: only its four runs are new. */
+    sf_study *st2 = load("[silo]\nwidth = 10\naperture = 3, 4, 5, 6\n[grains]\ncount = 50\n"
+                         "[sweep]\nrealizations = 4\nbase_seed = 5\n");
+    assert_int_equal(sf_sweep(st2, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(p.total, 16);
+    assert_int_equal(p.skipped, 11);
+    assert_int_equal(p.ran, 4);
+    assert_int_equal(count_lines(log), 13 + 5);
+    sf_study_free(st2);
+
+    /* A value that is not in the names changed: refused before anything runs. */
+    sf_study *st3 = load("[silo]\nwidth = 10\naperture = 3, 4, 5\n[grains]\ncount = 60\n"
+                         "[sweep]\nrealizations = 4\nbase_seed = 5\n");
+    assert_int_equal(sf_sweep(st3, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "another configuration"));
+    assert_non_null(strstr(msg, "count = 50"));
+    assert_int_equal(count_lines(log), 18);
+    sf_study_free(st3);
+
+    sf_study_free(st);
+    remove_dir(dir);
+}
+
+static void test_lock(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    sf_study *st = load(study_text);
+    fake_opts fo = {NULL, 0.0};
+    sf_sweep_options o = options(&fo, 2);
+    /* Another sweep holds one run. */
+    char path[4400];
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D4_r002", dir);
+    char m[256];
+    assert_int_equal(sf_make_dirs(path, m, sizeof m), SF_OK);
+    strcat(path, "/.lock");
+    int fd = open(path, O_RDWR | O_CREAT, 0644);
+    assert_true(fd >= 0);
+    assert_int_equal(flock(fd, LOCK_EX | LOCK_NB), 0);
+    sf_sweep_progress p;
+    char msg[1024];
+    sf_sweep(st, dir, &o, &p, msg, sizeof msg);
+    assert_int_equal(p.busy, 1);
+    assert_int_equal(p.ran + p.failed, 11);
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D4_r002/summary.json", dir);
+    assert_int_not_equal(access(path, F_OK), 0);
+    close(fd);
+    /* Released: the next sweep runs it. */
+    sf_sweep(st, dir, &o, &p, msg, sizeof msg);
+    assert_int_equal(p.busy, 0);
+    assert_int_equal(p.ran, 1);
+    assert_int_equal(access(path, F_OK), 0);
+    sf_study_free(st);
+    remove_dir(dir);
+}
+
+/* A sweep in its own process group, killed with SIGKILL once a few runs are complete. */
+static void test_kill_and_resume(void **state)
+{
+    (void)state;
+    const char *text = "[silo]\nwidth = 10\naperture = 3, 4, 6, 7\n[grains]\ncount = 50\n"
+                       "[sweep]\nrealizations = 5\nbase_seed = 11\n";
+    char *killed = make_dir(), *whole = make_dir();
+    sf_study *st = load(text);
+    fake_opts slow = {NULL, 0.05};
+    sf_sweep_options o = options(&slow, 2);
+
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        setpgid(0, 0);
+        char msg[1024];
+        sf_sweep(st, killed, &o, NULL, msg, sizeof msg);
+        _exit(0);
+    }
+    setpgid(pid, pid);
+    /* Wait for at least 4 complete runs, then kill the sweep and its workers at once. */
+    int complete = 0;
+    for (int tries = 0; tries < 400 && complete < 4; tries++) {
+        struct timespec ts = {0, 10 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+        complete = 0;
+        for (int i = 0; i < sf_study_run_count(st); i++) {
+            sf_study_run r;
+            sf_study_run_at(st, i, &r);
+            char path[4400];
+            snprintf(path, sizeof path, "%s/runs/%s/summary.json", killed, r.name);
+            complete += access(path, F_OK) == 0;
+        }
+    }
+    assert_true(complete >= 4);
+    assert_int_equal(kill(-pid, SIGKILL), 0);
+    int ws;
+    assert_int_equal(waitpid(pid, &ws, 0), pid);
+    assert_true(WIFSIGNALED(ws));
+    /* Reap nothing else: the workers were children of the killed sweep. */
+    assert_true(complete < sf_study_run_count(st));
+
+    sf_sweep_progress p;
+    char msg[1024];
+    fake_opts fast = {NULL, 0.0};
+    o.run_user = &fast;
+    assert_int_equal(sf_sweep(st, killed, &o, &p, msg, sizeof msg), SF_OK);
+    assert_true(p.skipped >= 4);
+    assert_int_equal(p.skipped + p.ran, p.total);
+    assert_int_equal(sf_sweep(st, whole, &o, &p, msg, sizeof msg), SF_OK);
+    assert_int_equal(p.ran, p.total);
+
+    char a[4400], b[4400];
+    snprintf(a, sizeof a, "%s/table.csv", killed);
+    snprintf(b, sizeof b, "%s/table.csv", whole);
+    char *ta = read_all(a), *tb = read_all(b);
+    assert_non_null(ta);
+    assert_non_null(tb);
+    assert_string_equal(ta, tb);
+    assert_non_null(strstr(ta, "disk,area,0.5,7,5,0,0,5,"));
+    free(ta);
+    free(tb);
+    sf_study_free(st);
+    remove_dir(killed);
+    remove_dir(whole);
+}
+
+static void test_table_rebuild(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    sf_study *st = load(study_text);
+    fake_opts fo = {NULL, 0.0};
+    sf_sweep_options o = options(&fo, 1);
+    sf_sweep_progress p;
+    char msg[1024];
+    sf_sweep(st, dir, &o, &p, msg, sizeof msg);
+    char path[4400];
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    char *before = read_all(path);
+    assert_int_equal(unlink(path), 0);
+    int rows = 0;
+    assert_int_equal(sf_study_table(dir, &rows, msg, sizeof msg), SF_OK);
+    assert_int_equal(rows, 3);
+    char *after = read_all(path);
+    assert_string_equal(before, after);
+    free(before);
+    free(after);
+    /* Folders with the same configuration (same seed) count once. */
+    char cmd[9000];
+    snprintf(cmd, sizeof cmd, "cp -r '%s/runs/disk_area_mu0.5_D4_r000' '%s/runs/copy'", dir, dir);
+    assert_int_equal(system(cmd), 0);
+    assert_int_equal(sf_study_table(dir, &rows, msg, sizeof msg), SF_OK);
+    after = read_all(path);
+    assert_non_null(strstr(after, "disk,area,0.5,4,4,"));
+    free(after);
+    sf_study_free(st);
+    remove_dir(dir);
+}
+
+static void test_slurm_script(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    sf_slurm_options so = {0};
+    so.siloflow = "/opt/silo flow/siloflow";
+    so.study_path = "/data/it's.ini";
+    so.dir = dir;
+    so.tasks = 7;
+    so.cpus_per_task = 2;
+    so.time_limit = "01:00:00";
+    char script[4400], msg[512];
+    assert_int_equal(sf_study_slurm_script(&so, script, sizeof script, msg, sizeof msg), SF_OK);
+    char *text = read_all(script);
+    assert_non_null(text);
+    assert_non_null(strstr(text, "#SBATCH --array=0-6\n"));
+    assert_non_null(strstr(text, "#SBATCH --cpus-per-task=2\n"));
+    assert_non_null(strstr(text, "#SBATCH --time=01:00:00\n"));
+    assert_null(strstr(text, "--partition"));
+    /* Paths quoted for the shell, a quote inside included. */
+    assert_non_null(strstr(text, "exec '/opt/silo flow/siloflow' sweep '/data/it'\\''s.ini' --out '"));
+    assert_non_null(strstr(text, "--task \"$SLURM_ARRAY_TASK_ID\" --tasks 7 -j 2"));
+    free(text);
+    so.dir = "relative/dir";
+    assert_int_equal(sf_study_slurm_script(&so, script, sizeof script, msg, sizeof msg),
+                     SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "absolute"));
+    remove_dir(dir);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_failure_skip_and_table),
+        cmocka_unit_test(test_lock),
+        cmocka_unit_test(test_kill_and_resume),
+        cmocka_unit_test(test_table_rebuild),
+        cmocka_unit_test(test_slurm_script),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
