@@ -64,9 +64,11 @@ add_subdirectory(src/analysis)  # sf_analysis: statistics and fits on plain arra
 add_subdirectory(src/silo)      # sf_silo: geometry, grains, protocol, exits
 add_subdirectory(src/measure)   # sf_measure: flow rate, fields, profiles (observers)
 add_subdirectory(src/io)        # sf_io: atomic files, JSON, CSV, snapshots, plots
+add_subdirectory(src/figures)   # sf_figures: curves, field maps, images (PLplot, cairo)
 add_subdirectory(src/config)    # sf_config: INI configuration
 add_subdirectory(src/run)       # sf_run: one discharge from a configuration to its output folder
 add_subdirectory(src/study)     # sf_study: sweeps of many runs, tables, Slurm job arrays
+add_subdirectory(src/paper)     # sf_paper: the paper's studies, figures, Table I, report
 add_subdirectory(src/cli)       # siloflow: the command-line program
 add_subdirectory(bench)         # siloflow-bench
 

@@ -1,0 +1,209 @@
+/*
+ * siloflow figures: CSV tables read back, curves with error bars and fits, field maps with colour
+ * bars, image checks, and the HTML/Markdown report that gathers them.
+ *
+ * Everything here reads files that the other layers wrote (table.csv, fit CSV, fields.csv,
+ * summary.json) and draws with PLplot (its cairo driver: PNG, PDF, SVG) or cairo directly. It
+ * never runs a simulation and never prints; errors come back as negative sf_status codes with a
+ * message naming the file, row or column at fault.
+ *
+ * PLplot keeps its streams in library-wide state: every drawing function opens its own stream
+ * and closes it before returning, so figures can be drawn one after another in one process,
+ * but not from several threads at once.
+ *
+ * Units: apertures and positions in units of the reference disk diameter d; flow rates as the
+ * tables give them (kg/s, grains/s); image sizes in pixels (PNG) with vector formats scaled to
+ * the same aspect.
+ */
+#ifndef SILOFLOW_FIGURES_H
+#define SILOFLOW_FIGURES_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ------------------------------------------------------------------------------------------ */
+/* CSV tables                                                                                   */
+
+/** A CSV file with a header line, every cell kept as text. */
+typedef struct sf_table sf_table;
+
+/**
+ * Reads a CSV file whose first line names the columns. Cells may be quoted ("a,b" and "" for a
+ * quote). Rows with a different number of cells than the header are an error naming the line.
+ */
+int sf_table_read(const char *path, sf_table **out, char *msg, size_t msg_len);
+/** An empty table with the given columns (to fill with sf_table_add_row). */
+int sf_table_create(int ncols, const char *const *names, sf_table **out);
+void sf_table_free(sf_table *t);
+
+int sf_table_rows(const sf_table *t);
+int sf_table_cols(const sf_table *t);
+const char *sf_table_col_name(const sf_table *t, int col);
+/** Index of the column with this name, or -1. */
+int sf_table_find(const sf_table *t, const char *name);
+/** The text of a cell ("" when row or col is out of range). */
+const char *sf_table_cell(const sf_table *t, int row, int col);
+/** The number in a cell; NaN when empty, not a number, or out of range. */
+double sf_table_num(const sf_table *t, int row, int col);
+/** Cell by column name; NaN when the column is missing. */
+double sf_table_num_by(const sf_table *t, int row, const char *name);
+const char *sf_table_text_by(const sf_table *t, int row, const char *name);
+
+/** Appends one row of ncols cells (NULL cells are stored as ""). */
+int sf_table_add_row(sf_table *t, const char *const *cells);
+/**
+ * Appends every row of src to dst, matching columns by name; columns of src that dst lacks are
+ * dropped, and cells of dst columns that src lacks are left empty.
+ */
+int sf_table_append(sf_table *dst, const sf_table *src);
+/** Writes the table atomically (temporary file then rename); quotes cells that need it. */
+int sf_table_write(const sf_table *t, const char *path, char *msg, size_t msg_len);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Curves                                                                                       */
+
+typedef enum sf_plot_format {
+    SF_PLOT_PNG = 0, /**< pngcairo */
+    SF_PLOT_PDF = 1, /**< pdfcairo */
+    SF_PLOT_SVG = 2  /**< svg */
+} sf_plot_format;
+
+/** File extension of a format without the dot ("png", "pdf", "svg"). */
+const char *sf_plot_format_ext(sf_plot_format f);
+/** Parses "png", "pdf" or "svg". */
+int sf_plot_format_parse(const char *name, sf_plot_format *out);
+
+/**
+ * One curve: markers at (x, y) with optional symmetric error bars, optionally joined, and an
+ * optional fit line y = scale * (x - shift)^exponent for x > shift, drawn over [fit_x0, fit_x1].
+ */
+typedef struct sf_plot_series {
+    const char *label;    /**< legend text (UTF-8), NULL for no legend entry */
+    int n;                /**< number of points (may be 0 when only the fit is drawn) */
+    const double *x;
+    const double *y;
+    const double *yerr;   /**< NULL for no error bars; NaN entries are skipped */
+    int style;            /**< picks colour and marker; the same index gives the same look */
+    bool join;            /**< draw a dashed line through the points */
+    bool has_fit;
+    double fit_scale, fit_shift, fit_exponent;
+    double fit_x0, fit_x1;
+} sf_plot_series;
+
+/** One panel of curves. Axis limits that are NaN are chosen from the data. */
+typedef struct sf_plot_panel {
+    const char *title;   /**< above the panel, may be NULL */
+    const char *xlabel;  /**< quantity and unit, e.g. "D/d" */
+    const char *ylabel;  /**< e.g. "Q (kg/s)" */
+    int series_count;
+    const sf_plot_series *series;
+    double xmin, xmax, ymin, ymax;
+    bool legend;         /**< legend in the upper left corner */
+    const char *note;    /**< small text in the lower right corner (centred in an empty
+                              panel), may be NULL */
+} sf_plot_panel;
+
+/** Page of a figure: size in pixels (PNG) and a panel grid filled row by row. */
+typedef struct sf_page {
+    sf_plot_format format;
+    int width, height;  /**< pixels, >= 100 */
+    int cols, rows;     /**< panel grid, >= 1 */
+    const char *title;  /**< page title, may be NULL */
+    double text_scale;  /**< character size relative to the default; 0 = 1 */
+} sf_page;
+
+/** Draws a page of curve panels (panel_count <= cols * rows) into path. */
+int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *panels,
+                   int panel_count, char *msg, size_t msg_len);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Fields                                                                                       */
+
+/**
+ * A regular grid of cell values, as read from fields.csv: nx * ny values, row-major from the
+ * bottom row (value of cell (i, j) at values[j * nx + i]), cell centres at
+ * (x0 + i * cell, y0 + j * cell) in units of d. Cells without data hold NaN.
+ */
+typedef struct sf_field_grid {
+    int nx, ny;
+    double x0, y0, cell;
+    double *values;
+} sf_field_grid;
+
+/** The columns of fields.csv, in file order after x and y. */
+typedef enum sf_field_kind {
+    SF_FIELD_PHI = 0, /**< packing fraction */
+    SF_FIELD_VX = 1,  /**< m/s */
+    SF_FIELD_VY = 2,  /**< m/s */
+    SF_FIELD_KT = 3,  /**< J */
+    SF_FIELD_KR = 4,  /**< J */
+    SF_FIELD_COUNT = 5
+} sf_field_kind;
+
+/** Column name in fields.csv ("phi", "vx", ...). */
+const char *sf_field_name(sf_field_kind k);
+
+/**
+ * Averages one field over several fields.csv files of the same grid: phi by plain mean over the
+ * files (each already a time average over the whole grid), the per-grain quantities weighted by
+ * each file's `samples` column. A cell without samples in every file is NaN (phi keeps its
+ * value). Files whose grids differ are an error.
+ */
+int sf_field_average(const char *const *paths, int path_count, sf_field_kind kind,
+                     sf_field_grid *out, char *msg, size_t msg_len);
+void sf_field_grid_free(sf_field_grid *g);
+
+/** A field panel: the silo walls are drawn from width and aperture (units of d). */
+typedef struct sf_field_panel {
+    const char *title;
+    const char *bar_label;   /**< colour bar quantity and unit, e.g. "vy (m/s)" */
+    const sf_field_grid *grid;
+    double vmin, vmax;       /**< colour range; NaN = from the data (shared if the caller wants) */
+    bool diverging;          /**< blue-white-red about zero (velocities), else a sequential map */
+    double silo_width;       /**< inner width, units of d; <= 0 draws no walls */
+    double aperture;         /**< outlet width, units of d */
+    double ymin, ymax;       /**< shown height range, units of d (NaN = whole grid) */
+} sf_field_panel;
+
+/** Draws a page of field maps with equal aspect and a colour bar beside each. */
+int sf_plot_fields(const char *path, const sf_page *page, const sf_field_panel *panels,
+                   int panel_count, char *msg, size_t msg_len);
+
+/** Colour range [lo, hi] covering the finite values of several grids; 0, 1 when none. */
+void sf_field_range(const sf_field_grid *const *grids, int count, bool symmetric, double *lo,
+                    double *hi);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Images                                                                                       */
+
+/** What a PNG holds, for checks: size and how many distinct colours its pixels have. */
+typedef struct sf_png_info {
+    int width, height;
+    long distinct_colors; /**< counted up to 4096 */
+    double nonwhite_fraction; /**< share of pixels that are not near white */
+} sf_png_info;
+
+/** Reads a PNG file (signature checked) and describes it. */
+int sf_png_inspect(const char *path, sf_png_info *out, char *msg, size_t msg_len);
+
+/**
+ * Places PNG images side by side in one PNG, each under its caption (cairo), scaled to a common
+ * height of at most max_height pixels. keep_bottom (NULL for whole images) keeps only the
+ * lowest keep_bottom[i] pixel rows of image i (0 = all). Missing images are an error naming
+ * the file.
+ */
+int sf_png_montage(const char *path, const char *const *images, const char *const *captions,
+                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len);
+/** The same montage as a one-page PDF (vector captions, embedded images). */
+int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
+                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

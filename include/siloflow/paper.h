@@ -1,0 +1,110 @@
+/*
+ * siloflow paper: the studies behind Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1
+ * to 8, and the drawing of each item from study folders, beside the published values.
+ *
+ * The study files (the INI files of studies/paper, and a CI-sized variant in
+ * studies/paper/quick) are compiled in. Every figure reads the table.csv and run folders of one or more study folders
+ * (sf_study_table, study.h) and never runs anything; rows are picked by their content (shape,
+ * size matching, friction, aperture), so any study folder holding the right conditions will do.
+ * Nothing here prints; errors come back as negative sf_status codes with a message.
+ *
+ * Units: apertures in units of d; mass flow rates in kg/s, particle flow rates in grains/s;
+ * wall times in s.
+ */
+#ifndef SILOFLOW_PAPER_H
+#define SILOFLOW_PAPER_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- studies -------------------------------------------------------------------------------- */
+
+/** Number of paper studies ("fig1", "fig2", "fig3", "fig7", "fig8"), in the order they run. */
+int sf_paper_study_count(void);
+/** Name of study i, or NULL. */
+const char *sf_paper_study_name(int i);
+/** The INI text of a study (full or quick variant), or NULL for an unknown name. */
+const char *sf_paper_study_ini(const char *name, bool quick);
+
+/* ---- items ---------------------------------------------------------------------------------- */
+
+/** Figures 1 to 8 are items 1 to 8; Table I is item 9. */
+#define SF_PAPER_TABLE1 9
+#define SF_PAPER_ITEM_COUNT 9
+
+/** "fig1" ... "fig8", "table1"; NULL when out of range. */
+const char *sf_paper_item_name(int item);
+/** Parses an item name; SF_ERR_INVALID (engine.h) for anything else. */
+int sf_paper_item_parse(const char *name, int *item);
+/** The names of the paper studies an item reads, NULL-terminated. */
+const char *const *sf_paper_item_studies(int item);
+/** One line describing the item, as the paper's caption does. */
+const char *sf_paper_item_caption(int item);
+
+/** Published Beverloo parameters of Table I (NAN for squares, which the paper could not fit). */
+typedef struct sf_paper_published {
+    const char *shape; /**< "disk", "triangle", ... as in table.csv */
+    double C, k;
+} sf_paper_published;
+/** The five rows of Table I, disks first. */
+const sf_paper_published *sf_paper_table1_published(int *count);
+
+/** Which files to write. */
+typedef struct sf_paper_draw_options {
+    bool png; /**< ITEM.png */
+    bool pdf; /**< ITEM.pdf */
+    bool svg; /**< ITEM.svg */
+} sf_paper_draw_options;
+
+sf_paper_draw_options sf_paper_default_draw_options(void); /**< PNG and PDF */
+
+/** What an item was drawn from, for the report. */
+typedef struct sf_paper_item_info {
+    int item;
+    int conditions;      /**< table rows (or run groups) used */
+    int runs;            /**< runs behind those rows */
+    int clogged;         /**< of them, clogged (left out of the means) */
+    int seed_count;      /**< distinct seeds among the runs */
+    unsigned long long seed_min, seed_max;
+    char seeds[160];     /**< a few seeds, as text */
+    char engines[64];    /**< engine names found, comma-separated */
+    char versions[64];   /**< program versions found, comma-separated */
+    double run_wall_time; /**< sum of the runs' wall times, s (NAN when not recorded) */
+    char files[256];     /**< files written, space-separated, relative to the output folder */
+    char notes[1024];    /**< what could not be drawn or fitted, and why */
+} sf_paper_item_info;
+
+/**
+ * Draws one item from study folders into out_dir (which must exist): ITEM.png / .pdf / .svg, or
+ * for Table I table1.csv. Missing conditions leave gaps that are named in info->notes; an item
+ * with nothing at all to draw is SF_ERR_INVALID. info may be NULL.
+ */
+int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const char *out_dir,
+                  const sf_paper_draw_options *opts, sf_paper_item_info *info, char *msg,
+                  size_t msg_len);
+
+/** What the report says about the whole reproduction. */
+typedef struct sf_paper_report_meta {
+    const char *version;   /**< program version */
+    bool quick;            /**< the CI-sized variant */
+    int jobs;              /**< worker processes */
+    double wall_time;      /**< wall time of the studies and drawing, s (NAN if unknown) */
+    const char *command;   /**< the command line that made it, may be NULL */
+} sf_paper_report_meta;
+
+/**
+ * Writes out_dir/report.md and out_dir/report.html: every item's image (PNG), Table I with the
+ * published values and ratios (read back from table1.csv), and per item the runs behind it.
+ */
+int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
+                    const sf_paper_report_meta *meta, char *msg, size_t msg_len);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif

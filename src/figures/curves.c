@@ -1,0 +1,307 @@
+/* Curve panels: markers with error bars, fit lines, legends, labelled axes. */
+#include <math.h>
+#include <plplot.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "figures/page.h"
+#include "siloflow/engine.h"
+
+static void set_msg(char *msg, size_t len, const char *fmt, ...)
+{
+    if (!msg || len == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, len, fmt, ap);
+    va_end(ap);
+}
+
+/* Marker glyphs drawn as text, so the legend shows exactly what the panel shows. */
+static const char *const glyphs[] = {"●", "▲", "■", "⬟", "◆", "▼", "★", "○"};
+#define GLYPH_COUNT ((int)(sizeof glyphs / sizeof glyphs[0]))
+
+static int style_color(int style)
+{
+    int s = style < 0 ? -style : style;
+    return SF_COL_SERIES + s % SF_SERIES_COLORS;
+}
+
+static const char *style_glyph(int style)
+{
+    int s = style < 0 ? -style : style;
+    return glyphs[s % GLYPH_COUNT];
+}
+
+static int fit_points(const sf_plot_series *s, int k, double *x, double *y)
+{
+    double a = s->fit_x0, b = s->fit_x1;
+    if (!(b > a))
+        return 0;
+    if (a <= s->fit_shift)
+        a = s->fit_shift;
+    int n = 0;
+    for (int i = 0; i < k; i++) {
+        double xi = a + (b - a) * i / (k - 1);
+        double u = xi - s->fit_shift;
+        if (u < 0)
+            continue;
+        double yi = s->fit_scale * pow(u, s->fit_exponent);
+        if (!isfinite(yi))
+            continue;
+        x[n] = xi;
+        y[n] = yi;
+        n++;
+    }
+    return n;
+}
+
+typedef struct range {
+    double lo, hi;
+} range;
+
+static void widen(range *r, double v)
+{
+    if (!isfinite(v))
+        return;
+    if (v < r->lo)
+        r->lo = v;
+    if (v > r->hi)
+        r->hi = v;
+}
+
+static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, double *ymin,
+                         double *ymax)
+{
+    range rx = {HUGE_VAL, -HUGE_VAL}, ry = {HUGE_VAL, -HUGE_VAL};
+    double fx[200], fy[200];
+    for (int s = 0; s < p->series_count; s++) {
+        const sf_plot_series *se = &p->series[s];
+        for (int i = 0; i < se->n; i++) {
+            if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+                continue;
+            widen(&rx, se->x[i]);
+            double e = (se->yerr && isfinite(se->yerr[i])) ? se->yerr[i] : 0.0;
+            widen(&ry, se->y[i] - e);
+            widen(&ry, se->y[i] + e);
+        }
+        if (se->has_fit) {
+            int n = fit_points(se, 200, fx, fy);
+            for (int i = 0; i < n; i++) {
+                widen(&rx, fx[i]);
+                widen(&ry, fy[i]);
+            }
+        }
+    }
+    if (!(rx.hi >= rx.lo)) {
+        rx.lo = 0;
+        rx.hi = 1;
+    }
+    if (!(ry.hi >= ry.lo)) {
+        ry.lo = 0;
+        ry.hi = 1;
+    }
+    double dx = rx.hi - rx.lo, dy = ry.hi - ry.lo;
+    if (dx <= 0)
+        dx = fabs(rx.lo) > 0 ? fabs(rx.lo) * 0.2 : 1.0;
+    if (dy <= 0)
+        dy = fabs(ry.lo) > 0 ? fabs(ry.lo) * 0.2 : 1.0;
+    *xmin = isfinite(p->xmin) ? p->xmin : rx.lo - 0.06 * dx;
+    *xmax = isfinite(p->xmax) ? p->xmax : rx.hi + 0.06 * dx;
+    /* Rates are non-negative: start their axis at zero so curves compare by height. */
+    *ymin = isfinite(p->ymin) ? p->ymin : (ry.lo >= 0 ? 0.0 : ry.lo - 0.06 * dy);
+    *ymax = isfinite(p->ymax) ? p->ymax : ry.hi + 0.08 * dy;
+    if (!(*xmax > *xmin))
+        *xmax = *xmin + 1;
+    if (!(*ymax > *ymin))
+        *ymax = *ymin + 1;
+}
+
+/* Margins in normalised device units for a given number of character heights. */
+static void char_ndc(double *cx, double *cy)
+{
+    PLFLT xmin, xmax, ymin, ymax, def, ht;
+    plgspa(&xmin, &xmax, &ymin, &ymax);
+    plgchr(&def, &ht);
+    double w = xmax - xmin, h = ymax - ymin;
+    *cx = w > 0 ? ht / w : 0.02;
+    *cy = h > 0 ? ht / h : 0.02;
+}
+
+static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
+{
+    const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
+    double x0, x1, y0, y1, cx, cy;
+    sf_page_cell(page, k, &x0, &x1, &y0, &y1);
+    char_ndc(&cx, &cy);
+    plvpor(x0 + 7.5 * cx, x1 - 2.0 * cx, y0 + 4.5 * cy, y1 - 3.0 * cy);
+    double xmin, xmax, ymin, ymax;
+    panel_limits(p, &xmin, &xmax, &ymin, &ymax);
+    plwind(xmin, xmax, ymin, ymax);
+    plcol0(SF_COL_BLACK);
+    plwidth(1.0);
+    plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+    if (p->xlabel)
+        plmtex("b", 3.0, 0.5, 0.5, p->xlabel);
+    if (p->ylabel)
+        plmtex("l", 5.5, 0.5, 0.5, p->ylabel);
+    if (p->title)
+        plmtex("t", 1.0, 0.5, 0.5, p->title);
+
+    double fx[200], fy[200];
+    for (int s = 0; s < p->series_count; s++) {
+        const sf_plot_series *se = &p->series[s];
+        plcol0(style_color(se->style));
+        if (se->has_fit) {
+            int n = fit_points(se, 200, fx, fy);
+            plwidth(2.0);
+            pllsty(1);
+            if (n > 1)
+                plline(n, fx, fy);
+        }
+        if (se->n <= 0)
+            continue;
+        double *xs = malloc((size_t)se->n * sizeof *xs);
+        double *ys = malloc((size_t)se->n * sizeof *ys);
+        double *lo = malloc((size_t)se->n * sizeof *lo);
+        double *hi = malloc((size_t)se->n * sizeof *hi);
+        if (!xs || !ys || !lo || !hi) {
+            free(xs);
+            free(ys);
+            free(lo);
+            free(hi);
+            continue;
+        }
+        int m = 0, me = 0;
+        for (int i = 0; i < se->n; i++) {
+            if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+                continue;
+            xs[m] = se->x[i];
+            ys[m] = se->y[i];
+            m++;
+        }
+        if (se->join && m > 1) {
+            plwidth(1.0);
+            pllsty(2);
+            plline(m, xs, ys);
+            pllsty(1);
+        }
+        if (se->yerr) {
+            for (int i = 0; i < se->n; i++) {
+                if (!isfinite(se->x[i]) || !isfinite(se->y[i]) || !isfinite(se->yerr[i]))
+                    continue;
+                xs[me] = se->x[i];
+                lo[me] = se->y[i] - se->yerr[i];
+                hi[me] = se->y[i] + se->yerr[i];
+                me++;
+            }
+            plwidth(1.2);
+            if (me > 0)
+                plerry(me, xs, lo, hi);
+            m = 0;
+            for (int i = 0; i < se->n; i++) {
+                if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+                    continue;
+                xs[m] = se->x[i];
+                m++;
+            }
+        }
+        plschr(0.0, 1.1 * ts);
+        if (m > 0)
+            plstring(m, xs, ys, style_glyph(se->style));
+        plschr(0.0, ts);
+        free(xs);
+        free(ys);
+        free(lo);
+        free(hi);
+    }
+    plwidth(1.0);
+    plcol0(SF_COL_BLACK);
+    if (p->note && p->note[0]) {
+        bool empty = true;
+        for (int s = 0; s < p->series_count && empty; s++)
+            empty = p->series[s].n == 0 && !p->series[s].has_fit;
+        plschr(0.0, 0.75 * ts);
+        if (empty)
+            plptex(0.5 * (xmin + xmax), 0.5 * (ymin + ymax), 1.0, 0.0, 0.5, p->note);
+        else
+            plmtex("b", -1.2, 0.98, 1.0, p->note);
+        plschr(0.0, ts);
+    }
+
+    if (!p->legend)
+        return;
+    int nl = 0;
+    for (int s = 0; s < p->series_count; s++)
+        if (p->series[s].label)
+            nl++;
+    if (nl == 0)
+        return;
+    PLINT *opt = calloc((size_t)nl, sizeof *opt), *tcol = calloc((size_t)nl, sizeof *tcol);
+    PLINT *lcol = calloc((size_t)nl, sizeof *lcol), *lsty = calloc((size_t)nl, sizeof *lsty);
+    PLINT *scol = calloc((size_t)nl, sizeof *scol), *snum = calloc((size_t)nl, sizeof *snum);
+    PLFLT *lw = calloc((size_t)nl, sizeof *lw), *ss = calloc((size_t)nl, sizeof *ss);
+    const char **text = calloc((size_t)nl, sizeof *text), **sym = calloc((size_t)nl, sizeof *sym);
+    if (opt && tcol && lcol && lsty && scol && snum && lw && ss && text && sym) {
+        int j = 0;
+        for (int s = 0; s < p->series_count; s++) {
+            const sf_plot_series *se = &p->series[s];
+            if (!se->label)
+                continue;
+            opt[j] = (se->n > 0 ? PL_LEGEND_SYMBOL : 0) |
+                     ((se->has_fit || se->join || se->n == 0) ? PL_LEGEND_LINE : 0);
+            if (opt[j] == 0)
+                opt[j] = PL_LEGEND_NONE;
+            tcol[j] = SF_COL_BLACK;
+            lcol[j] = scol[j] = style_color(se->style);
+            lsty[j] = se->has_fit ? 1 : 2;
+            lw[j] = se->has_fit ? 2.0 : 1.0;
+            ss[j] = 1.1 * ts;
+            snum[j] = 1;
+            text[j] = se->label;
+            sym[j] = style_glyph(se->style);
+            j++;
+        }
+        PLFLT lwid, lhei;
+        pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+                 PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE, 0.02, 0.02, 0.08,
+                 SF_COL_WHITE, SF_COL_GREY, 1, 0, 0, nl, opt, 0.8, 0.85 * ts, 1.8, 0.0, tcol, text,
+                 NULL, NULL, NULL, NULL, lcol, lsty, lw, scol, ss, snum, sym);
+    }
+    free(opt);
+    free(tcol);
+    free(lcol);
+    free(lsty);
+    free(scol);
+    free(snum);
+    free(lw);
+    free(ss);
+    free(text);
+    free(sym);
+}
+
+int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *panels,
+                   int panel_count, char *msg, size_t msg_len)
+{
+    if (!panels || panel_count < 1 || !page || panel_count > page->cols * page->rows) {
+        set_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
+                panel_count, page ? page->cols : 0, page ? page->rows : 0);
+        return SF_ERR_INVALID;
+    }
+    for (int k = 0; k < panel_count; k++)
+        for (int s = 0; s < panels[k].series_count; s++) {
+            const sf_plot_series *se = &panels[k].series[s];
+            if (se->n < 0 || (se->n > 0 && (!se->x || !se->y))) {
+                set_msg(msg, msg_len, "figure %s: panel %d series %d has no data arrays", path,
+                        k, s);
+                return SF_ERR_INVALID;
+            }
+        }
+    int rc = sf_page_open(path, page, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    for (int k = 0; k < panel_count; k++)
+        draw_panel(page, k, &panels[k]);
+    return sf_page_close(path, msg, msg_len);
+}

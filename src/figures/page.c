@@ -1,0 +1,139 @@
+/* One PLplot stream per page: device, size, palette, and the panel grid. */
+#include <errno.h>
+#include <plplot.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "figures/page.h"
+#include "siloflow/engine.h"
+
+static void set_msg(char *msg, size_t len, const char *fmt, ...)
+{
+    if (!msg || len == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, len, fmt, ap);
+    va_end(ap);
+}
+
+const char *sf_plot_format_ext(sf_plot_format f)
+{
+    switch (f) {
+    case SF_PLOT_PNG: return "png";
+    case SF_PLOT_PDF: return "pdf";
+    case SF_PLOT_SVG: return "svg";
+    }
+    return "?";
+}
+
+int sf_plot_format_parse(const char *name, sf_plot_format *out)
+{
+    if (!name || !out)
+        return SF_ERR_INVALID;
+    for (int f = SF_PLOT_PNG; f <= SF_PLOT_SVG; f++)
+        if (strcmp(name, sf_plot_format_ext((sf_plot_format)f)) == 0) {
+            *out = (sf_plot_format)f;
+            return SF_OK;
+        }
+    return SF_ERR_INVALID;
+}
+
+/* Okabe-Ito colours: distinguishable with the common colour-vision deficiencies. */
+static const unsigned char series_rgb[SF_SERIES_COLORS][3] = {
+    {0, 0, 0}, {213, 94, 0}, {0, 114, 178}, {0, 158, 115},
+    {204, 121, 167}, {230, 159, 0}, {86, 180, 233}, {120, 120, 120}};
+
+int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len)
+{
+    if (!path || !page) {
+        set_msg(msg, msg_len, "figure: path and page are required");
+        return SF_ERR_INVALID;
+    }
+    if (page->width < 100 || page->height < 100 || page->width > 20000 || page->height > 20000) {
+        set_msg(msg, msg_len, "figure %s: page size %dx%d (allowed 100..20000 pixels)", path,
+                page->width, page->height);
+        return SF_ERR_INVALID;
+    }
+    if (page->cols < 1 || page->rows < 1 || page->cols * page->rows > 64) {
+        set_msg(msg, msg_len, "figure %s: panel grid %dx%d (allowed 1..64 panels)", path,
+                page->cols, page->rows);
+        return SF_ERR_INVALID;
+    }
+    const char *dev = page->format == SF_PLOT_PNG   ? "pngcairo"
+                      : page->format == SF_PLOT_PDF ? "pdfcairo"
+                      : page->format == SF_PLOT_SVG ? "svg"
+                                                    : NULL;
+    if (!dev) {
+        set_msg(msg, msg_len, "figure %s: unknown format %d (allowed png, pdf, svg)", path,
+                (int)page->format);
+        return SF_ERR_INVALID;
+    }
+    /* PLplot exits the process when it cannot open its output, so find out first. */
+    FILE *probe = fopen(path, "wb");
+    if (!probe) {
+        set_msg(msg, msg_len, "figure %s: cannot write: %s", path, strerror(errno));
+        return SF_ERR_IO;
+    }
+    fclose(probe);
+
+    PLINT strm = -1;
+    plmkstrm(&strm);
+    if (strm < 0) {
+        set_msg(msg, msg_len, "figure %s: PLplot has no free stream", path);
+        return SF_ERR_NOMEM;
+    }
+    plsdev(dev);
+    plsfnam(path);
+    /* Vector pages in points at 1/2 of the pixel size keep the text proportions of the PNG. */
+    int w = page->width, h = page->height;
+    if (page->format != SF_PLOT_PNG) {
+        w = w / 2;
+        h = h / 2;
+    }
+    plspage(0.0, 0.0, w, h, 0, 0);
+    plscolbg(255, 255, 255);
+    plscmap0n(SF_COL_SERIES + SF_SERIES_COLORS);
+    plscol0(SF_COL_WHITE, 255, 255, 255);
+    plscol0(SF_COL_BLACK, 0, 0, 0);
+    plscol0(SF_COL_GREY, 110, 110, 110);
+    plscol0(SF_COL_LIGHT, 215, 215, 215);
+    for (int i = 0; i < SF_SERIES_COLORS; i++)
+        plscol0(SF_COL_SERIES + i, series_rgb[i][0], series_rgb[i][1], series_rgb[i][2]);
+    plinit();
+    pladv(0);
+    plcol0(SF_COL_BLACK);
+    double ts = page->text_scale > 0 ? page->text_scale : 1.0;
+    if (page->title && page->title[0]) {
+        plvpor(0.0, 1.0, 0.0, 1.0);
+        plwind(0.0, 1.0, 0.0, 1.0);
+        plschr(0.0, 1.3);
+        plmtex("t", -1.6, 0.5, 0.5, page->title);
+    }
+    plschr(0.0, ts);
+    return SF_OK;
+}
+
+int sf_page_close(const char *path, char *msg, size_t msg_len)
+{
+    plend1();
+    struct stat st;
+    if (stat(path, &st) != 0 || st.st_size == 0) {
+        set_msg(msg, msg_len, "figure %s: PLplot wrote nothing", path);
+        return SF_ERR_IO;
+    }
+    return SF_OK;
+}
+
+void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1)
+{
+    int c = k % page->cols, r = k / page->cols;
+    double top = (page->title && page->title[0]) ? 0.94 : 1.0;
+    double cw = 1.0 / page->cols, rh = top / page->rows;
+    *x0 = c * cw;
+    *x1 = (c + 1) * cw;
+    *y1 = top - r * rh;
+    *y0 = top - (r + 1) * rh;
+}

@@ -1,0 +1,308 @@
+/* The conditions (table.csv) and runs (runs/<name>/) of study folders, merged. */
+#include <cjson/cJSON.h>
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "paper/paper_internal.h"
+#include "siloflow/config.h"
+#include "siloflow/engine.h"
+
+static void set_msg(char *msg, size_t len, const char *fmt, ...)
+{
+    if (!msg || len == 0)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, len, fmt, ap);
+    va_end(ap);
+}
+
+void paper_append(char *buf, size_t len, const char *fmt, ...)
+{
+    size_t n = strlen(buf);
+    if (n + 1 >= len)
+        return;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf + n, len - n, fmt, ap);
+    va_end(ap);
+}
+
+static const char *const shape_order[] = {"disk", "triangle", "square", "pentagon", "hexagon"};
+static const char *const shape_labels[] = {"disks", "triangles", "squares", "pentagons",
+                                           "hexagons"};
+
+int paper_shape_order(const char *shape)
+{
+    for (int i = 0; i < 5; i++)
+        if (strcmp(shape, shape_order[i]) == 0)
+            return i;
+    return 5;
+}
+
+const char *paper_shape_label(const char *shape)
+{
+    int i = paper_shape_order(shape);
+    return i < 5 ? shape_labels[i] : shape;
+}
+
+bool paper_same_match(const char *shape, const char *row_match, const char *want_match)
+{
+    if (strcmp(shape, "disk") == 0)
+        return true;
+    return strcmp(row_match, want_match) == 0;
+}
+
+static bool near(double a, double b) { return fabs(a - b) <= 1e-9 * fmax(1.0, fabs(b)); }
+
+bool paper_run_matches(const paper_run *run, const paper_row *row)
+{
+    return strcmp(run->shape, row->shape) == 0 &&
+           (strcmp(run->shape, "disk") == 0 || strcmp(run->size_match, row->size_match) == 0) &&
+           near(run->friction, row->friction) && near(run->aperture, row->aperture);
+}
+
+void paper_data_free(paper_data *d)
+{
+    if (!d)
+        return;
+    free(d->rows);
+    free(d->runs);
+    memset(d, 0, sizeof *d);
+}
+
+static void copy_text(char *dst, size_t len, const char *src)
+{
+    snprintf(dst, len, "%s", src ? src : "");
+}
+
+static int add_rows(paper_data *d, const sf_table *t)
+{
+    int n = sf_table_rows(t);
+    paper_row *rows = realloc(d->rows, (size_t)(d->row_count + n + 1) * sizeof *rows);
+    if (!rows)
+        return SF_ERR_NOMEM;
+    d->rows = rows;
+    for (int r = 0; r < n; r++) {
+        paper_row row;
+        memset(&row, 0, sizeof row);
+        copy_text(row.shape, sizeof row.shape, sf_table_text_by(t, r, "shape"));
+        copy_text(row.size_match, sizeof row.size_match, sf_table_text_by(t, r, "size_match"));
+        row.friction = sf_table_num_by(t, r, "friction");
+        row.aperture = sf_table_num_by(t, r, "aperture");
+        double runs = sf_table_num_by(t, r, "runs"), clogged = sf_table_num_by(t, r, "clogged");
+        row.runs = isfinite(runs) ? (int)runs : 0;
+        row.clogged = isfinite(clogged) ? (int)clogged : 0;
+        row.mass_rate = sf_table_num_by(t, r, "mass_rate");
+        row.mass_rate_stderr = sf_table_num_by(t, r, "mass_rate_stderr");
+        row.particle_rate = sf_table_num_by(t, r, "particle_rate");
+        row.particle_rate_stderr = sf_table_num_by(t, r, "particle_rate_stderr");
+        double dimless = sf_table_num_by(t, r, "mass_rate_dimensionless");
+        row.rate_dimless = dimless;
+        row.rate_dimless_stderr = sf_table_num_by(t, r, "mass_rate_dimensionless_stderr");
+        row.rate_scale = (isfinite(dimless) && dimless > 0 && isfinite(row.mass_rate))
+                             ? row.mass_rate / dimless
+                             : NAN;
+        if (!row.shape[0] || !isfinite(row.friction) || !isfinite(row.aperture))
+            continue;
+        bool dup = false;
+        for (int i = 0; i < d->row_count && !dup; i++) {
+            const paper_row *o = &d->rows[i];
+            dup = strcmp(o->shape, row.shape) == 0 && strcmp(o->size_match, row.size_match) == 0 &&
+                  near(o->friction, row.friction) && near(o->aperture, row.aperture);
+        }
+        if (!dup)
+            d->rows[d->row_count++] = row;
+    }
+    return SF_OK;
+}
+
+static cJSON *read_json(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    if (fseek(f, 0, SEEK_END) != 0) {
+        fclose(f);
+        return NULL;
+    }
+    long n = ftell(f);
+    rewind(f);
+    if (n <= 0 || n > (64L << 20)) {
+        fclose(f);
+        return NULL;
+    }
+    char *buf = malloc((size_t)n + 1);
+    if (!buf) {
+        fclose(f);
+        return NULL;
+    }
+    size_t got = fread(buf, 1, (size_t)n, f);
+    fclose(f);
+    buf[got] = '\0';
+    cJSON *doc = cJSON_Parse(buf);
+    free(buf);
+    return doc;
+}
+
+static void read_summary(paper_run *run, const char *path)
+{
+    cJSON *doc = read_json(path);
+    if (!doc)
+        return;
+    run->complete = true;
+    /* summary.json's "status" is the end reason (completed, clogged, time_limit). */
+    static const char *const end_keys[] = {"status", "end_reason", "end"};
+    const cJSON *v = NULL;
+    for (size_t i = 0; i < sizeof end_keys / sizeof end_keys[0]; i++) {
+        v = cJSON_GetObjectItemCaseSensitive(doc, end_keys[i]);
+        if (cJSON_IsString(v)) {
+            run->clogged = strcmp(v->valuestring, "clogged") == 0;
+            break;
+        }
+    }
+    v = cJSON_GetObjectItemCaseSensitive(doc, "clogged");
+    if (cJSON_IsBool(v))
+        run->clogged = cJSON_IsTrue(v);
+    static const char *const wall_keys[] = {"wall_seconds", "wall_time", "wall_time_s"};
+    for (size_t i = 0; i < sizeof wall_keys / sizeof wall_keys[0]; i++) {
+        v = cJSON_GetObjectItemCaseSensitive(doc, wall_keys[i]);
+        if (cJSON_IsNumber(v)) {
+            run->wall_time = v->valuedouble;
+            break;
+        }
+    }
+    v = cJSON_GetObjectItemCaseSensitive(doc, "version");
+    if (cJSON_IsString(v))
+        copy_text(run->version, sizeof run->version, v->valuestring);
+    v = cJSON_GetObjectItemCaseSensitive(doc, "engine");
+    if (cJSON_IsString(v))
+        copy_text(run->engine, sizeof run->engine, v->valuestring);
+    cJSON_Delete(doc);
+}
+
+static int cmp_name(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static int add_runs(paper_data *d, const char *dir)
+{
+    char runs_dir[1024];
+    snprintf(runs_dir, sizeof runs_dir, "%s/runs", dir);
+    DIR *dp = opendir(runs_dir);
+    if (!dp)
+        return SF_OK;
+    char **names = NULL;
+    int n = 0, cap = 0;
+    struct dirent *e;
+    while ((e = readdir(dp)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        if (n == cap) {
+            cap = cap ? 2 * cap : 64;
+            char **nn = realloc(names, (size_t)cap * sizeof *nn);
+            if (!nn)
+                break;
+            names = nn;
+        }
+        names[n] = malloc(strlen(e->d_name) + 1);
+        if (!names[n])
+            break;
+        strcpy(names[n], e->d_name);
+        n++;
+    }
+    closedir(dp);
+    /* Name order, so the report and averages do not depend on the file system. */
+    if (n > 1)
+        qsort(names, (size_t)n, sizeof *names, cmp_name);
+    paper_run *runs = realloc(d->runs, (size_t)(d->run_count + n + 1) * sizeof *runs);
+    if (!runs) {
+        for (int i = 0; i < n; i++)
+            free(names[i]);
+        free(names);
+        return SF_ERR_NOMEM;
+    }
+    d->runs = runs;
+    for (int i = 0; i < n; i++) {
+        paper_run run;
+        memset(&run, 0, sizeof run);
+        run.wall_time = NAN;
+        int w = snprintf(run.dir, sizeof run.dir, "%s/%s", runs_dir, names[i]);
+        free(names[i]);
+        if (w < 0 || (size_t)w >= sizeof run.dir)
+            continue;
+        char path[1100];
+        snprintf(path, sizeof path, "%s/config.ini", run.dir);
+        sf_config c;
+        sf_config_default(&c);
+        char err[512];
+        if (sf_config_load_file(&c, path, err, sizeof err) != SF_OK)
+            continue;
+        copy_text(run.shape, sizeof run.shape, sf_grain_shape_name(c.shape));
+        copy_text(run.size_match, sizeof run.size_match,
+                  sf_size_match_name((sf_size_match)c.size_match));
+        run.friction = c.silo.friction;
+        run.aperture = c.silo.aperture;
+        run.seed = (unsigned long long)c.silo.seed;
+        copy_text(run.engine, sizeof run.engine, sf_engine_name((sf_engine_kind)c.engine));
+        run.removal_depth = c.silo.removal_depth;
+        run.snapshot_scale = c.snapshot_scale;
+        run.width = c.silo.width;
+        snprintf(path, sizeof path, "%s/summary.json", run.dir);
+        read_summary(&run, path);
+        d->runs[d->run_count++] = run;
+    }
+    free(names);
+    return SF_OK;
+}
+
+int paper_data_load(const char *const *dirs, int dir_count, paper_data *out, char *msg,
+                    size_t msg_len)
+{
+    memset(out, 0, sizeof *out);
+    if (!dirs || dir_count < 1) {
+        set_msg(msg, msg_len, "no study folder given");
+        return SF_ERR_INVALID;
+    }
+    for (int i = 0; i < dir_count; i++) {
+        struct stat st;
+        if (stat(dirs[i], &st) != 0 || !S_ISDIR(st.st_mode)) {
+            set_msg(msg, msg_len, "%s: not a study folder (%s)", dirs[i],
+                    errno ? strerror(errno) : "not a folder");
+            paper_data_free(out);
+            return SF_ERR_IO;
+        }
+        char path[1100];
+        snprintf(path, sizeof path, "%s/table.csv", dirs[i]);
+        sf_table *t = NULL;
+        int rc = SF_OK;
+        if (stat(path, &st) == 0) {
+            rc = sf_table_read(path, &t, msg, msg_len);
+            if (rc == SF_OK) {
+                if (sf_table_find(t, "shape") < 0 || sf_table_find(t, "aperture") < 0 ||
+                    sf_table_find(t, "mass_rate") < 0) {
+                    set_msg(msg, msg_len, "%s: columns shape, aperture and mass_rate are required",
+                            path);
+                    rc = SF_ERR_IO;
+                } else {
+                    rc = add_rows(out, t);
+                }
+            }
+            sf_table_free(t);
+        }
+        if (rc == SF_OK)
+            rc = add_runs(out, dirs[i]);
+        if (rc != SF_OK) {
+            paper_data_free(out);
+            return rc;
+        }
+    }
+    return SF_OK;
+}
