@@ -56,6 +56,27 @@ double sf_overlap_polygon_rect(const sf_vec2 *v, int n, sf_rect r);
  */
 double sf_overlap_disk_rect(sf_vec2 c, double radius, sf_rect r);
 
+/** Most grid lines per axis the grid functions below take (62 cells a grain wide). */
+#define SF_OVERLAP_GRID_MAX_LINES 64
+
+/**
+ * Areas of a disk in every cell of a rectilinear grid at once: nx increasing x lines xs and ny
+ * increasing y lines ys (2..SF_OVERLAP_GRID_MAX_LINES each) make (nx - 1) x (ny - 1) cells;
+ * areas[j * (nx - 1) + i] receives the area in [xs[i], xs[i+1]] x [ys[j], ys[j+1]]. The same
+ * closed form as sf_overlap_disk_rect, with one transcendental evaluation per line instead of
+ * several per cell. Returns 0, or -1 for bad arguments.
+ */
+int sf_overlap_disk_grid(sf_vec2 c, double radius, const double *xs, int nx, const double *ys,
+                         int ny, double *areas);
+
+/**
+ * The same for a convex polygon (3..SF_MAX_POLYGON_VERTICES vertices, either orientation): the
+ * polygon is split column by column, then each column piece row by row, one pass per line,
+ * instead of clipping against every cell. Returns 0, or -1 for bad arguments.
+ */
+int sf_overlap_polygon_grid(const sf_vec2 *v, int n, const double *xs, int nx, const double *ys,
+                            int ny, double *areas);
+
 #ifdef __cplusplus
 }
 #endif

@@ -217,6 +217,26 @@ int sf_fields_spread_area(const sf_fields *f, const sf_body_view *b, double *sum
     if (!cell_range(bx0, bx1, g->x0, g->cell, g->nx, &i0, &i1) ||
         !cell_range(by0, by1, g->y0, g->cell, g->ny, &j0, &j1))
         return SF_OK;
+    int nxl = i1 - i0 + 2, nyl = j1 - j0 + 2;
+    if (nxl <= SF_OVERLAP_GRID_MAX_LINES && nyl <= SF_OVERLAP_GRID_MAX_LINES) {
+        /* All the grain's cells at once; lines clipped to the domain like cell_rect(). */
+        double xs[SF_OVERLAP_GRID_MAX_LINES], ys[SF_OVERLAP_GRID_MAX_LINES];
+        double a[(SF_OVERLAP_GRID_MAX_LINES - 1) * (SF_OVERLAP_GRID_MAX_LINES - 1)];
+        for (int k = 0; k < nxl; ++k)
+            xs[k] = fmin(g->x0 + (i0 + k) * g->cell, g->x1);
+        for (int k = 0; k < nyl; ++k)
+            ys[k] = fmin(g->y0 + (j0 + k) * g->cell, g->y1);
+        int st = b->type == SF_SHAPE_DISK
+                     ? sf_overlap_disk_grid(b->position, b->radius, xs, nxl, ys, nyl, a)
+                     : sf_overlap_polygon_grid(v, n, xs, nxl, ys, nyl, a);
+        if (st != 0)
+            return SF_ERR_INVALID;
+        for (int j = j0; j <= j1; ++j)
+            for (int i = i0; i <= i1; ++i)
+                sums[(size_t)j * g->nx + i] += a[(size_t)(j - j0) * (nxl - 1) + (i - i0)];
+        return SF_OK;
+    }
+    /* A grain many cells wide: cell by cell. */
     for (int j = j0; j <= j1; ++j)
         for (int i = i0; i <= i1; ++i) {
             sf_rect r = cell_rect(g, i, j);

@@ -1,6 +1,7 @@
 #include "siloflow/overlap.h"
 
 #include <math.h>
+#include <string.h>
 
 /* One Sutherland-Hodgman pass against the half-plane s * (coord - c) >= 0, where coord is x
  * (axis 0) or y (axis 1). The crossing point gets exactly c on the clipping axis so that pieces
@@ -89,39 +90,61 @@ double sf_overlap_polygon_rect(const sf_vec2 *v, int n, sf_rect r)
     return fabs(sf_polygon_signed_area(c, m));
 }
 
-/* Integral of the upper half-chord sqrt(r^2 - t^2) from 0 to x, |x| <= r. atan2 of the
- * half-chord instead of asin(x / r): asin loses half the digits next to |x| = r. */
+/* Integral of the upper half-chord sqrt(r^2 - t^2) from 0 to x, clamped to |x| <= r. atan2
+ * of the half-chord instead of asin(x / r): asin loses half the digits next to |x| = r. */
 static double half_chord_integral(double x, double r)
 {
-    double s = sqrt(fmax(0.0, (r - x) * (r + x)));
+    if (x >= r)
+        return 0.25 * M_PI * r * r;
+    if (x <= -r)
+        return -0.25 * M_PI * r * r;
+    double s = sqrt((r - x) * (r + x));
     return 0.5 * (x * s + r * r * atan2(x, s));
+}
+
+/* What the quadrant area needs of one vertical line x = X (its chord integral) and of one
+ * horizontal line y = Y (where it cuts the circle, |x| < w, and the chord integral there), so
+ * that a grid of lines costs one transcendental evaluation per line, not per corner. */
+typedef struct xline {
+    double X, PX; /* X clamped to [-r, r] */
+} xline;
+typedef struct yline {
+    double Y, w, Pw; /* Y clamped to [-r, r] */
+} yline;
+
+static xline make_xline(double X, double r)
+{
+    xline l;
+    l.X = X < -r ? -r : (X > r ? r : X);
+    l.PX = half_chord_integral(l.X, r);
+    return l;
+}
+
+static yline make_yline(double Y, double r)
+{
+    yline l;
+    l.Y = Y < -r ? -r : (Y > r ? r : Y);
+    l.w = sqrt(fmax(0.0, (r - l.Y) * (r + l.Y)));
+    l.Pw = half_chord_integral(l.w, r);
+    return l;
 }
 
 /* Area of the disk of radius r centred at the origin inside the quadrant x <= X, y <= Y.
  * Integrating the vertical chord over x: where the line y = Y cuts the disk (|x| < w) the chord
- * is Y + s(x), elsewhere it is the whole chord 2 s(x) (Y >= 0) or nothing (Y < 0). */
-static double disk_quadrant(double X, double Y, double r)
+ * is Y + s(x), elsewhere it is the whole chord 2 s(x) (Y >= 0) or nothing (Y < 0). The chord
+ * integral is odd, so its value at -w is -Pw. */
+static double disk_quadrant(const xline *x, const yline *y, double r)
 {
-    if (X <= -r || Y <= -r)
+    if (x->X <= -r || y->Y <= -r)
         return 0.0;
-    if (X > r)
-        X = r;
-    if (Y > r)
-        Y = r;
-    double w = sqrt(fmax(0.0, (r - Y) * (r + Y)));
-    double hi = fmin(X, w); /* [-w, hi] is the part of [-r, X] where y = Y cuts the disk */
-    double cut = 0.0;
-    if (hi > -w)
-        cut = half_chord_integral(hi, r) - half_chord_integral(-w, r);
-    if (Y >= 0.0) {
-        double whole = 2.0 * (half_chord_integral(X, r) - half_chord_integral(-r, r));
-        if (hi > -w)
-            whole -= cut - Y * (hi + w);
-        return whole;
-    }
-    if (hi <= -w)
-        return 0.0;
-    return cut + Y * (hi + w);
+    double hi = fmin(x->X, y->w); /* [-w, hi] is the part of [-r, X] where y = Y cuts */
+    bool cuts = hi > -y->w;
+    /* integral over [-w, hi] of s(x), and of the chord's part above y = Y, s(x) - Y */
+    double chord = cuts ? (hi == x->X ? x->PX : y->Pw) + y->Pw : 0.0;
+    double above = cuts ? chord - y->Y * (hi + y->w) : 0.0;
+    if (y->Y >= 0.0)
+        return 2.0 * (x->PX + 0.25 * M_PI * r * r) - above;
+    return cuts ? chord + y->Y * (hi + y->w) : 0.0;
 }
 
 double sf_overlap_disk_rect(sf_vec2 c, double radius, sf_rect r)
@@ -133,7 +156,114 @@ double sf_overlap_disk_rect(sf_vec2 c, double radius, sf_rect r)
         return 0.0;
     if (x0 <= -radius && x1 >= radius && y0 <= -radius && y1 >= radius)
         return M_PI * radius * radius;
-    double a = disk_quadrant(x1, y1, radius) - disk_quadrant(x0, y1, radius) -
-               disk_quadrant(x1, y0, radius) + disk_quadrant(x0, y0, radius);
-    return fmax(0.0, a);
+    xline a = make_xline(x0, radius), b = make_xline(x1, radius);
+    yline e = make_yline(y0, radius), f = make_yline(y1, radius);
+    double area = disk_quadrant(&b, &f, radius) - disk_quadrant(&a, &f, radius) -
+                  disk_quadrant(&b, &e, radius) + disk_quadrant(&a, &e, radius);
+    return fmax(0.0, area);
+}
+
+int sf_overlap_disk_grid(sf_vec2 c, double radius, const double *xs, int nx, const double *ys,
+                         int ny, double *areas)
+{
+    if (xs == NULL || ys == NULL || areas == NULL || nx < 2 || ny < 2 ||
+        nx > SF_OVERLAP_GRID_MAX_LINES || ny > SF_OVERLAP_GRID_MAX_LINES)
+        return -1;
+    for (int i = 0; i + 1 < nx; ++i)
+        if (!(xs[i + 1] >= xs[i]))
+            return -1;
+    for (int j = 0; j + 1 < ny; ++j)
+        if (!(ys[j + 1] >= ys[j]))
+            return -1;
+    if (!(radius > 0.0)) {
+        memset(areas, 0, (size_t)(nx - 1) * (size_t)(ny - 1) * sizeof *areas);
+        return 0;
+    }
+    xline xl[SF_OVERLAP_GRID_MAX_LINES];
+    yline yl[SF_OVERLAP_GRID_MAX_LINES];
+    double F[2][SF_OVERLAP_GRID_MAX_LINES];
+    for (int i = 0; i < nx; ++i)
+        xl[i] = make_xline(xs[i] - c.x, radius);
+    for (int j = 0; j < ny; ++j) {
+        yl[j] = make_yline(ys[j] - c.y, radius);
+        double *row = F[j & 1];
+        for (int i = 0; i < nx; ++i)
+            row[i] = disk_quadrant(&xl[i], &yl[j], radius);
+        if (j == 0)
+            continue;
+        const double *below = F[(j - 1) & 1];
+        for (int i = 0; i + 1 < nx; ++i)
+            areas[(size_t)(j - 1) * (size_t)(nx - 1) + (size_t)i] =
+                fmax(0.0, row[i + 1] - row[i] - below[i + 1] + below[i]);
+    }
+    return 0;
+}
+
+/* Splits a convex polygon by the line coord = c (axis 0: x, 1: y) into the part below and
+ * the part above, in one pass; either may come out empty. */
+static void split(const sf_vec2 *in, int n, int axis, double c, sf_vec2 *lo, int *nlo, sf_vec2 *hi,
+                  int *nhi)
+{
+    int a = 0, b = 0;
+    for (int i = 0; i < n; ++i) {
+        sf_vec2 p = in[i];
+        sf_vec2 q = in[(i + 1) % n];
+        double pu = axis == 0 ? p.x : p.y;
+        double qu = axis == 0 ? q.x : q.y;
+        if (pu <= c)
+            lo[a++] = p;
+        if (pu >= c)
+            hi[b++] = p;
+        if ((pu < c && qu > c) || (pu > c && qu < c)) {
+            double t = (c - pu) / (qu - pu);
+            sf_vec2 x;
+            if (axis == 0) {
+                x.x = c;
+                x.y = p.y + t * (q.y - p.y);
+            } else {
+                x.x = p.x + t * (q.x - p.x);
+                x.y = c;
+            }
+            lo[a++] = x;
+            hi[b++] = x;
+        }
+    }
+    *nlo = a >= 3 ? a : 0;
+    *nhi = b >= 3 ? b : 0;
+}
+
+int sf_overlap_polygon_grid(const sf_vec2 *v, int n, const double *xs, int nx, const double *ys,
+                            int ny, double *areas)
+{
+    if (v == NULL || xs == NULL || ys == NULL || areas == NULL || n < 3 ||
+        n > SF_MAX_POLYGON_VERTICES || nx < 2 || ny < 2 || nx > SF_OVERLAP_GRID_MAX_LINES ||
+        ny > SF_OVERLAP_GRID_MAX_LINES)
+        return -1;
+    for (int i = 0; i + 1 < nx; ++i)
+        if (!(xs[i + 1] >= xs[i]))
+            return -1;
+    for (int j = 0; j + 1 < ny; ++j)
+        if (!(ys[j + 1] >= ys[j]))
+            return -1;
+    memset(areas, 0, (size_t)(nx - 1) * (size_t)(ny - 1) * sizeof *areas);
+    /* A convex polygon cut by a line stays convex and gains at most one vertex per cut. */
+    enum { CAP = SF_MAX_POLYGON_VERTICES + 2 * SF_OVERLAP_GRID_MAX_LINES + 4 };
+    sf_vec2 rest[CAP], col[CAP], left[CAP], cell[CAP], up[CAP], tmp[CAP];
+    int nrest, ncol, nleft, ncell, nup;
+    split(v, n, 0, xs[0], left, &nleft, rest, &nrest); /* drop what lies left of the grid */
+    for (int i = 0; i + 1 < nx && nrest > 0; ++i) {
+        split(rest, nrest, 0, xs[i + 1], col, &ncol, tmp, &nrest);
+        memcpy(rest, tmp, (size_t)nrest * sizeof *rest);
+        if (ncol == 0)
+            continue;
+        split(col, ncol, 1, ys[0], left, &nleft, up, &nup); /* drop what lies below */
+        for (int j = 0; j + 1 < ny && nup > 0; ++j) {
+            split(up, nup, 1, ys[j + 1], cell, &ncell, tmp, &nup);
+            memcpy(up, tmp, (size_t)nup * sizeof *up);
+            if (ncell > 0)
+                areas[(size_t)j * (size_t)(nx - 1) + (size_t)i] =
+                    fabs(sf_polygon_signed_area(cell, ncell));
+        }
+    }
+    return 0;
 }

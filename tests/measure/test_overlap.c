@@ -284,12 +284,55 @@ static void disk_against_geos_polygon(void **state)
     GEOS_finish_r(h);
 }
 
+/* The grid forms give the per-cell areas of the one-cell functions (GEOS- and quadrature-
+ * checked above) for grids of any spacing, lines beyond the grain and empty cells included. */
+static void grids_match_cells(void **state)
+{
+    (void)state;
+    rng g = {4242};
+    for (int k = 0; k < 1500; ++k) {
+        int nx = 2 + (int)uniform(&g, 0.0, 5.0), ny = 2 + (int)uniform(&g, 0.0, 5.0);
+        double cx = uniform(&g, -10.0, 10.0), cy = uniform(&g, 0.0, 100.0);
+        double xs[8], ys[8], areas[64];
+        xs[0] = cx - uniform(&g, -0.5, 1.5);
+        ys[0] = cy - uniform(&g, -0.5, 1.5);
+        for (int i = 1; i < nx; ++i) /* now and then a zero-width column */
+            xs[i] = xs[i - 1] + (uniform(&g, 0, 1) < 0.1 ? 0.0 : uniform(&g, 0.05, 1.2));
+        for (int j = 1; j < ny; ++j)
+            ys[j] = ys[j - 1] + (uniform(&g, 0, 1) < 0.1 ? 0.0 : uniform(&g, 0.05, 1.2));
+        sf_vec2 v[SF_MAX_POLYGON_VERTICES];
+        int n = 0;
+        double r = uniform(&g, 0.1, 1.5);
+        bool disk = k % 2 == 0;
+        if (disk)
+            assert_int_equal(sf_overlap_disk_grid((sf_vec2){cx, cy}, r, xs, nx, ys, ny, areas), 0);
+        else {
+            n = random_convex(&g, v, cx, cy);
+            assert_int_equal(sf_overlap_polygon_grid(v, n, xs, nx, ys, ny, areas), 0);
+        }
+        for (int j = 0; j + 1 < ny; ++j)
+            for (int i = 0; i + 1 < nx; ++i) {
+                sf_rect cell = {xs[i], ys[j], xs[i + 1], ys[j + 1]};
+                double want = disk ? sf_overlap_disk_rect((sf_vec2){cx, cy}, r, cell)
+                                   : sf_overlap_polygon_rect(v, n, cell);
+                double got = areas[j * (nx - 1) + i];
+                if (fabs(got - want) > 1e-13)
+                    fail_msg("case %d cell (%d, %d): grid %.17g, cell %.17g", k, i, j, got, want);
+            }
+    }
+    double xs[3] = {0, 1, 0.5}, ys[2] = {0, 1}, a[4];
+    sf_vec2 tri[3] = {{0, 0}, {1, 0}, {0, 1}};
+    assert_int_equal(sf_overlap_disk_grid((sf_vec2){0, 0}, 1.0, xs, 3, ys, 2, a), -1);
+    assert_int_equal(sf_overlap_polygon_grid(tri, 3, xs, 3, ys, 2, a), -1);
+    assert_int_equal(sf_overlap_polygon_grid(tri, 3, xs, 1, ys, 2, a), -1);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(polygon_against_geos),   cmocka_unit_test(polygon_known_cases),
         cmocka_unit_test(disk_against_integration), cmocka_unit_test(disk_known_cases),
-        cmocka_unit_test(disk_against_geos_polygon),
+        cmocka_unit_test(disk_against_geos_polygon), cmocka_unit_test(grids_match_cells),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
