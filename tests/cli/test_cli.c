@@ -1,0 +1,316 @@
+/* The siloflow program as a user meets it: help on every command, exit statuses, errors that
+ * leave the output folder untouched, --print-config that runs again, clobber refusal, a quiet
+ * run with no terminal, and Ctrl-C. Runs the built binary (SILOFLOW_BIN). */
+#include <setjmp.h>
+#include <stdbool.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+extern char **environ;
+
+static char tmp[64];
+static char out_text[65536], err_text[65536];
+
+#define assert_contains(hay, needle)                                                              \
+    do {                                                                                          \
+        if (!strstr((hay), (needle)))                                                             \
+            fail_msg("expected \"%s\" in:\n%s", (needle), (hay));                                 \
+    } while (0)
+
+static void slurp(const char *path, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return;
+    size_t n = fread(buf, 1, len - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+}
+
+/* Starts the binary with args (NULL-terminated) and stdout/stderr to files; stdin is /dev/null. */
+static pid_t start(const char *const *args)
+{
+    char out[128], err[128];
+    snprintf(out, sizeof out, "%s/stdout", tmp);
+    snprintf(err, sizeof err, "%s/stderr", tmp);
+    const char *argv[64];
+    int n = 0;
+    argv[n++] = SILOFLOW_BIN;
+    for (int i = 0; args[i] && n < 63; i++)
+        argv[n++] = args[i];
+    argv[n] = NULL;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid;
+    int rc = posix_spawn(&pid, SILOFLOW_BIN, &fa, NULL, (char *const *)argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    assert_int_equal(rc, 0);
+    return pid;
+}
+
+static int finish(pid_t pid)
+{
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    char path[128];
+    snprintf(path, sizeof path, "%s/stdout", tmp);
+    slurp(path, out_text, sizeof out_text);
+    snprintf(path, sizeof path, "%s/stderr", tmp);
+    slurp(path, err_text, sizeof err_text);
+    if (WIFEXITED(st))
+        return WEXITSTATUS(st);
+    return 128 + WTERMSIG(st);
+}
+
+static int run(const char *const *args) { return finish(start(args)); }
+
+static bool exists(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0;
+}
+
+static char *path_in(const char *name)
+{
+    static char buf[8][256];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", tmp, name);
+    return buf[k];
+}
+
+/* A small silo, wide open: runs in a fraction of a second. */
+#define SMALL                                                                                     \
+    "--set", "grains.count=120", "--set", "silo.width=14", "--set", "silo.height=40", "--set",   \
+        "silo.aperture=8", "--set", "output.snapshot_scale=3"
+
+static int setup(void **state)
+{
+    (void)state;
+    strcpy(tmp, "/tmp/sf_test_cli_XXXXXX");
+    return mkdtemp(tmp) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmp);
+    return system(cmd);
+}
+
+static void test_version_and_help(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"--version", NULL}), 0);
+    assert_contains(out_text, "siloflow ");
+    assert_int_equal(run((const char *[]){"--help", NULL}), 0);
+    assert_contains(out_text, "usage: siloflow COMMAND");
+    assert_int_equal(run((const char *[]){"run", "--help", NULL}), 0);
+    assert_contains(out_text, "usage: siloflow run");
+    assert_contains(out_text, "--print-config");
+    assert_int_equal(run((const char *[]){"help", "run", NULL}), 0);
+    assert_contains(out_text, "usage: siloflow run");
+    /* no command: usage on stderr, status 2 */
+    assert_int_equal(run((const char *[]){NULL}), 2);
+    assert_contains(err_text, "usage:");
+}
+
+/* Every command the program lists answers --help with status 0 and a usage line. */
+static void test_every_command_has_help(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"--help", NULL}), 0);
+    char listing[sizeof out_text];
+    strcpy(listing, out_text);
+    const char *p = strstr(listing, "commands:\n");
+    assert_non_null(p);
+    p += strlen("commands:\n");
+    int commands = 0;
+    while (*p == ' ') {
+        char name[64];
+        assert_int_equal(sscanf(p, " %63s", name), 1);
+        assert_int_equal(run((const char *[]){name, "--help", NULL}), 0);
+        assert_contains(out_text, "usage: siloflow");
+        commands++;
+        p = strchr(p, '\n');
+        if (!p)
+            break;
+        p++;
+    }
+    assert_true(commands >= 2);
+}
+
+static void test_unknown_command_and_option(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"rnu", NULL}), 2);
+    assert_contains(err_text, "unknown command 'rnu' (did you mean 'run'?)");
+    assert_int_equal(run((const char *[]){"run", "--quite", NULL}), 2);
+    assert_contains(err_text, "did you mean '--quiet'?");
+    assert_int_equal(run((const char *[]){"run", "--out", NULL}), 2);
+    assert_contains(err_text, "--out needs a value");
+    assert_int_equal(run((const char *[]){"run", NULL}), 2);
+    assert_contains(err_text, "--out DIR is required");
+}
+
+/* Bad input: status 2, the problem named, and the output folder never created. */
+static void test_bad_input_leaves_no_folder(void **state)
+{
+    (void)state;
+    const char *dir = path_in("never");
+    assert_int_equal(run((const char *[]){"run", "--set", "grains.frction=1", "--out", dir, NULL}),
+                     2);
+    assert_contains(err_text, "--set grains.frction=1");
+    assert_contains(err_text, "did you mean grains.friction?");
+    assert_false(exists(dir));
+
+    assert_int_equal(run((const char *[]){"run", "--set", "silo.aperture=30", "--out", dir, NULL}),
+                     2);
+    assert_contains(err_text, "silo.aperture");
+    assert_contains(err_text, "wider than silo.width");
+    assert_false(exists(dir));
+
+    assert_int_equal(run((const char *[]){"run", path_in("missing.ini"), "--out", dir, NULL}), 2);
+    assert_contains(err_text, "missing.ini: cannot read");
+    assert_false(exists(dir));
+
+    FILE *f = fopen(path_in("bad.ini"), "w");
+    fputs("[grains]\ncount = 10\nshape = circle\n[outlet]\nwidth = 3\n", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"run", path_in("bad.ini"), "--out", dir, NULL}), 2);
+    assert_contains(err_text, "bad.ini:3: grains.shape: \"circle\" is not allowed");
+    assert_contains(err_text, "bad.ini:4: unknown section [outlet]");
+    assert_false(exists(dir));
+
+    /* more grains than the column can hold */
+    assert_int_equal(run((const char *[]){"run", "--set", "grains.count=5000", "--set",
+                                          "silo.height=100", "--out", dir, NULL}),
+                     2);
+    assert_contains(err_text, "grains.count");
+    assert_false(exists(dir));
+}
+
+/* --print-config output runs again and prints the same configuration. */
+static void test_print_config_round_trip(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"run", "--set", "grains.shape=pentagon", "--set",
+                                          "run.seed=99", "--print-config", NULL}),
+                     0);
+    assert_contains(out_text, "[grains]\n");
+    assert_contains(out_text, "\nshape = pentagon\n");
+    FILE *f = fopen(path_in("printed.ini"), "w");
+    fputs(out_text, f);
+    fclose(f);
+    char first[sizeof out_text];
+    strcpy(first, out_text);
+    assert_int_equal(run((const char *[]){"run", path_in("printed.ini"), "--print-config", NULL}),
+                     0);
+    /* the same keys and values; only the "; ... from ..." comments differ */
+    const char *a = first, *b = out_text;
+    while (*a || *b) {
+        while (*a == ';')
+            a = strchr(a, '\n') + 1;
+        while (*b == ';')
+            b = strchr(b, '\n') + 1;
+        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
+        if (!ea || !eb) {
+            assert_true(!ea && !eb);
+            break;
+        }
+        if (ea - a != eb - b || strncmp(a, b, (size_t)(ea - a)) != 0)
+            fail_msg("line differs: %.*s / %.*s", (int)(ea - a), a, (int)(eb - b), b);
+        a = ea + 1;
+        b = eb + 1;
+    }
+}
+
+static void test_run_quiet_then_refuse_then_force(void **state)
+{
+    (void)state;
+    const char *dir = path_in("out");
+    assert_int_equal(run((const char *[]){"run", SMALL, "--quiet", "--out", dir, NULL}), 0);
+    assert_string_equal(out_text, "");
+    assert_string_equal(err_text, "");
+    char f[256];
+    snprintf(f, sizeof f, "%s/summary.json", dir);
+    assert_true(exists(f));
+    snprintf(f, sizeof f, "%s/exits.csv", dir);
+    assert_true(exists(f));
+
+    /* not quiet, no terminal: the summary on stdout, no progress line on stderr */
+    assert_int_equal(run((const char *[]){"run", SMALL, "--out", dir, NULL}), 2);
+    assert_contains(err_text, "already holds a result");
+    assert_contains(err_text, "--force");
+    assert_int_equal(run((const char *[]){"run", SMALL, "--force", "--out", dir, NULL}), 0);
+    assert_contains(out_text, "completed: 108 of 120 grains out");
+    assert_contains(out_text, "mass flow rate");
+    assert_contains(out_text, "+/-");
+    assert_string_equal(err_text, "");
+}
+
+/* A clogged run is a result: status 0. */
+static void test_clogged_is_success(void **state)
+{
+    (void)state;
+    const char *dir = path_in("clog");
+    assert_int_equal(run((const char *[]){"run", SMALL, "--set", "silo.aperture=0.9", "--set",
+                                          "protocol.clog_timeout=0.5", "--out", dir, NULL}),
+                     0);
+    assert_contains(out_text, "clogged: 0 of 120 grains out");
+    assert_contains(out_text, "not measured");
+}
+
+/* Ctrl-C: status 130 and no summary.json. */
+static void test_sigint_stops_cleanly(void **state)
+{
+    (void)state;
+    const char *dir = path_in("interrupted");
+    pid_t pid = start((const char *[]){"run", "--out", dir, NULL}); /* the full default run */
+    /* wait until the run has made its folder (placement done), then a little more */
+    for (int i = 0; i < 200 && !exists(dir); i++)
+        nanosleep(&(struct timespec){0, 20000000}, NULL);
+    nanosleep(&(struct timespec){0, 300000000}, NULL);
+    assert_int_equal(kill(pid, SIGINT), 0);
+    assert_int_equal(finish(pid), 130);
+    assert_contains(err_text, "no summary.json");
+    char f[256];
+    snprintf(f, sizeof f, "%s/summary.json", dir);
+    assert_false(exists(f));
+    snprintf(f, sizeof f, "%s/exits.csv", dir);
+    assert_false(exists(f));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_version_and_help),
+        cmocka_unit_test(test_every_command_has_help),
+        cmocka_unit_test(test_unknown_command_and_option),
+        cmocka_unit_test(test_bad_input_leaves_no_folder),
+        cmocka_unit_test(test_print_config_round_trip),
+        cmocka_unit_test(test_run_quiet_then_refuse_then_force),
+        cmocka_unit_test(test_clogged_is_success),
+        cmocka_unit_test(test_sigint_stops_cleanly),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
