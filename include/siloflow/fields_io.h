@@ -51,18 +51,18 @@ int sf_profiles_write_csv(const sf_profiles *p, const sf_outlet_fit *fit, const 
                           char *msg, size_t msg_len);
 
 /** Which field a heat map shows. */
-typedef enum sf_field_kind {
-    SF_FIELD_PHI = 0,
-    SF_FIELD_VX = 1,
-    SF_FIELD_VY = 2,
-    SF_FIELD_KT = 3,
-    SF_FIELD_KR = 4
-} sf_field_kind;
+typedef enum sf_heatmap_field {
+    SF_HEATMAP_PHI = 0,
+    SF_HEATMAP_VX = 1,
+    SF_HEATMAP_VY = 2,
+    SF_HEATMAP_KT = 3,
+    SF_HEATMAP_KR = 4
+} sf_heatmap_field;
 
-#define SF_FIELD_KIND_COUNT 5
+#define SF_HEATMAP_FIELD_COUNT 5
 
 /** "phi", "vx", "vy", "kt", "kr" (the file is fields_<name>.png). */
-const char *sf_field_kind_name(sf_field_kind kind);
+const char *sf_heatmap_field_name(sf_heatmap_field kind);
 
 /** How a heat map is drawn. Start from sf_default_heatmap_def(). */
 typedef struct sf_heatmap_def {
@@ -80,7 +80,7 @@ sf_heatmap_def sf_default_heatmap_def(void);
  * bar with its unit (diverging and symmetric about 0 for vx, sequential otherwise), axes in
  * units of d, the grid's side walls and base with the outlet gap.
  */
-int sf_fields_write_heatmap(const sf_fields *f, sf_field_kind kind, const sf_heatmap_def *def,
+int sf_fields_write_heatmap(const sf_fields *f, sf_heatmap_field kind, const sf_heatmap_def *def,
                             const char *path, char *msg, size_t msg_len);
 
 #ifdef __cplusplus

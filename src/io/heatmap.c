@@ -7,35 +7,35 @@
 #include "siloflow/fields_io.h"
 #include "siloflow/io.h"
 
-const char *sf_field_kind_name(sf_field_kind kind)
+const char *sf_heatmap_field_name(sf_heatmap_field kind)
 {
     switch (kind) {
-    case SF_FIELD_PHI:
+    case SF_HEATMAP_PHI:
         return "phi";
-    case SF_FIELD_VX:
+    case SF_HEATMAP_VX:
         return "vx";
-    case SF_FIELD_VY:
+    case SF_HEATMAP_VY:
         return "vy";
-    case SF_FIELD_KT:
+    case SF_HEATMAP_KT:
         return "kt";
-    case SF_FIELD_KR:
+    case SF_HEATMAP_KR:
         return "kr";
     }
     return "?";
 }
 
-static const char *field_label(sf_field_kind kind)
+static const char *field_label(sf_heatmap_field kind)
 {
     switch (kind) {
-    case SF_FIELD_PHI:
+    case SF_HEATMAP_PHI:
         return "packing fraction";
-    case SF_FIELD_VX:
+    case SF_HEATMAP_VX:
         return "vx, m/s";
-    case SF_FIELD_VY:
+    case SF_HEATMAP_VY:
         return "vy, m/s";
-    case SF_FIELD_KT:
+    case SF_HEATMAP_KT:
         return "translational kinetic energy, J";
-    case SF_FIELD_KR:
+    case SF_HEATMAP_KR:
         return "rotational kinetic energy, J";
     }
     return "";
@@ -47,18 +47,18 @@ sf_heatmap_def sf_default_heatmap_def(void)
     return d;
 }
 
-static double cell_value(const sf_field_cell *c, sf_field_kind kind)
+static double cell_value(const sf_field_cell *c, sf_heatmap_field kind)
 {
     switch (kind) {
-    case SF_FIELD_PHI:
+    case SF_HEATMAP_PHI:
         return c->phi;
-    case SF_FIELD_VX:
+    case SF_HEATMAP_VX:
         return c->vx;
-    case SF_FIELD_VY:
+    case SF_HEATMAP_VY:
         return c->vy;
-    case SF_FIELD_KT:
+    case SF_HEATMAP_KT:
         return c->kt;
-    case SF_FIELD_KR:
+    case SF_HEATMAP_KR:
         return c->kr;
     }
     return NAN;
@@ -91,10 +91,10 @@ static cairo_status_t write_stream(void *closure, const unsigned char *data, uns
                                                       : CAIRO_STATUS_WRITE_ERROR;
 }
 
-int sf_fields_write_heatmap(const sf_fields *f, sf_field_kind kind, const sf_heatmap_def *def_in,
+int sf_fields_write_heatmap(const sf_fields *f, sf_heatmap_field kind, const sf_heatmap_def *def_in,
                             const char *path, char *msg, size_t msg_len)
 {
-    if (f == NULL || path == NULL || (int)kind < 0 || (int)kind >= SF_FIELD_KIND_COUNT) {
+    if (f == NULL || path == NULL || (int)kind < 0 || (int)kind >= SF_HEATMAP_FIELD_COUNT) {
         if (msg && msg_len)
             snprintf(msg, msg_len, "heat map: missing fields or path, or unknown field");
         return SF_ERR_INVALID;
@@ -128,12 +128,12 @@ int sf_fields_write_heatmap(const sf_fields *f, sf_field_kind kind, const sf_hea
                                    : (top_row >= 0 ? fmin(g->y0 + (top_row + 2) * g->cell, g->y1)
                                                    : g->y1) - g->y0;
     y_top = fmin(y_top, g->y1 - g->y0);
-    bool symmetric = kind == SF_FIELD_VX;
+    bool symmetric = kind == SF_HEATMAP_VX;
     if (!isfinite(lo)) {
         lo = 0.0;
         hi = 1.0;
     }
-    if (kind == SF_FIELD_PHI || kind == SF_FIELD_KT || kind == SF_FIELD_KR)
+    if (kind == SF_HEATMAP_PHI || kind == SF_HEATMAP_KT || kind == SF_HEATMAP_KR)
         lo = fmin(lo, 0.0);
     if (symmetric) {
         double m = fmax(fabs(lo), fabs(hi));

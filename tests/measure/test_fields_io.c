@@ -207,7 +207,7 @@ static void heat_maps(void **state)
     def.outlet_left = 1.0;
     def.outlet_right = 2.0;
     snprintf(path, sizeof path, "%s/fields_phi.png", fx->dir);
-    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_FIELD_PHI, &def, path, msg, sizeof msg),
+    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_HEATMAP_PHI, &def, path, msg, sizeof msg),
                      SF_OK);
     cairo_surface_t *img = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
@@ -231,7 +231,7 @@ static void heat_maps(void **state)
     cairo_surface_destroy(img);
 
     snprintf(path, sizeof path, "%s/fields_vx.png", fx->dir);
-    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_FIELD_VX, &def, path, msg, sizeof msg),
+    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_HEATMAP_VX, &def, path, msg, sizeof msg),
                      SF_OK);
     img = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
@@ -242,9 +242,9 @@ static void heat_maps(void **state)
     cairo_surface_destroy(img);
 
     def.px_per_d = 1000.0;
-    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_FIELD_VX, &def, path, msg, sizeof msg),
+    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_HEATMAP_VX, &def, path, msg, sizeof msg),
                      SF_ERR_INVALID);
-    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_FIELD_PHI, NULL, "/nonexistent/x.png", msg,
+    assert_int_equal(sf_fields_write_heatmap(fx->f, SF_HEATMAP_PHI, NULL, "/nonexistent/x.png", msg,
                                              sizeof msg),
                      SF_ERR_IO);
     assert_int_equal(sf_fields_write_csv(fx->f, "/nonexistent/f.csv", msg, sizeof msg), SF_ERR_IO);
