@@ -30,7 +30,7 @@ extern "C" {
 typedef struct sf_flow_def {
     double window_start; /**< window start, fraction of the initial grains, [0, 1) (0.1) */
     double window_end;   /**< window end, fraction of the initial grains, (start, 1] (0.7) */
-    int batches;         /**< batches for the standard error, >= 2 (10) */
+    int batches;         /**< batches for the standard error, >= 2 (5; docs/model.md says why) */
 } sf_flow_def;
 
 sf_flow_def sf_default_flow_def(void);

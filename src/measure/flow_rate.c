@@ -9,7 +9,10 @@
 
 sf_flow_def sf_default_flow_def(void)
 {
-    return (sf_flow_def){.window_start = 0.1, .window_end = 0.7, .batches = 10};
+    /* 5 batches: over 12 seeds of the default run, the scatter of the particle rate between
+     * runs matched the within-run error for 5 batches (ratio 1.04) but was 1.25 times that for
+     * 10 and 1.5 times for 20 batches: the flow rate wanders on the scale of seconds. */
+    return (sf_flow_def){.window_start = 0.1, .window_end = 0.7, .batches = 5};
 }
 
 const char *sf_flow_status_name(sf_flow_status s)

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include <cmocka.h>
+#include <gsl/gsl_cdf.h>
 
 #include "siloflow/flow_rate.h"
 
@@ -131,9 +132,10 @@ static void test_poisson_single(void **state)
     sf_flow_rate f;
     assert_int_equal(sf_flow_rate_measure(e, N, N, RHO, D, G, NULL, &f, NULL, 0), SF_OK);
     assert_int_equal(f.status, SF_FLOW_OK);
-    /* for independent exits the error is close to rate / sqrt(exits) (within batch noise) */
+    /* for independent exits the error estimates rate / sqrt(exits); with B batches the estimate
+     * scatters as sqrt(chi2_{B-1} / (B-1)): within 0.25..2 with > 99 % probability for B = 5 */
     const double poisson_se = 80.0 / sqrt(1200.0);
-    assert_true(f.particle_rate_se > 0.4 * poisson_se && f.particle_rate_se < 1.8 * poisson_se);
+    assert_true(f.particle_rate_se > 0.25 * poisson_se && f.particle_rate_se < 2.0 * poisson_se);
     assert_true(fabs(f.particle_rate - 80.0) < 4.0 * f.particle_rate_se);
     assert_close(f.mass_rate_se, f.particle_rate_se * grain_mass, 1e-12);
 }
@@ -168,19 +170,22 @@ static double coverage(int kind, int reps, double *naive)
 static void test_error_bars_are_honest(void **state)
 {
     (void)state;
-    /* P(|t_9| < 1) = 0.66 for 10 batches; binomial sd over 1000 realisations 0.015 */
+    /* The 1-se interval should cover with probability P(|t_{B-1}| < 1) (0.63 for 5 batches);
+     * the binomial sd over 1000 realisations is 0.015, allow 3 of them. */
+    const int dof = sf_default_flow_def().batches - 1;
+    const double expect = 2.0 * gsl_cdf_tdist_P(1.0, dof) - 1.0;
     double naive;
     const double c = coverage(0, 1000, &naive);
-    if (!(c > 0.60 && c < 0.73)) {
+    if (!(fabs(c - expect) < 0.045)) {
         print_error("Poisson exits: coverage %.3f\n", c);
         fail();
     }
     /* Clustered exits: a Poisson error would cover far too rarely; batches must not. */
     const double cc = coverage(1, 1000, &naive);
-    print_message("coverage of the 1-se interval: Poisson %.3f, clustered %.3f (Poisson-error "
-                  "coverage on clustered exits %.3f)\n",
-                  c, cc, naive);
-    if (!(cc > 0.60 && cc < 0.73) || !(naive < 0.45)) {
+    print_message("coverage of the 1-se interval: Poisson %.3f, clustered %.3f, expected %.3f "
+                  "(Poisson-error coverage on clustered exits %.3f)\n",
+                  c, cc, expect, naive);
+    if (!(fabs(cc - expect) < 0.045) || !(naive < 0.45)) {
         print_error("clustered exits: coverage %.3f, Poisson-error coverage %.3f\n", cc, naive);
         fail();
     }
@@ -204,8 +209,8 @@ static void test_too_few_exits(void **state)
     assert_int_equal(f.exits_needed, 1400);
     assert_non_null(strstr(msg, "1400"));
     assert_string_equal(sf_flow_status_name(f.status), "too_few_exits");
-    /* 30 grains: the window holds 18 exits, fewer than 2 per batch */
-    assert_int_equal(sf_flow_rate_measure(e, 30, 30, RHO, D, G, NULL, &f, msg, sizeof msg),
+    /* 15 grains: the window (exits 2 to 10) holds 8 exits, fewer than 2 per batch */
+    assert_int_equal(sf_flow_rate_measure(e, 15, 15, RHO, D, G, NULL, &f, msg, sizeof msg),
                      SF_OK);
     assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
     assert_int_equal(sf_flow_rate_measure(NULL, 0, N, RHO, D, G, NULL, &f, msg, sizeof msg),
