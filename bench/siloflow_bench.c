@@ -549,27 +549,25 @@ static double median(const double *v, int n)
     return m % 2 ? s[m / 2] : 0.5 * (s[m / 2 - 1] + s[m / 2]);
 }
 
-static void run_combo(const options *o, combo *c)
+/* Adds run number k of a combination; a failed run ends the combination. */
+static void run_once(const options *o, combo *c, int k)
 {
-    for (int k = 0; k < o->repeats; ++k) {
-        run_result r;
-        run_in_child(o, c->engine, c->sides, c->aperture, &r);
-        if (k == 0)
-            c->first = r;
-        else if (r.status == SF_OK &&
-                 (r.grains_exited != c->first.grains_exited ||
-                  r.settle_steps != c->first.settle_steps ||
-                  r.discharge_steps != c->first.discharge_steps))
-            c->repeat_mismatch = true;
-        c->runs = k + 1;
-        c->settle_ms[k] = r.status == SF_OK ? per_step_ms(r.settle_wall_s, r.settle_steps) : NAN;
-        c->discharge_ms[k] =
-            r.status == SF_OK ? per_step_ms(r.discharge_wall_s, r.discharge_steps) : NAN;
-        if (r.peak_rss_mb > c->peak_rss_mb)
-            c->peak_rss_mb = r.peak_rss_mb;
-        if (r.status != SF_OK)
-            break;
-    }
+    run_result r;
+    run_in_child(o, c->engine, c->sides, c->aperture, &r);
+    if (k == 0)
+        c->first = r;
+    else if (r.status != SF_OK)
+        c->first = r; /* the failure is the result */
+    else if (r.grains_exited != c->first.grains_exited ||
+             r.settle_steps != c->first.settle_steps ||
+             r.discharge_steps != c->first.discharge_steps)
+        c->repeat_mismatch = true;
+    c->runs = k + 1;
+    c->settle_ms[k] = r.status == SF_OK ? per_step_ms(r.settle_wall_s, r.settle_steps) : NAN;
+    c->discharge_ms[k] =
+        r.status == SF_OK ? per_step_ms(r.discharge_wall_s, r.discharge_steps) : NAN;
+    if (r.peak_rss_mb > c->peak_rss_mb)
+        c->peak_rss_mb = r.peak_rss_mb;
     c->settle_ms_median = median(c->settle_ms, c->runs);
     c->discharge_ms_median = median(c->discharge_ms, c->runs);
 }
@@ -828,29 +826,40 @@ int main(int argc, char **argv)
             }
         }
 
-    int n = 0, failed = 0;
+    /* Repeats are interleaved across engines, so that the engines compared in one row of the
+     * ratio table share the machine's load as far as possible. */
+    int n = 0, failed = 0, done = 0;
     const double t_start = now_s();
     for (int s = 0; s < o.shape_count; ++s)
-        for (int a = 0; a < o.aperture_count; ++a)
+        for (int a = 0; a < o.aperture_count; ++a) {
+            combo *row = &combos[n];
             for (int e = 0; e < o.engine_count; ++e) {
                 combo *c = &combos[n++];
                 c->engine = o.engines[e];
                 c->sides = o.shapes[s];
                 c->aperture = o.apertures[a];
-                char sbuf[16];
-                fprintf(stderr, "[%d/%d] %s %s D=%g ...", n, total, sf_engine_name(c->engine),
-                        shape_name(c->sides, sbuf, sizeof sbuf), c->aperture);
-                const double t0 = now_s();
-                run_combo(&o, c);
-                if (c->first.status != SF_OK) {
-                    failed++;
-                    fprintf(stderr, " error: %s\n", c->first.error);
-                } else {
-                    fprintf(stderr, " %.0f s wall, %s after %d exits\n", now_s() - t0,
-                            sf_end_reason_name((sf_end_reason)c->first.end_reason),
-                            c->first.grains_exited);
-                }
             }
+            for (int k = 0; k < o.repeats; ++k)
+                for (int e = 0; e < o.engine_count; ++e) {
+                    combo *c = &row[e];
+                    if (c->first.status != SF_OK)
+                        continue;
+                    char sbuf[16];
+                    fprintf(stderr, "[%d/%d] %s %s D=%g run %d ...", ++done, total * o.repeats,
+                            sf_engine_name(c->engine), shape_name(c->sides, sbuf, sizeof sbuf),
+                            c->aperture, k + 1);
+                    const double t0 = now_s();
+                    run_once(&o, c, k);
+                    if (c->first.status != SF_OK) {
+                        failed++;
+                        fprintf(stderr, " error: %s\n", c->first.error);
+                    } else {
+                        fprintf(stderr, " %.0f s wall, %s after %d exits\n", now_s() - t0,
+                                sf_end_reason_name((sf_end_reason)c->first.end_reason),
+                                c->first.grains_exited);
+                    }
+                }
+        }
     fprintf(stderr, "all runs: %.0f s wall\n", now_s() - t_start);
 
     printf("siloflow-bench %s, seed %llu, %d grains, %d repeat(s), %s\n", SILOFLOW_VERSION,
