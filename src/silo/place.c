@@ -201,14 +201,17 @@ int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char
             placed = true;
         }
         if (!placed) {
-            if (msg && msg_len)
+            if (msg && msg_len) {
+                const double u = spec->unit > 0.0 ? spec->unit : 1.0;
                 snprintf(msg, msg_len,
                          "could not place grain %d of grains.count = %d (%s, circumdiameter %.4g "
-                         "m) without overlap in the %.4g m x %.4g m column (silo.width x "
-                         "silo.height) after %ld random attempts; lower grains.count or raise "
-                         "silo.height",
-                         i + 1, n, sf_grain_kind_name(sides), 2.0 * R, x1 - x0, y1 - y0,
-                         spec->max_attempts);
+                         "d) without overlap in the silo.width x silo.height = %g x %g column "
+                         "after %ld random attempts (%d placed, covering %.3g of it); lower "
+                         "grains.count or raise silo.height",
+                         i + 1, n, sf_grain_kind_name(sides), 2.0 * R / u, (x1 - x0) / u,
+                         (y1 - y0) / u, spec->max_attempts, i,
+                         i * g->area / ((x1 - x0) * (y1 - y0)));
+            }
             rc = SF_ERR_INVALID;
         }
     }

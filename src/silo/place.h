@@ -12,6 +12,7 @@ typedef struct sf_place_spec {
     double wall_gap; /* least distance from the sides and the bottom of the box, m */
     uint64_t seed;
     long max_attempts; /* per grain */
+    double unit;       /* the length d used to state sizes in messages, m (0: 1 m) */
 } sf_place_spec;
 
 /*

@@ -146,7 +146,8 @@ static int build(sf_silo *s, char *msg, size_t len)
                                 .gap = 2.0 * skin,
                                 .wall_gap = skin,
                                 .seed = def->seed,
-                                .max_attempts = SF_SILO_PLACE_ATTEMPTS};
+                                .max_attempts = SF_SILO_PLACE_ATTEMPTS,
+                                .unit = d};
     rc = sf_place_grains(&spec, pos, ang, s->error, sizeof s->error);
     if (rc == SF_OK) {
         sf_vec2 local[SF_MAX_POLYGON_VERTICES];

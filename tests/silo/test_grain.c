@@ -216,8 +216,8 @@ static void test_check_names_keys(void **state)
     d = sf_default_silo_def();
     d.grain_count = 0;
     expect_bad(&d, "grains.count = 0", "allowed");
-    d.grain_count = 6000; /* 6000 disks would cover 0.59 of 20 x 200 */
-    expect_bad(&d, "grains.count = 6000", "silo.height");
+    d.grain_count = 3000; /* 3000 disks would cover 0.59 of 20 x 200 */
+    expect_bad(&d, "grains.count = 3000", "silo.height");
     d = sf_default_silo_def();
     d.sides = 2;
     expect_bad(&d, "grains.sides = 2", "allowed");
