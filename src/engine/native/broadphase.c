@@ -109,17 +109,19 @@ int nv_find_pairs(nv_world *w)
     }
     int nx = 1, ny = 1;
     double inv_c = 1.0 / c;
-    if (nsmall > 0) {
+    const double sx = hix - lox, sy = hiy - loy;
+    if (nsmall > 0 && isfinite(sx) && isfinite(sy)) {
         /* A stray grain far from the rest must not make the grid huge: coarsen it instead. */
         const double limit = 2.0 * nsmall + 256.0;
-        const double cells = (floor((hix - lox) * inv_c) + 1.0) * (floor((hiy - loy) * inv_c) + 1.0);
-        if (cells > limit) {
+        c = fmax(c, fmax(sx, sy) / limit);
+        const double cells = (floor(sx / c) + 1.0) * (floor(sy / c) + 1.0);
+        if (cells > limit)
             c *= sqrt(cells / limit) * 1.01;
-            inv_c = 1.0 / c;
-        }
-        nx = (int)floor((hix - lox) * inv_c) + 1;
-        ny = (int)floor((hiy - loy) * inv_c) + 1;
+        inv_c = 1.0 / c;
+        nx = (int)floor(sx * inv_c) + 1;
+        ny = (int)floor(sy * inv_c) + 1;
     }
+    /* (Coordinates beyond double range leave one cell: slow, but only on the way to an error.) */
     const int ncell = nx * ny;
     if (grow_int(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
         grow_int(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||

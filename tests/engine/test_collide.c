@@ -1,0 +1,301 @@
+/* Manifolds of the native narrow phase for hand-made configurations. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include "engine/native/collide.h"
+#include "near.h"
+
+typedef struct poly {
+    sf_vec2 v[SF_MAX_POLYGON_VERTICES], n[SF_MAX_POLYGON_VERTICES];
+    nv_shape s;
+} poly;
+
+static nv_shape disk(double x, double y, double r)
+{
+    return (nv_shape){NV_CIRCLE, {x, y}, r, 0, NULL, NULL};
+}
+
+/* A polygon from local vertices, placed at (x, y) with angle a and rounding skin. */
+static void place(poly *p, const sf_vec2 *local, int count, double x, double y, double a,
+                  double skin)
+{
+    const double c = cos(a), s = sin(a);
+    for (int k = 0; k < count; ++k)
+        p->v[k] = (sf_vec2){x + c * local[k].x - s * local[k].y, y + s * local[k].x + c * local[k].y};
+    nv_polygon_normals(p->v, count, p->n);
+    p->s = (nv_shape){NV_POLY, {x, y}, skin, count, p->v, p->n};
+}
+
+static void box(poly *p, double hx, double hy, double x, double y, double a, double skin)
+{
+    const sf_vec2 l[4] = {{-hx, -hy}, {hx, -hy}, {hx, hy}, {-hx, hy}};
+    place(p, l, 4, x, y, a, skin);
+}
+
+static void segment(poly *p, sf_vec2 p1, sf_vec2 p2)
+{
+    p->v[0] = p1;
+    p->v[1] = p2;
+    nv_polygon_normals(p->v, 2, p->n);
+    p->s = (nv_shape){NV_POLY, {0.5 * (p1.x + p2.x), 0.5 * (p1.y + p2.y)}, 0.0, 2, p->v, p->n};
+}
+
+static void test_disk_disk(void **state)
+{
+    (void)state;
+    nv_shape a = disk(0, 0, 0.5), b = disk(0.9, 0, 0.5);
+    nv_manifold m;
+    nv_collide(&a, &b, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.x, 1.0, 1e-15);
+    assert_near(m.normal.y, 0.0, 1e-15);
+    assert_near(m.sep[0], -0.1, 1e-15);
+    assert_near(m.point[0].x, 0.45, 1e-15);
+    /* apart by 0.05: dropped with a reach of 0.02, kept (speculative) with 0.1 */
+    b = disk(0.6, 0.8, 0.5); /* distance 1, touching */
+    nv_collide(&a, &b, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.sep[0], 0.0, 1e-15);
+    assert_near(m.normal.x, 0.6, 1e-15);
+    assert_near(m.normal.y, 0.8, 1e-15);
+    b = disk(1.05, 0, 0.5);
+    nv_collide(&a, &b, 0.02, &m);
+    assert_int_equal(m.count, 0);
+    nv_collide(&a, &b, 0.1, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.sep[0], 0.05, 1e-15);
+    assert_near(m.point[0].x, 0.525, 1e-15);
+}
+
+static void test_disk_polygon_edge(void **state)
+{
+    (void)state;
+    poly sq;
+    box(&sq, 0.5, 0.5, 0, 0, 0, 0.0);
+    nv_shape d = disk(0.2, 0.9, 0.5);
+    nv_manifold m;
+    nv_collide(&sq.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.x, 0.0, 1e-15);
+    assert_near(m.normal.y, 1.0, 1e-15);
+    assert_near(m.sep[0], -0.1, 1e-15);
+    assert_near(m.point[0].x, 0.2, 1e-15);
+    assert_near(m.point[0].y, 0.45, 1e-15);
+    /* the other order flips the normal, not the point */
+    nv_collide(&d, &sq.s, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.y, -1.0, 1e-15);
+    assert_near(m.sep[0], -0.1, 1e-15);
+    assert_near(m.point[0].y, 0.45, 1e-15);
+    /* a rounding skin moves the polygon's surface out */
+    box(&sq, 0.5, 0.5, 0, 0, 0, 0.01);
+    nv_collide(&sq.s, &d, 0.0, &m);
+    assert_near(m.sep[0], -0.11, 1e-15);
+    assert_near(m.point[0].y, 0.455, 1e-15);
+}
+
+static void test_disk_polygon_vertex(void **state)
+{
+    (void)state;
+    poly sq;
+    box(&sq, 0.5, 0.5, 0, 0, 0, 0.0);
+    nv_shape d = disk(0.8, 0.8, 0.5);
+    nv_manifold m;
+    nv_collide(&sq.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    const double dist = 0.3 * sqrt(2.0);
+    assert_near(m.normal.x, M_SQRT1_2, 1e-15);
+    assert_near(m.normal.y, M_SQRT1_2, 1e-15);
+    assert_near(m.sep[0], dist - 0.5, 1e-15);
+    /* midway between the corner (0.5, 0.5) and the disk's surface */
+    const double mid = 0.5 * (0.0 + (dist - 0.5)) / sqrt(2.0);
+    assert_near(m.point[0].x, 0.5 + mid, 1e-15);
+    /* a disk whose centre is inside the polygon is pushed out through the nearest face */
+    d = disk(0.4, 0.1, 0.2);
+    nv_collide(&sq.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.x, 1.0, 1e-15);
+    assert_near(m.sep[0], -0.1 - 0.2, 1e-15);
+}
+
+static void test_polygon_face_face(void **state)
+{
+    (void)state;
+    poly a, b;
+    box(&a, 0.5, 0.5, 0, 0, 0, 0.0);
+    box(&b, 0.5, 0.5, 0.3, 0.95, 0, 0.0);
+    nv_manifold m;
+    nv_collide(&a.s, &b.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(m.normal.x, 0.0, 1e-15);
+    assert_near(m.normal.y, 1.0, 1e-15);
+    double xs[2];
+    for (int k = 0; k < 2; ++k) {
+        assert_near(m.sep[k], -0.05, 1e-15);
+        assert_near(m.point[k].y, 0.475, 1e-15);
+        xs[k] = m.point[k].x;
+    }
+    /* the overlap of the two faces along x is [-0.2, 0.5] */
+    assert_near(fmin(xs[0], xs[1]), -0.2, 1e-15);
+    assert_near(fmax(xs[0], xs[1]), 0.5, 1e-15);
+    assert_true(m.id[0] != m.id[1]);
+    /* b under a: the normal still points from a to b */
+    box(&b, 0.5, 0.5, -0.3, -0.95, 0, 0.0);
+    nv_collide(&a.s, &b.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(m.normal.y, -1.0, 1e-15);
+    assert_near(m.sep[0], -0.05, 1e-15);
+}
+
+static void test_polygon_vertex_face(void **state)
+{
+    (void)state;
+    poly a, b;
+    box(&a, 0.5, 0.5, 0, 0, 0, 0.0);
+    /* b turned by 45 degrees with its lowest corner 0.02 below a's top face */
+    box(&b, 0.5, 0.5, 0.1, 0.5 + M_SQRT1_2 - 0.02, M_PI / 4, 0.0);
+    nv_manifold m;
+    nv_collide(&a.s, &b.s, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.x, 0.0, 1e-12);
+    assert_near(m.normal.y, 1.0, 1e-12);
+    assert_near(m.sep[0], -0.02, 1e-12);
+    assert_near(m.point[0].x, 0.1, 1e-12);
+    assert_near(m.point[0].y, 0.49, 1e-12);
+    /* with a speculative reach, a corner 0.01 above the face gives a point, without it none */
+    box(&b, 0.5, 0.5, 0.1, 0.5 + M_SQRT1_2 + 0.01, M_PI / 4, 0.0);
+    nv_collide(&a.s, &b.s, 0.0, &m);
+    assert_int_equal(m.count, 0);
+    nv_collide(&a.s, &b.s, 0.02, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.sep[0], 0.01, 1e-12);
+}
+
+static void test_triangle_on_rotated_static_box(void **state)
+{
+    (void)state;
+    const double t = M_PI / 6; /* the box's top face has normal (-sin t, cos t) */
+    poly ground, tri;
+    box(&ground, 3.0, 0.5, 0, 0, t, 0.0);
+    const double s = 1.0, h = s * sqrt(3.0) / 2.0;
+    const sf_vec2 l[3] = {{-s / 2, -h / 3}, {s / 2, -h / 3}, {0, 2 * h / 3}};
+    /* the triangle sits on the face, rotated with it, its base 0.03 into it, skin 0.01 */
+    const double up = 0.5 + h / 3 - 0.03;
+    place(&tri, l, 3, -sin(t) * up, cos(t) * up, t, 0.01);
+    nv_manifold m;
+    nv_collide(&ground.s, &tri.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(m.normal.x, -sin(t), 1e-12);
+    assert_near(m.normal.y, cos(t), 1e-12);
+    assert_near(m.sep[0], -0.04, 1e-12);
+    assert_near(m.sep[1], -0.04, 1e-12);
+}
+
+static void test_segment(void **state)
+{
+    (void)state;
+    poly seg, sq;
+    segment(&seg, (sf_vec2){-1, 0}, (sf_vec2){1, 0});
+    nv_shape d = disk(0.3, 0.4, 0.5);
+    nv_manifold m;
+    nv_collide(&seg.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.y, 1.0, 1e-15);
+    assert_near(m.sep[0], -0.1, 1e-15);
+    /* from below the segment pushes down: it is two-sided */
+    d = disk(0.3, -0.4, 0.5);
+    nv_collide(&seg.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.normal.y, -1.0, 1e-15);
+    /* past the end the end point is the feature */
+    d = disk(1.3, 0.3, 0.5);
+    nv_collide(&seg.s, &d, 0.0, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.sep[0], 0.3 * sqrt(2.0) - 0.5, 1e-15);
+    assert_near(m.normal.x, M_SQRT1_2, 1e-15);
+    /* a square lying on it gives two points; its skin counts */
+    box(&sq, 0.5, 0.5, 0.2, 0.49, 0, 0.01);
+    nv_collide(&seg.s, &sq.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(m.normal.y, 1.0, 1e-15);
+    assert_near(m.sep[0], -0.02, 1e-15);
+    assert_near(m.sep[1], -0.02, 1e-15);
+    /* a square hanging over the end: clipped at the end point */
+    box(&sq, 0.5, 0.5, 1.2, 0.49, 0, 0.0);
+    nv_collide(&seg.s, &sq.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(fmax(m.point[0].x, m.point[1].x), 1.0, 1e-15);
+    assert_near(fmin(m.point[0].x, m.point[1].x), 0.7, 1e-15);
+}
+
+/* The same pair of features keeps its ids under small motion; ids are what warm starting uses. */
+static void test_feature_ids_stable(void **state)
+{
+    (void)state;
+    poly a, b;
+    box(&a, 0.5, 0.5, 0, 0, 0, 0.01);
+    box(&b, 0.5, 0.5, 0.3, 0.99, 0, 0.01);
+    nv_manifold m0, m;
+    nv_collide(&a.s, &b.s, 0.02, &m0);
+    assert_int_equal(m0.count, 2);
+    for (int k = 1; k <= 10; ++k) {
+        box(&b, 0.5, 0.5, 0.3 + 0.002 * k, 0.99 - 0.001 * k, 0.003 * k, 0.01);
+        nv_collide(&a.s, &b.s, 0.02, &m);
+        assert_int_equal(m.count, 2);
+        assert_int_equal(m.id[0], m0.id[0]);
+        assert_int_equal(m.id[1], m0.id[1]);
+    }
+    /* a disk rolling along one face keeps its id; moving round the corner changes it */
+    nv_shape d = disk(0.0, 0.99, 0.5);
+    nv_collide(&a.s, &d, 0.02, &m0);
+    d = disk(0.3, 0.99, 0.5);
+    nv_collide(&a.s, &d, 0.02, &m);
+    assert_int_equal(m.id[0], m0.id[0]);
+    d = disk(0.8, 0.8, 0.5);
+    nv_collide(&a.s, &d, 0.02, &m);
+    assert_int_equal(m.count, 1);
+    assert_true(m.id[0] != m0.id[0]);
+}
+
+/* Regular polygons of many sides: a 64-gon resting on a 64-gon face to face. */
+static void test_many_sided(void **state)
+{
+    (void)state;
+    const int n = 64;
+    sf_vec2 l[64];
+    const double R = 0.5;
+    for (int k = 0; k < n; ++k) /* a flat face at the bottom and one at the top */
+        l[k] = (sf_vec2){R * cos(-M_PI / 2 + M_PI / n + 2 * M_PI * k / n),
+                         R * sin(-M_PI / 2 + M_PI / n + 2 * M_PI * k / n)};
+    const double apothem = R * cos(M_PI / n);
+    poly a, b;
+    place(&a, l, n, 0, 0, 0, 0.0);
+    place(&b, l, n, 0.01, 2 * apothem - 0.004, 0, 0.0);
+    nv_manifold m;
+    nv_collide(&a.s, &b.s, 0.0, &m);
+    assert_int_equal(m.count, 2);
+    assert_near(m.normal.y, 1.0, 1e-12);
+    assert_near(m.sep[0], -0.004, 1e-12);
+    assert_near(m.sep[1], -0.004, 1e-12);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_disk_disk),
+        cmocka_unit_test(test_disk_polygon_edge),
+        cmocka_unit_test(test_disk_polygon_vertex),
+        cmocka_unit_test(test_polygon_face_face),
+        cmocka_unit_test(test_polygon_vertex_face),
+        cmocka_unit_test(test_triangle_on_rotated_static_box),
+        cmocka_unit_test(test_segment),
+        cmocka_unit_test(test_feature_ids_stable),
+        cmocka_unit_test(test_many_sided),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
