@@ -219,6 +219,24 @@ static void test_cross_key_rules(void **state)
     assert_contains(msg, "must be less than flow.window_end");
 }
 
+/* A polygon keeps the sides asked for: never capped silently. Box2D cannot take more than 8. */
+static void test_polygon_sides_never_capped(void **state)
+{
+    (void)state;
+    sf_config c;
+    assert_int_equal(load_resolve(&c, "[grains]\nshape = polygon\nsides = 12\n"), SF_OK);
+    assert_int_equal(c.silo.sides, 12);
+    int rc = load_resolve(&c, "[grains]\nshape = polygon\nsides = 12\n[engine]\nname = box2d\n");
+    assert_int_equal(rc, SF_ERR_INVALID);
+    if (sf_engine_available(SF_ENGINE_BOX2D))
+        assert_contains(msg, "at most 8");
+    else
+        assert_contains(msg, "box2d");
+    /* values reach the model as given, restitution included */
+    assert_int_equal(load_resolve(&c, "[grains]\nrestitution = 0.37\n"), SF_OK);
+    assert_true(c.silo.restitution == 0.37 && c.silo.wall_restitution == 0.37);
+}
+
 static void test_syntax_errors_all_reported(void **state)
 {
     (void)state;
@@ -342,7 +360,7 @@ static void test_print_reads_back(void **state)
     free(ini);
 }
 
-/* docs/cli.md documents every key of the table. */
+/* docs/cli.md documents every key of the table, with the default the code has. */
 static void test_every_key_documented(void **state)
 {
     (void)state;
@@ -352,12 +370,26 @@ static void test_every_key_documented(void **state)
     size_t n = fread(doc, 1, sizeof doc - 1, f);
     fclose(f);
     doc[n] = '\0';
+    sf_config c;
+    sf_config_default(&c);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
     for (int i = 0; i < sf_config_key_count(); i++) {
         const sf_config_key *k = sf_config_key_at(i);
         char name[96];
-        snprintf(name, sizeof name, "`%s.%s`", k->section, k->name);
-        if (!strstr(doc, name))
-            fail_msg("docs/cli.md does not document %s", name);
+        snprintf(name, sizeof name, "| `%s.%s` |", k->section, k->name);
+        const char *row = strstr(doc, name);
+        if (!row)
+            fail_msg("docs/cli.md has no table row for %s.%s", k->section, k->name);
+        /* | key | type | default | ... */
+        const char *p = strchr(row + strlen(name), '|');
+        assert_non_null(p);
+        char def[64];
+        assert_int_equal(sscanf(p + 1, " %63[^ |]", def), 1);
+        char value[64];
+        sf_config_value_string(&c, i, value, sizeof value);
+        if (strcmp(def, value) != 0)
+            fail_msg("docs/cli.md gives %s.%s the default %s; the code has %s", k->section,
+                     k->name, def, value);
     }
 }
 
@@ -373,6 +405,7 @@ int main(void)
         cmocka_unit_test(test_ranges),
         cmocka_unit_test(test_silo_level_errors_name_origin),
         cmocka_unit_test(test_cross_key_rules),
+        cmocka_unit_test(test_polygon_sides_never_capped),
         cmocka_unit_test(test_syntax_errors_all_reported),
         cmocka_unit_test(test_long_line),
         cmocka_unit_test(test_set_syntax),
