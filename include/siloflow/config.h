@@ -59,6 +59,11 @@ typedef struct sf_config {
     bool snapshots;          /**< write snapshot_open.png and snapshot_mid.png */
     double snapshot_scale;   /**< snapshot pixels per d */
     double snapshot_speed_max; /**< top of the colour bar, m/s; 0 = sqrt(g D d) */
+    bool fields_enabled;     /**< sample the cell fields and outlet profiles (fields.h) */
+    double fields_cell;      /**< cell side, units of d */
+    int fields_every;        /**< sample one step in this many during the flow window */
+    double fields_strip;     /**< height of the outlet strip, units of d */
+    double fields_bin;       /**< bin width across the outlet, units of d */
     bool is_set[SF_CONFIG_MAX_KEYS];                 /**< given by a file or --set */
     char where[SF_CONFIG_MAX_KEYS][SF_CONFIG_WHERE_LEN]; /**< where each given value came from */
     bool resolved;           /**< sf_config_resolve() succeeded since the last change */

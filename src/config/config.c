@@ -7,6 +7,8 @@
 
 #include "config_keys.h"
 #include "siloflow/flow_rate.h"
+#include "siloflow/fields.h"
+#include "siloflow/profiles.h"
 #include "config_load.h"
 
 static const int shape_sides[] = {0, 3, 4, 5, 6, -1};
@@ -42,6 +44,11 @@ void sf_config_default(sf_config *c)
     c->snapshots = true;
     c->snapshot_scale = 8.0;
     c->snapshot_speed_max = 0.0;
+    c->fields_enabled = true;
+    c->fields_cell = SF_FIELDS_DEFAULT_CELL;
+    c->fields_every = SF_FIELDS_DEFAULT_EVERY;
+    c->fields_strip = SF_PROFILES_DEFAULT_STRIP;
+    c->fields_bin = SF_PROFILES_DEFAULT_BIN;
 }
 
 /* ---- messages ---------------------------------------------------------------------------- */

@@ -14,8 +14,8 @@ static const char *const match_names[] = {"area", "circumradius", "perimeter", "
                                           "inradius", NULL};
 static const char *const engine_names[] = {"native", "box2d", NULL};
 
-const char *const sf_config_sections[] = {"silo",   "grains",   "walls", "run",
-                                          "engine", "protocol", "flow",  "output", NULL};
+const char *const sf_config_sections[] = {"silo",   "grains",   "walls",  "run",    "engine",
+                                          "protocol", "flow", "fields", "output", NULL};
 
 #define INF HUGE_VAL
 #define OFF(field) offsetof(sf_config, field)
@@ -106,6 +106,17 @@ const sf_key_entry sf_config_keys[] = {
         "and ends at this fraction; at most protocol.stop_fraction"),
     INT("flow", "batches", 2, 1000, flow_batches,
         "batches of the batch-means standard error of the rates"),
+
+    BOOL("fields", "enabled", fields_enabled,
+         "sample cell fields and outlet profiles over the flow window"),
+    NUM("fields", "cell", "d", 0, 1000, true, false, fields_cell,
+        "side of the square cells of fields.csv and the heat maps"),
+    INT("fields", "every", 1, 1000000, fields_every,
+        "sample one step in this many during the flow window"),
+    NUM("fields", "strip", "d", 0, 1000, true, false, fields_strip,
+        "height of the strip above the outlet the profiles are taken in"),
+    NUM("fields", "bin", "d", 0, 1000, true, false, fields_bin,
+        "bin width of the profiles across the outlet"),
 
     BOOL("output", "snapshots", snapshots, "write snapshot_open.png and snapshot_mid.png"),
     NUM("output", "snapshot_scale", "px/d", 1, 100, false, false, snapshot_scale,

@@ -30,7 +30,10 @@
 const char *sf_version(void) { return SILOFLOW_VERSION; }
 
 const char *const sf_run_output_files[] = {"snapshot_open.png", "snapshot_mid.png", "exits.csv",
-                                           "summary.json", NULL};
+                                           "fields.csv",        "fields.vtk",       "profiles.csv",
+                                           "fields_phi.png",    "fields_vx.png",    "fields_vy.png",
+                                           "fields_kt.png",     "fields_kr.png",    "summary.json",
+                                           NULL};
 
 /*
  * Measurements every discharge makes, in call order. A new per-run output is one factory
@@ -38,6 +41,7 @@ const char *const sf_run_output_files[] = {"snapshot_open.png", "snapshot_mid.pn
  */
 static const sf_run_observer_factory builtin_observers[] = {
     sf_snapshot_observer_create,
+    sf_fields_observer_create,
 };
 static const int builtin_observer_count =
     (int)(sizeof builtin_observers / sizeof builtin_observers[0]);
@@ -154,8 +158,11 @@ static int check_out_dir(const sf_run_options *opt, char *msg, size_t len)
 /* With force: the old summary first (see the top of the file), then the rest of our files. */
 static int clear_previous(const char *dir, char *msg, size_t len)
 {
-    static const char *const order[] = {"summary.json", "exits.csv", "snapshot_open.png",
-                                        "snapshot_mid.png", NULL};
+    static const char *const order[] = {"summary.json",   "exits.csv",      "snapshot_open.png",
+                                        "snapshot_mid.png", "fields.csv",   "fields.vtk",
+                                        "profiles.csv",   "fields_phi.png", "fields_vx.png",
+                                        "fields_vy.png",  "fields_kt.png",  "fields_kr.png",
+                                        NULL};
     for (int i = 0; order[i]; i++) {
         char path[4096];
         if (sf_path_join(path, sizeof path, dir, order[i]) != SF_OK)

@@ -9,6 +9,11 @@
 int sf_snapshot_observer_create(const sf_config *cfg, sf_run_observer *out, char *msg,
                                 size_t msg_len);
 
+/* fields.csv, fields.vtk, profiles.csv and the heat maps fields_*.png, sampled over the flow
+ * window; the "fields" and "outlet" objects of summary.json. */
+int sf_fields_observer_create(const sf_config *cfg, sf_run_observer *out, char *msg,
+                              size_t msg_len);
+
 /* The resolved configuration as a JSON object of sections, as in summary.json. */
 cJSON *sf_config_json(const sf_config *cfg);
 
