@@ -301,6 +301,29 @@ static void test_polygons(void **state)
     }
 }
 
+static void test_engine_error_propagates(void **state)
+{
+    (void)state;
+    for (int e = 0; e < ENGINE_COUNT; ++e) {
+        if (!sf_engine_available(engines[e]))
+            continue;
+        sf_silo_def def = small_def(engines[e]);
+        def.grain_count = 20;
+        def.dt = 1e300; /* legal, but the first step overflows every state */
+        sf_silo *s = make(&def);
+        assert_int_equal(sf_silo_step(s), SF_ERR_NONFINITE);
+        char want[64];
+        snprintf(want, sizeof want, "engine %s failed at step 1", sf_engine_name(engines[e]));
+        assert_non_null(strstr(sf_silo_error(s), want));
+        assert_non_null(strstr(sf_silo_error(s), "non-finite"));
+        /* the failure sticks; the silo can still be read and destroyed */
+        assert_int_equal(sf_silo_step(s), SF_ERR_NONFINITE);
+        assert_int_equal(sf_silo_exit_count(s), 0);
+        assert_int_equal(sf_silo_phase(s), SF_PHASE_SETTLE);
+        sf_silo_destroy(s);
+    }
+}
+
 static void test_bad_definitions(void **state)
 {
     (void)state;
@@ -334,6 +357,7 @@ int main(void)
         cmocka_unit_test(test_narrow_outlet_clogs),
         cmocka_unit_test(test_small_discharge),
         cmocka_unit_test(test_polygons),
+        cmocka_unit_test(test_engine_error_propagates),
         cmocka_unit_test(test_bad_definitions),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
