@@ -1,0 +1,267 @@
+/* World bookkeeping: views, adding and removing between steps, contacts, determinism. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include <cmocka.h>
+
+#include "near.h"
+#include "scenes.h"
+
+static const double G = 9.81;
+static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
+
+static int engines(sf_engine_kind *out)
+{
+    int n = 0;
+    out[n++] = SF_ENGINE_NATIVE;
+    if (sf_engine_available(SF_ENGINE_BOX2D))
+        out[n++] = SF_ENGINE_BOX2D;
+    return n;
+}
+
+static int has_body(const sf_world *w, sf_body_id id)
+{
+    sf_body_view v;
+    return sf_world_find_body(w, id, &v) == SF_OK;
+}
+
+/* Every contact names live bodies, has a unit normal from a to b and 1 or 2 points. */
+static void check_contacts(const sf_world *w)
+{
+    for (int c = 0; c < sf_world_contact_count(w); ++c) {
+        sf_contact_view v;
+        assert_int_equal(sf_world_get_contact(w, c, &v), SF_OK);
+        assert_true(v.point_count == 1 || v.point_count == 2);
+        assert_near(hypot(v.normal.x, v.normal.y), 1.0, 1e-6);
+        sf_body_view a, b;
+        assert_int_equal(sf_world_find_body(w, v.body_a, &a), SF_OK);
+        assert_int_equal(sf_world_find_body(w, v.body_b, &b), SF_OK);
+        assert_true(!(a.is_static && b.is_static));
+        if (a.type == SF_SHAPE_DISK && b.type == SF_SHAPE_DISK) {
+            const double dx = b.position.x - a.position.x, dy = b.position.y - a.position.y;
+            assert_near((v.normal.x * dx + v.normal.y * dy) / hypot(dx, dy), 1.0, 1e-3);
+        }
+        for (int p = 0; p < v.point_count; ++p) {
+            assert_true(v.normal_impulse[p] >= 0.0);
+            assert_true(isfinite(v.points[p].x) && isfinite(v.points[p].y));
+        }
+    }
+}
+
+static void test_views(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e) {
+        sf_world *w = scene_world(k[e], (sf_vec2){0, -G});
+        sf_body_id box = scene_box(w, 1, 2, 3, 0.5, 0.25, 0.4, 0.2);
+        sf_body_def d = sf_default_body_def();
+        d.type = SF_SHAPE_SEGMENT;
+        d.is_static = true;
+        d.p1 = (sf_vec2){-1, 0};
+        d.p2 = (sf_vec2){2, 4};
+        sf_body_id seg;
+        assert_int_equal(sf_world_add_body(w, &d, &seg), SF_OK);
+        d = sf_default_body_def();
+        d.radius = 0.25;
+        d.density = 4.0;
+        d.position = (sf_vec2){5, 5};
+        d.user_data = 99;
+        sf_body_id disk;
+        assert_int_equal(sf_world_add_body(w, &d, &disk), SF_OK);
+        assert_true(box < seg && seg < disk);
+        assert_int_equal(sf_world_body_count(w), 3);
+        sf_body_view v;
+        assert_int_equal(sf_world_find_body(w, box, &v), SF_OK);
+        assert_true(v.is_static && v.type == SF_SHAPE_BOX && v.vertex_count == 4);
+        assert_near(v.half_extents.x, 3, 0);
+        assert_near(v.angle, 0.25, 1e-6);
+        assert_near(v.friction, 0.4, 1e-6);
+        assert_near(v.mass, 0.0, 0.0);
+        assert_int_equal(sf_world_find_body(w, seg, &v), SF_OK);
+        assert_true(v.type == SF_SHAPE_SEGMENT);
+        assert_near(v.p2.y, 4.0, 1e-6);
+        assert_int_equal(sf_world_find_body(w, disk, &v), SF_OK);
+        assert_near(v.mass, 4.0 * M_PI * 0.0625, 1e-5);
+        assert_near(v.radius, 0.25, 1e-6);
+        assert_true(v.user_data == 99);
+        /* dense indices and ids see the same bodies */
+        for (int i = 0; i < sf_world_body_count(w); ++i) {
+            sf_body_view a, b;
+            assert_int_equal(sf_world_get_body(w, i, &a), SF_OK);
+            assert_int_equal(sf_world_find_body(w, a.id, &b), SF_OK);
+            assert_true(a.position.x == b.position.x && a.type == b.type);
+        }
+        assert_int_equal(sf_world_set_body_state(w, box, (sf_vec2){0, 0}, 0, (sf_vec2){1, 0}, 0),
+                         SF_ERR_INVALID);
+        assert_int_equal(sf_world_set_body_state(w, disk, (sf_vec2){7, 8}, 0.5, (sf_vec2){1, 2}, 3),
+                         SF_OK);
+        sf_world_find_body(w, disk, &v);
+        assert_near(v.position.x, 7, 1e-6);
+        assert_near(v.velocity.y, 2, 1e-6);
+        assert_near(v.angular_velocity, 3, 1e-6);
+        sf_world_destroy(w);
+    }
+}
+
+/* Removing grains from a pile between steps leaves no contact that names them. */
+static void test_remove_leaves_no_contact(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e) {
+        sf_world *w = scene_world(k[e], (sf_vec2){0, -G});
+        assert_int_equal(scene_pile(w, 60, 1), 0);
+        for (int s = 0; s < 400; ++s)
+            assert_int_equal(sf_world_step(w, DT), SF_OK);
+        check_contacts(w);
+        const int before = sf_world_body_count(w);
+        /* every fifth grain, from all over the pile */
+        sf_body_id victims[16];
+        int nv = 0;
+        for (int i = 3; i < before && nv < 15; i += 5) {
+            sf_body_view b;
+            sf_world_get_body(w, i, &b);
+            victims[nv++] = b.id;
+        }
+        for (int v = 0; v < nv; ++v)
+            assert_int_equal(sf_world_remove_body(w, victims[v]), SF_OK);
+        assert_int_equal(sf_world_body_count(w), before - nv);
+        for (int c = 0; c < sf_world_contact_count(w); ++c) {
+            sf_contact_view cv;
+            sf_world_get_contact(w, c, &cv);
+            for (int v = 0; v < nv; ++v)
+                assert_true(cv.body_a != victims[v] && cv.body_b != victims[v]);
+        }
+        check_contacts(w);
+        for (int v = 0; v < nv; ++v)
+            assert_false(has_body(w, victims[v]));
+        /* a new grain added between steps gets a fresh id and joins the pile */
+        sf_body_def d = sf_default_body_def();
+        d.density = 0.01;
+        d.position = (sf_vec2){0, 30};
+        sf_body_id fresh;
+        assert_int_equal(sf_world_add_body(w, &d, &fresh), SF_OK);
+        for (int v = 0; v < nv; ++v)
+            assert_true(fresh != victims[v]);
+        for (int s = 0; s < 400; ++s)
+            assert_int_equal(sf_world_step(w, DT), SF_OK);
+        check_contacts(w);
+        sf_body_view b;
+        assert_int_equal(sf_world_find_body(w, fresh, &b), SF_OK);
+        assert_true(b.position.y < 20.0);
+        sf_world_destroy(w);
+    }
+}
+
+static uint64_t run_scene(sf_engine_kind kind, int steps)
+{
+    sf_world *w = scene_world(kind, (sf_vec2){0, -G});
+    assert_int_equal(scene_pile(w, 80, 1), 0);
+    for (int s = 0; s < steps; ++s) {
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+        if (s == steps / 2) /* removal part way is part of the scene */
+            assert_int_equal(sf_world_remove_body(w, 10), SF_OK);
+    }
+    const uint64_t h = sf_world_state_hash(w);
+    sf_world_destroy(w);
+    return h;
+}
+
+static void test_same_scene_same_hash(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e) {
+        const uint64_t a = run_scene(k[e], 300), b = run_scene(k[e], 300);
+        assert_true(a == b);
+        /* and the hash does see the state */
+        assert_true(run_scene(k[e], 301) != a);
+    }
+}
+
+/* Two worlds stepped in alternation evolve exactly as each does alone: no shared state. */
+static void test_worlds_independent(void **state)
+{
+    (void)state;
+    const uint64_t alone = run_scene(SF_ENGINE_NATIVE, 200);
+    sf_world *a = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    sf_world *b = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    assert_int_equal(scene_pile(a, 80, 1), 0);
+    assert_int_equal(scene_pile(b, 50, 0), 0);
+    for (int s = 0; s < 200; ++s) {
+        assert_int_equal(sf_world_step(a, DT), SF_OK);
+        assert_int_equal(sf_world_step(b, 0.5 * DT), SF_OK);
+        if (s == 100)
+            assert_int_equal(sf_world_remove_body(a, 10), SF_OK);
+    }
+    assert_true(sf_world_state_hash(a) == alone);
+    sf_world_destroy(a);
+    sf_world_destroy(b);
+}
+
+/* Many-sided polygons (beyond Box2D's 8) collide and rest on the native engine. */
+static void test_many_sided_polygons(void **state)
+{
+    (void)state;
+    sf_world *w = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    scene_container(w, 8.0);
+    sf_vec2 v[64];
+    for (int i = 0; i < 24; ++i) {
+        const int n = 9 + (i * 7) % 56;
+        scene_ngon(n, 0.5, v);
+        sf_body_def d = sf_default_body_def();
+        d.type = SF_SHAPE_POLYGON;
+        d.vertex_count = n;
+        d.vertices = v;
+        d.density = 0.01;
+        d.position = (sf_vec2){-3 + 2.0 * (i % 4), 1 + 1.5 * (i / 4)};
+        d.angle = 0.1 * i;
+        assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+    }
+    for (int s = 0; s < 800; ++s)
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+    check_contacts(w);
+    assert_true(scene_max_overlap(w) <= 0.02);
+    assert_true(scene_kinetic(w) < 1e-6);
+    sf_world_destroy(w);
+}
+
+/* A fast grain does not pass through a thin wall: contacts reach as far as it can travel. */
+static void test_fast_grain_stopped_by_wall(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e) {
+        sf_world *w = scene_world(k[e], (sf_vec2){0, 0});
+        scene_box(w, 0, 0, 0.05, 5, 0, 0.5, 0.0);
+        sf_body_def d = sf_default_body_def();
+        d.radius = 0.1;
+        d.position = (sf_vec2){-3, 0};
+        d.velocity = (sf_vec2){200, 0}; /* 1.6 m per step */
+        sf_body_id id;
+        assert_int_equal(sf_world_add_body(w, &d, &id), SF_OK);
+        for (int s = 0; s < 20; ++s)
+            assert_int_equal(sf_world_step(w, DT), SF_OK);
+        sf_body_view b;
+        sf_world_find_body(w, id, &b);
+        assert_true(b.position.x < 0.0);
+        sf_world_destroy(w);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_views),
+        cmocka_unit_test(test_remove_leaves_no_contact),
+        cmocka_unit_test(test_same_scene_same_hash),
+        cmocka_unit_test(test_worlds_independent),
+        cmocka_unit_test(test_many_sided_polygons),
+        cmocka_unit_test(test_fast_grain_stopped_by_wall),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
