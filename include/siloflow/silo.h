@@ -28,7 +28,9 @@ typedef enum sf_size_match {
     SF_MATCH_INRADIUS = 4      /**< inradius (apothem) d/2 */
 } sf_size_match;
 
+/** "area", "circumradius", "perimeter", "side", "inradius" ("unknown" otherwise). */
 const char *sf_size_match_name(sf_size_match m);
+/** Parses those names (and "apothem" for inradius); SF_OK or SF_ERR_INVALID. */
 int sf_size_match_parse(const char *name, sf_size_match *out);
 
 /** Geometry of one grain, m and m^2. For disks (sides == 0) every radius is d/2. */
@@ -106,6 +108,7 @@ typedef struct sf_silo_def {
                                   (1 d) plus a grain's circumradius */
 } sf_silo_def;
 
+/** The paper's setup (the defaults in brackets above); docs/model.md gives the reasons. */
 sf_silo_def sf_default_silo_def(void);
 
 /** The resolved time step of a definition, s. */
@@ -130,6 +133,7 @@ typedef enum sf_end_reason {
     SF_END_TIME_LIMIT = 3  /**< max_time reached while still flowing */
 } sf_end_reason;
 
+/** "settle", "discharge", "done". */
 const char *sf_phase_name(sf_phase p);
 const char *sf_end_reason_name(sf_end_reason r); /* "completed", "clogged", "time_limit" */
 
@@ -145,8 +149,13 @@ typedef struct sf_exit_event {
 
 typedef struct sf_silo sf_silo;
 
-/** Builds the world, walls, gate and grains (random, non-overlapping, random orientations). */
+/**
+ * Checks the definition, builds the engine world with the walls, base and gate, and places the
+ * grains (random, non-overlapping, random orientations; docs/model.md). On failure *out is NULL
+ * and msg names the configuration key (or the engine parameter) at fault.
+ */
 int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_len);
+/** Frees the silo and its world (NULL is allowed). */
 void sf_silo_destroy(sf_silo *silo);
 
 /**
