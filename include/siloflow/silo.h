@@ -93,19 +93,20 @@ typedef struct sf_silo_def {
     uint64_t seed;           /**< [run.seed] placement and orientations (1) */
     double settle_ke;        /**< [protocol.settle_ke] settled when the mean kinetic energy per
                                   grain (translation + rotation), in units of m g d with m one
-                                  grain's mass, stays below this ... */
-    double settle_hold;      /**< [protocol.settle_hold] ... for this long, s */
-    double settle_min_time;  /**< [protocol.settle_min_time] never open before this, s */
+                                  grain's mass, stays below this (1e-3) ... */
+    double settle_hold;      /**< [protocol.settle_hold] ... for this long, s (1) */
+    double settle_min_time;  /**< [protocol.settle_min_time] never open before this, s (1) */
     double settle_max_time;  /**< [protocol.settle_max_time] open anyway at this time, s
-                                  (reported by sf_silo_settle_forced) */
+                                  (reported by sf_silo_settle_forced) (100) */
     double clog_timeout;     /**< [protocol.clog_timeout] clogged when nothing has left for
                                   this long, s (5) */
-    double max_time;         /**< [protocol.max_time] discharge time limit after opening, s */
+    double max_time;         /**< [protocol.max_time] discharge time limit after opening, s
+                                  (1000) */
     double stop_fraction;    /**< [protocol.stop_fraction] completed when this fraction of
                                   the grains has left, in (0, 1] (0.9) */
     double removal_depth;    /**< [protocol.removal_depth] grains are removed when their centre
                                   is this far below the base, d; more than the base thickness
-                                  (1 d) plus a grain's circumradius */
+                                  (1 d) plus a grain's circumradius (5) */
 } sf_silo_def;
 
 /** The paper's setup (the defaults in brackets above); docs/model.md gives the reasons. */
