@@ -1,0 +1,174 @@
+/* The fields inside `siloflow run`: files written, summary keys, and agreement with the other
+ * measurements of the same run. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include <math.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
+
+#include "siloflow/run.h"
+
+static char msg[4096];
+
+static const char *const field_files[] = {"fields.csv",     "fields.vtk",    "profiles.csv",
+                                          "fields_phi.png", "fields_vx.png", "fields_vy.png",
+                                          "fields_kt.png",  "fields_kr.png"};
+#define NFILES (sizeof field_files / sizeof field_files[0])
+
+static void small_config(sf_config *c, const char *extra)
+{
+    sf_config_default(c);
+    const char *sets[] = {"grains.count=200", "silo.width=14", "silo.height=40", "silo.aperture=8",
+                          "output.snapshots=false"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(c, sets[i], msg, sizeof msg), SF_OK);
+    if (extra)
+        assert_int_equal(sf_config_set(c, extra, msg, sizeof msg), SF_OK);
+    if (sf_config_resolve(c, msg, sizeof msg) != SF_OK)
+        fail_msg("%s", msg);
+}
+
+static cJSON *run_into(const sf_config *c, char *dir)
+{
+    assert_non_null(mkdtemp(dir));
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = dir;
+    o.force = true;
+    sf_run_result r;
+    if (sf_run(c, &o, &r, msg, sizeof msg) != SF_OK)
+        fail_msg("run: %s", msg);
+    char path[256];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    static char text[1 << 20];
+    size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    cJSON *s = cJSON_Parse(text);
+    assert_non_null(s);
+    return s;
+}
+
+static bool exists(const char *dir, const char *name)
+{
+    char path[256];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    struct stat st;
+    return stat(path, &st) == 0 && st.st_size > 0;
+}
+
+static void cleanup(const char *dir)
+{
+    char cmd[300];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    assert_int_equal(system(cmd), 0);
+}
+
+static double num(const cJSON *o, const char *a, const char *b)
+{
+    const cJSON *x = cJSON_GetObjectItemCaseSensitive(o, a);
+    if (b)
+        x = cJSON_GetObjectItemCaseSensitive(x, b);
+    if (!cJSON_IsNumber(x))
+        fail_msg("summary.json: %s%s%s is not a number", a, b ? "." : "", b ? b : "");
+    return x->valuedouble;
+}
+
+/* A default-sampled run writes every field file; the flux density across the outlet adds up
+ * to the run's mass flow rate (same window, same exits); the fits exist and describe a
+ * profile that falls towards the edges. */
+static void run_writes_fields(void **state)
+{
+    (void)state;
+    sf_config c;
+    small_config(&c, NULL);
+    char dir[64] = "/tmp/sf_fields_run_XXXXXX";
+    cJSON *s = run_into(&c, dir);
+    for (size_t k = 0; k < NFILES; ++k)
+        if (!exists(dir, field_files[k]))
+            fail_msg("%s was not written", field_files[k]);
+    assert_true(num(s, "fields", "samples") > 10);
+    assert_true(num(s, "fields", "nx") == 14 && num(s, "fields", "ny") == 40);
+    double v0 = num(s, "outlet", "v0"), phi0 = num(s, "outlet", "phi0");
+    assert_true(v0 > 0.0 && v0 < 10.0 * sqrt(9.81 * 8.0));
+    assert_true(phi0 > 0.3 && phi0 < 1.0);
+    assert_true(num(s, "outlet", "velocity_r2") > 0.5); /* the speed does fall to the edges */
+    num(s, "outlet", "nu");
+    num(s, "outlet", "phi_r2");
+
+    char path[256], line[1024];
+    snprintf(path, sizeof path, "%s/profiles.csv", dir);
+    FILE *f = fopen(path, "r");
+    assert_non_null(fgets(line, sizeof line, f));
+    double bin = num(s, "outlet", "bin"), sum = 0.0;
+    int rows = 0;
+    long exits = 0;
+    while (fgets(line, sizeof line, f)) {
+        char *p = line;
+        for (int col = 0; col < 5; ++col)
+            p = strchr(p, ',') + 1;
+        double flux = strtod(p, &p);
+        exits += strtol(p + 1, NULL, 10);
+        sum += flux * bin;
+        ++rows;
+    }
+    fclose(f);
+    assert_int_equal(rows, (int)num(s, "outlet", "bins"));
+    double q = num(s, "flow", "mass_rate");
+    assert_true(fabs(sum - q) < 1e-9 * q);
+    const cJSON *window = cJSON_GetObjectItemCaseSensitive(s, "flow");
+    window = cJSON_GetObjectItemCaseSensitive(window, "window");
+    assert_int_equal(exits, (long)num(window, "exits", NULL));
+    cJSON_Delete(s);
+    cleanup(dir);
+}
+
+/* fields.enabled = false: no field file, and the summary says so. */
+static void run_without_fields(void **state)
+{
+    (void)state;
+    sf_config c;
+    small_config(&c, "fields.enabled=false");
+    char dir[64] = "/tmp/sf_fields_run_XXXXXX";
+    cJSON *s = run_into(&c, dir);
+    for (size_t k = 0; k < NFILES; ++k)
+        assert_false(exists(dir, field_files[k]));
+    const cJSON *fj = cJSON_GetObjectItemCaseSensitive(s, "fields");
+    assert_true(cJSON_IsFalse(cJSON_GetObjectItemCaseSensitive(fj, "enabled")));
+    assert_null(cJSON_GetObjectItemCaseSensitive(s, "outlet"));
+    cJSON_Delete(s);
+    cleanup(dir);
+}
+
+/* A bad cell size is refused by the configuration, naming the key. */
+static void bad_keys_refused(void **state)
+{
+    (void)state;
+    sf_config c;
+    sf_config_default(&c);
+    assert_int_not_equal(sf_config_set(&c, "fields.cell=0", msg, sizeof msg), SF_OK);
+    assert_non_null(strstr(msg, "fields.cell"));
+    assert_int_not_equal(sf_config_set(&c, "fields.every=0", msg, sizeof msg), SF_OK);
+    assert_non_null(strstr(msg, "fields.every"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(run_writes_fields),
+        cmocka_unit_test(run_without_fields),
+        cmocka_unit_test(bad_keys_refused),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
