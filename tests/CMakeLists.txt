@@ -15,7 +15,7 @@ function(sf_test name)
   endif()
 endfunction()
 
-foreach(area engine analysis silo measure io config run cli study)
+foreach(area engine analysis silo measure io figures config run cli study paper)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
     add_subdirectory(${area})
   endif()

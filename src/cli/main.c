@@ -3,6 +3,7 @@
 #include <string.h>
 
 #include "cli.h"
+#include "cmd_paper.h"
 #include "cmd_study.h"
 #include "siloflow/run.h"
 
@@ -17,6 +18,10 @@ static const sf_command commands[] = {
      sf_cmd_sweep_help},
     {"table", "rebuild a sweep's table.csv from its runs", sf_cmd_table, sf_cmd_table_help},
     {"fit", "Beverloo fits of each series of a table.csv", sf_cmd_fit, sf_cmd_fit_help},
+    {"plot", "draw the paper's figures and Table I from study folders", sf_cmd_plot,
+     sf_cmd_plot_help},
+    {"paper", "run the paper's studies and draw all its figures, Table I and a report",
+     sf_cmd_paper, sf_cmd_paper_help},
     {"help", "help on the program or on one command", help_main, help_help},
 };
 static const int command_count = (int)(sizeof commands / sizeof commands[0]);

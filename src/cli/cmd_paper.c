@@ -1,0 +1,271 @@
+/* siloflow paper: runs (or resumes) every study of the paper, then draws every item. */
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli.h"
+#include "cmd_paper.h"
+#include "siloflow/engine.h"
+#include "siloflow/io.h"
+#include "siloflow/run.h"
+#include "siloflow/study.h"
+
+void sf_cmd_paper_help(FILE *out)
+{
+    fprintf(out,
+            "usage: siloflow paper --out DIR [-j N] [--quick] [--format png,pdf,svg]\n"
+            "                      [--draw-only] [--quiet]\n"
+            "\n"
+            "Reproduces Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1 to 8: runs\n"
+            "the paper's studies (built in; written to DIR/studies/ for reference) through the\n"
+            "sweep runner into DIR/fig1, DIR/fig2, DIR/fig3, DIR/fig7, DIR/fig8, then draws\n"
+            "DIR/fig1.png ... DIR/fig8.png (and PDF), DIR/table1.csv beside the published\n"
+            "values, and DIR/report.html and DIR/report.md with the runs behind every item.\n"
+            "\n"
+            "Interrupted, the same command resumes: complete runs are never run again.\n"
+            "\n"
+            "options:\n"
+            "  --out DIR     output folder (created)\n"
+            "  -j, --jobs N  worker processes (default: every core)\n"
+            "  --quick       the CI-sized variant: 300 grains, apertures 6, 8, 10 d, two\n"
+            "                realisations, fewer frictions (minutes instead of hours)\n"
+            "  --format F    comma list of png, pdf, svg (default png,pdf)\n"
+            "  --draw-only   run nothing: draw from what DIR already holds\n"
+            "  --quiet       no progress line\n"
+            "  -h, --help    this help\n"
+            "\n"
+            "Exit status: 0 everything run and drawn, 1 some runs failed or some item could not\n"
+            "be drawn, 2 bad options, 130 interrupted.\n");
+}
+
+static volatile sig_atomic_t stop_flag = 0;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    stop_flag = 1;
+}
+
+typedef struct progress_state {
+    const char *study;
+    int quiet;
+} progress_state;
+
+static void progress_line(const sf_sweep_progress *p, void *user)
+{
+    const progress_state *s = user;
+    /* A progress line rewritten in place only makes sense on a terminal. */
+    if (s->quiet || !isatty(STDERR_FILENO))
+        return;
+    char eta[32] = "?";
+    if (p->eta >= 0)
+        snprintf(eta, sizeof eta, "%.0fs", p->eta);
+    fprintf(stderr, "\rpaper: study %s: %d/%d runs done, %d failed, %d clogged, %d running, "
+                    "%.0fs, ETA %s\033[K",
+            s->study, p->done, p->total, p->failed, p->clogged, p->running, p->elapsed, eta);
+    fflush(stderr);
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Writes DIR/studies/NAME.ini unless it already holds the same text. */
+static int write_study(const char *dir, const char *name, const char *text, char *path,
+                       size_t path_len, char *msg, size_t msg_len)
+{
+    char sdir[PATH_MAX];
+    if (sf_path_join(sdir, sizeof sdir, dir, "studies") != SF_OK ||
+        snprintf(path, path_len, "%s/%s.ini", sdir, name) >= (int)path_len) {
+        snprintf(msg, msg_len, "%s: output folder name too long", dir);
+        return SF_ERR_INVALID;
+    }
+    int rc = sf_make_dirs(sdir, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    FILE *f = fopen(path, "rb");
+    if (f) {
+        size_t n = strlen(text);
+        char *buf = malloc(n + 2);
+        size_t got = buf ? fread(buf, 1, n + 1, f) : 0;
+        fclose(f);
+        bool same = buf && got == n && memcmp(buf, text, n) == 0;
+        free(buf);
+        if (same)
+            return SF_OK;
+    }
+    return sf_atomic_write(path, text, strlen(text), msg, msg_len);
+}
+
+int sf_cmd_paper(int argc, char **argv)
+{
+    const char *out = NULL;
+    int jobs = 0, quick = 0, draw_only = 0, quiet = 0;
+    sf_paper_draw_options opts = sf_paper_default_draw_options();
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *next = i + 1 < argc ? argv[i + 1] : NULL;
+        if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
+            sf_cmd_paper_help(stdout);
+            return SF_EXIT_OK;
+        } else if (strcmp(a, "--out") == 0 || strcmp(a, "-o") == 0) {
+            if (!next) {
+                fprintf(stderr, "siloflow paper: %s needs a folder\n", a);
+                return SF_EXIT_USAGE;
+            }
+            out = argv[++i];
+        } else if (strcmp(a, "-j") == 0 || strcmp(a, "--jobs") == 0 ||
+                   (strncmp(a, "-j", 2) == 0 && a[2])) {
+            const char *v = a[2] && a[1] == 'j' ? a + 2 : next;
+            char *end = NULL;
+            errno = 0;
+            long n = v ? strtol(v, &end, 10) : 0;
+            if (!v || errno || *end || end == v || n < 1 || n > 4096) {
+                fprintf(stderr, "siloflow paper: -j needs an integer 1..4096, got '%s'\n",
+                        v ? v : "");
+                return SF_EXIT_USAGE;
+            }
+            jobs = (int)n;
+            if (v == next)
+                i++;
+        } else if (strcmp(a, "--quick") == 0) {
+            quick = 1;
+        } else if (strcmp(a, "--draw-only") == 0) {
+            draw_only = 1;
+        } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
+            quiet = 1;
+        } else if (strcmp(a, "--format") == 0) {
+            if (!next) {
+                fprintf(stderr, "siloflow paper: --format needs a value\n");
+                return SF_EXIT_USAGE;
+            }
+            if (sf_cli_parse_formats("paper", argv[++i], &opts) != 0)
+                return SF_EXIT_USAGE;
+        } else {
+            static const char *const names[] = {"--out",       "--jobs",  "--quick", "--format",
+                                                "--draw-only", "--quiet", "--help"};
+            const char *near = a[0] == '-' ? sf_cli_nearest(a, names, 7) : NULL;
+            fprintf(stderr, "siloflow paper: unknown %s '%s'%s%s%s\n",
+                    a[0] == '-' ? "option" : "argument", a, near ? " (did you mean '" : "",
+                    near ? near : "", near ? "'?)" : "");
+            return SF_EXIT_USAGE;
+        }
+    }
+    if (!out) {
+        fprintf(stderr, "siloflow paper: --out DIR is required\n"
+                        "Run 'siloflow paper --help' for usage.\n");
+        return SF_EXIT_USAGE;
+    }
+    char msg[8192];
+    if (sf_make_dirs(out, msg, sizeof msg) != SF_OK) {
+        fprintf(stderr, "siloflow paper: %s\n", msg);
+        return SF_EXIT_USAGE;
+    }
+    double t0 = now_seconds();
+    int run_failures = 0;
+
+    if (!draw_only) {
+        struct sigaction sa;
+        memset(&sa, 0, sizeof sa);
+        sa.sa_handler = on_signal;
+        sigemptyset(&sa.sa_mask);
+        sigaction(SIGINT, &sa, NULL);
+        sigaction(SIGTERM, &sa, NULL);
+        for (int s = 0; s < sf_paper_study_count(); s++) {
+            const char *name = sf_paper_study_name(s);
+            const char *text = sf_paper_study_ini(name, quick != 0);
+            if (!text) {
+                fprintf(stderr, "siloflow paper: study %s is not built in\n", name);
+                return SF_EXIT_FAILURE;
+            }
+            char path[PATH_MAX], sdir[PATH_MAX];
+            if (write_study(out, name, text, path, sizeof path, msg, sizeof msg) != SF_OK ||
+                sf_path_join(sdir, sizeof sdir, out, name) != SF_OK) {
+                fprintf(stderr, "siloflow paper: %s\n", msg);
+                return SF_EXIT_USAGE;
+            }
+            sf_study *st = NULL;
+            if (sf_study_load(path, &st, msg, sizeof msg) != SF_OK) {
+                fprintf(stderr, "siloflow paper: %s\n", msg);
+                return SF_EXIT_FAILURE;
+            }
+            sf_sweep_options o = sf_default_sweep_options();
+            if (jobs > 0)
+                o.jobs = jobs;
+            o.stop = &stop_flag;
+            progress_state ps = {name, quiet};
+            o.progress = progress_line;
+            o.progress_user = &ps;
+            sf_sweep_progress res;
+            memset(&res, 0, sizeof res);
+            double ts = now_seconds();
+            int rc = sf_sweep(st, sdir, &o, &res, msg, sizeof msg);
+            sf_study_free(st);
+            if (!quiet && isatty(STDERR_FILENO))
+                fprintf(stderr, "\n");
+            if (rc == SF_ERR_INTERRUPTED || stop_flag) {
+                fprintf(stderr, "siloflow paper: interrupted; run the same command to resume\n");
+                return SF_EXIT_INTERRUPTED;
+            }
+            printf("study %-5s %4d runs (%d run now, %d already done, %d failed, %d clogged) in "
+                   "%.1f s\n",
+                   name, res.total, res.ran, res.skipped, res.failed, res.clogged,
+                   now_seconds() - ts);
+            if (rc != SF_OK) {
+                fprintf(stderr, "siloflow paper: study %s: %s\n", name, msg);
+                run_failures += res.failed > 0 ? res.failed : 1;
+            }
+        }
+    }
+
+    /* Draw: Table I first, because the report reads it back. */
+    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
+    sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
+    int failed = 0;
+    for (int oi = 0; oi < SF_PAPER_ITEM_COUNT; oi++) {
+        int k = order[oi];
+        const char *const *studies = sf_paper_item_studies(k);
+        char bufs[8][PATH_MAX];
+        const char *dirs[8];
+        int nd = 0;
+        for (int s = 0; studies[s] && nd < 8; s++) {
+            if (sf_path_join(bufs[nd], sizeof bufs[nd], out, studies[s]) == SF_OK) {
+                dirs[nd] = bufs[nd];
+                nd++;
+            }
+        }
+        int rc = sf_paper_draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
+        if (rc != SF_OK) {
+            fprintf(stderr, "siloflow paper: %s: %s\n", sf_paper_item_name(k), msg);
+            failed++;
+        } else {
+            sf_cli_print_item(stdout, &infos[oi]);
+        }
+    }
+    sf_cli_print_table1(stdout, out);
+
+    double wall = now_seconds() - t0;
+    char command[1024] = "siloflow";
+    for (int i = 0; i < argc; i++) {
+        size_t n = strlen(command);
+        snprintf(command + n, sizeof command - n, " %s", argv[i]);
+    }
+    int used_jobs = jobs > 0 ? jobs : sf_default_sweep_options().jobs;
+    sf_paper_report_meta meta = {sf_version(), quick != 0, used_jobs, draw_only ? NAN : wall,
+                                 command};
+    if (sf_paper_report(out, infos, SF_PAPER_ITEM_COUNT, &meta, msg, sizeof msg) != SF_OK) {
+        fprintf(stderr, "siloflow paper: %s\n", msg);
+        return SF_EXIT_FAILURE;
+    }
+    printf("report: %s/report.html, %s/report.md (wall time %.1f s)\n", out, out, wall);
+    return (failed || run_failures) ? SF_EXIT_FAILURE : SF_EXIT_OK;
+}

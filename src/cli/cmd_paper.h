@@ -1,0 +1,21 @@
+/* The paper subcommands: plot (draw from study folders) and paper (run the studies, draw all). */
+#ifndef SILOFLOW_CMD_PAPER_H
+#define SILOFLOW_CMD_PAPER_H
+
+#include <stdio.h>
+
+#include "siloflow/paper.h"
+
+int sf_cmd_plot(int argc, char **argv);
+void sf_cmd_plot_help(FILE *out);
+int sf_cmd_paper(int argc, char **argv);
+void sf_cmd_paper_help(FILE *out);
+
+/* Parses a comma-separated list of "png", "pdf", "svg"; prints the error and returns -1. */
+int sf_cli_parse_formats(const char *cmd, const char *list, sf_paper_draw_options *out);
+/* Prints one line per item drawn (files, runs, notes) to out. */
+void sf_cli_print_item(FILE *out, const sf_paper_item_info *info);
+/* Prints Table I from DIR/table1.csv beside the published values; returns 0 if it was read. */
+int sf_cli_print_table1(FILE *out, const char *dir);
+
+#endif

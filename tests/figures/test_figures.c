@@ -1,0 +1,399 @@
+/* Figures layer: CSV tables, curve pages, field averages and maps, PNG checks, montages. */
+#include <cairo.h>
+#include <math.h>
+#include <setjmp.h>
+#include <stdbool.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "siloflow/engine.h"
+#include "siloflow/figures.h"
+
+static char tmpdir[256];
+
+static const char *tmp(const char *name)
+{
+    static char buf[8][512];
+    static int k = 0;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", tmpdir, name);
+    return buf[k];
+}
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static long file_size(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 ? (long)st.st_size : -1;
+}
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(tmpdir, sizeof tmpdir, "/tmp/sf_test_figures_XXXXXX");
+    return mkdtemp(tmpdir) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", tmpdir);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+/* ---- tables ---------------------------------------------------------------------------------- */
+
+static void table_reads_quotes_and_numbers(void **state)
+{
+    (void)state;
+    const char *p = tmp("t.csv");
+    write_text(p, "shape,note,aperture\r\ndisk,\"a, \"\"quoted\"\" cell\",6\n\ntriangle,,7.5\n");
+    sf_table *t = NULL;
+    char msg[256];
+    assert_int_equal(sf_table_read(p, &t, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_table_rows(t), 2);
+    assert_int_equal(sf_table_cols(t), 3);
+    assert_string_equal(sf_table_text_by(t, 0, "note"), "a, \"quoted\" cell");
+    assert_true(sf_table_num_by(t, 1, "aperture") == 7.5);
+    assert_true(isnan(sf_table_num_by(t, 1, "note")));
+    assert_true(isnan(sf_table_num_by(t, 0, "shape")));
+    assert_true(isnan(sf_table_num_by(t, 0, "missing")));
+    assert_int_equal(sf_table_find(t, "missing"), -1);
+
+    /* Written back and read again, the cells are the same. */
+    const char *q = tmp("t2.csv");
+    assert_int_equal(sf_table_write(t, q, msg, sizeof msg), SF_OK);
+    sf_table *u = NULL;
+    assert_int_equal(sf_table_read(q, &u, msg, sizeof msg), SF_OK);
+    for (int r = 0; r < 2; r++)
+        for (int c = 0; c < 3; c++)
+            assert_string_equal(sf_table_cell(t, r, c), sf_table_cell(u, r, c));
+    sf_table_free(u);
+    sf_table_free(t);
+}
+
+static void table_errors_name_the_line(void **state)
+{
+    (void)state;
+    const char *p = tmp("bad.csv");
+    write_text(p, "a,b\n1,2\n3\n");
+    sf_table *t = NULL;
+    char msg[256] = "";
+    assert_int_equal(sf_table_read(p, &t, msg, sizeof msg), SF_ERR_IO);
+    assert_null(t);
+    assert_non_null(strstr(msg, ":3:"));
+    assert_int_equal(sf_table_read(tmp("absent.csv"), &t, msg, sizeof msg), SF_ERR_IO);
+    write_text(p, "a,b\n\"open,2\n");
+    assert_int_equal(sf_table_read(p, &t, msg, sizeof msg), SF_ERR_IO);
+    assert_non_null(strstr(msg, "unterminated"));
+}
+
+static void table_append_matches_columns_by_name(void **state)
+{
+    (void)state;
+    const char *ca[] = {"x", "y"}, *cb[] = {"y", "z", "x"};
+    sf_table *a = NULL, *b = NULL;
+    assert_int_equal(sf_table_create(2, ca, &a), SF_OK);
+    assert_int_equal(sf_table_create(3, cb, &b), SF_OK);
+    const char *row[] = {"2", "3", "1"};
+    assert_int_equal(sf_table_add_row(b, row), SF_OK);
+    assert_int_equal(sf_table_append(a, b), SF_OK);
+    assert_int_equal(sf_table_rows(a), 1);
+    assert_string_equal(sf_table_text_by(a, 0, "x"), "1");
+    assert_string_equal(sf_table_text_by(a, 0, "y"), "2");
+    sf_table_free(a);
+    sf_table_free(b);
+}
+
+/* ---- PNG checks ------------------------------------------------------------------------------ */
+
+static void write_png(const char *path, int w, int h, bool blank)
+{
+    cairo_surface_t *s = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
+    cairo_t *cr = cairo_create(s);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    if (!blank) {
+        for (int i = 0; i < 10; i++) {
+            cairo_set_source_rgb(cr, 0.1 * i, 0.5, 1.0 - 0.1 * i);
+            cairo_rectangle(cr, i * w / 10.0, 0, w / 10.0, h / 2.0);
+            cairo_fill(cr);
+        }
+    }
+    cairo_destroy(cr);
+    assert_int_equal(cairo_surface_write_to_png(s, path), CAIRO_STATUS_SUCCESS);
+    cairo_surface_destroy(s);
+}
+
+static void png_inspect_tells_blank_from_drawn(void **state)
+{
+    (void)state;
+    sf_png_info in;
+    char msg[256];
+    write_png(tmp("blank.png"), 64, 48, true);
+    assert_int_equal(sf_png_inspect(tmp("blank.png"), &in, msg, sizeof msg), SF_OK);
+    assert_int_equal(in.width, 64);
+    assert_int_equal(in.height, 48);
+    assert_int_equal(in.distinct_colors, 1);
+    assert_true(in.nonwhite_fraction == 0.0);
+    write_png(tmp("drawn.png"), 64, 48, false);
+    assert_int_equal(sf_png_inspect(tmp("drawn.png"), &in, msg, sizeof msg), SF_OK);
+    assert_true(in.distinct_colors >= 10);
+    assert_true(fabs(in.nonwhite_fraction - 0.5) < 0.05);
+    write_text(tmp("fake.png"), "not a png at all");
+    assert_int_equal(sf_png_inspect(tmp("fake.png"), &in, msg, sizeof msg), SF_ERR_IO);
+    assert_non_null(strstr(msg, "signature"));
+}
+
+/* A figure is valid when it is a PNG of the page size whose pixels are not all alike. */
+static void assert_figure_png(const char *path, int w, int h)
+{
+    sf_png_info in;
+    char msg[256];
+    assert_int_equal(sf_png_inspect(path, &in, msg, sizeof msg), SF_OK);
+    assert_int_equal(in.width, w);
+    assert_int_equal(in.height, h);
+    assert_true(in.distinct_colors > 20);
+    assert_true(in.nonwhite_fraction > 0.01);
+    assert_true(in.nonwhite_fraction < 0.9);
+}
+
+static void assert_prefix(const char *path, const char *prefix, long min_size)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    char buf[64] = "";
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    assert_non_null(strstr(buf, prefix));
+    assert_true(file_size(path) > min_size);
+}
+
+/* ---- curves ------------------------------------------------------------------------------------ */
+
+static void curves_draw_png_pdf_svg(void **state)
+{
+    (void)state;
+    double D[6] = {5, 6, 7, 8, 9, 10}, q[2][6], e[2][6];
+    const double C[2] = {0.92, 0.70}, k[2] = {2.01, 2.30}, scale = 0.01 * sqrt(9.81);
+    sf_plot_series s[2];
+    for (int j = 0; j < 2; j++) {
+        for (int i = 0; i < 6; i++) {
+            q[j][i] = C[j] * scale * pow(D[i] - k[j], 1.5);
+            e[j][i] = 0.03 * q[j][i];
+        }
+        memset(&s[j], 0, sizeof s[j]);
+        s[j].label = j ? "triangles" : "disks";
+        s[j].n = 6;
+        s[j].x = D;
+        s[j].y = q[j];
+        s[j].yerr = e[j];
+        s[j].style = j;
+        s[j].has_fit = true;
+        s[j].fit_scale = C[j] * scale;
+        s[j].fit_shift = k[j];
+        s[j].fit_exponent = 1.5;
+        s[j].fit_x0 = 4.5;
+        s[j].fit_x1 = 10.5;
+    }
+    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 2, s, NAN, NAN, NAN, NAN, true, "note"};
+    char msg[256];
+    sf_page page = {SF_PLOT_PNG, 800, 600, 1, 1, "title", 0};
+    assert_int_equal(sf_plot_curves(tmp("c.png"), &page, &p, 1, msg, sizeof msg), SF_OK);
+    assert_figure_png(tmp("c.png"), 800, 600);
+    page.format = SF_PLOT_PDF;
+    assert_int_equal(sf_plot_curves(tmp("c.pdf"), &page, &p, 1, msg, sizeof msg), SF_OK);
+    assert_prefix(tmp("c.pdf"), "%PDF", 2000);
+    page.format = SF_PLOT_SVG;
+    assert_int_equal(sf_plot_curves(tmp("c.svg"), &page, &p, 1, msg, sizeof msg), SF_OK);
+    assert_prefix(tmp("c.svg"), "<?xml", 2000);
+
+    /* Several panels, one of them empty with its note. */
+    sf_plot_panel ps[3] = {p, p, p};
+    ps[2].series_count = 0;
+    sf_page grid = {SF_PLOT_PNG, 900, 500, 2, 2, NULL, 0.7};
+    assert_int_equal(sf_plot_curves(tmp("g.png"), &grid, ps, 3, msg, sizeof msg), SF_OK);
+    assert_figure_png(tmp("g.png"), 900, 500);
+}
+
+static void curves_reject_bad_pages(void **state)
+{
+    (void)state;
+    double x[1] = {1}, y[1] = {1};
+    sf_plot_series s = {"a", 1, x, y, NULL, 0, false, false, 0, 0, 0, 0, 0};
+    sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL};
+    char msg[256] = "";
+    sf_page page = {SF_PLOT_PNG, 50, 600, 1, 1, NULL, 0};
+    assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 1, msg, sizeof msg), SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "page size"));
+    page.width = 400;
+    assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 2, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(sf_plot_curves("/nonexistent-dir/x.png", &page, &p, 1, msg, sizeof msg),
+                     SF_ERR_IO);
+    assert_non_null(strstr(msg, "cannot write"));
+    s.x = NULL;
+    assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 1, msg, sizeof msg), SF_ERR_INVALID);
+}
+
+/* ---- fields ------------------------------------------------------------------------------------ */
+
+/* A 4 x 3 grid whose cell (i, j) holds base + i + 10 j, with `samples` per cell (0 for the
+ * top-right cell). */
+static void write_fields(const char *path, double base, int samples)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "x,y,phi,vx,vy,kt,kr,samples\n");
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 4; i++) {
+            double v = base + i + 10 * j;
+            if (i == 3 && j == 2)
+                fprintf(f, "%g,%g,%g,,,,,0\n", -1.5 + i, 0.5 + j, 0.0);
+            else
+                fprintf(f, "%g,%g,%g,%g,%g,%g,%g,%d\n", -1.5 + i, 0.5 + j, v / 100, v, -v,
+                        2 * v, 3 * v, samples);
+        }
+    fclose(f);
+}
+
+static void field_average_weights_by_samples(void **state)
+{
+    (void)state;
+    write_fields(tmp("f1.csv"), 0, 1);
+    write_fields(tmp("f2.csv"), 100, 3);
+    const char *paths[2] = {tmp("f1.csv"), tmp("f2.csv")};
+    sf_field_grid g;
+    char msg[256];
+    assert_int_equal(sf_field_average(paths, 2, SF_FIELD_VX, &g, msg, sizeof msg), SF_OK);
+    assert_int_equal(g.nx, 4);
+    assert_int_equal(g.ny, 3);
+    assert_true(fabs(g.cell - 1.0) < 1e-12);
+    assert_true(fabs(g.x0 + 1.5) < 1e-12 && fabs(g.y0 - 0.5) < 1e-12);
+    for (int j = 0; j < 3; j++)
+        for (int i = 0; i < 4; i++) {
+            double v = g.values[j * 4 + i];
+            if (i == 3 && j == 2) {
+                assert_true(isnan(v));
+                continue;
+            }
+            /* (1 * a + 3 * (a + 100)) / 4 */
+            double a = i + 10 * j;
+            assert_true(fabs(v - (a + 75.0)) < 1e-9);
+        }
+    sf_field_grid_free(&g);
+    /* phi: plain mean over the files, and the empty cell keeps its 0. */
+    assert_int_equal(sf_field_average(paths, 2, SF_FIELD_PHI, &g, msg, sizeof msg), SF_OK);
+    assert_true(fabs(g.values[0] - 0.5) < 1e-12);
+    assert_true(g.values[2 * 4 + 3] == 0.0);
+    sf_field_grid_free(&g);
+
+    /* Grids that differ are refused. */
+    write_text(tmp("f3.csv"), "x,y,phi,vx,vy,kt,kr,samples\n0.5,0.5,0.1,0,0,0,0,1\n");
+    const char *bad[2] = {tmp("f1.csv"), tmp("f3.csv")};
+    assert_int_equal(sf_field_average(bad, 2, SF_FIELD_VX, &g, msg, sizeof msg), SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "differs"));
+    write_text(tmp("f4.csv"), "x,y,phi\n0.5,0.5,0.1\n");
+    const char *nosamples[1] = {tmp("f4.csv")};
+    assert_int_equal(sf_field_average(nosamples, 1, SF_FIELD_VX, &g, msg, sizeof msg), SF_ERR_IO);
+}
+
+static void field_maps_draw(void **state)
+{
+    (void)state;
+    /* A silo-like grid: 20 x 50 cells above the base, a dilated fast region over the outlet. */
+    FILE *f = fopen(tmp("silo.csv"), "w");
+    assert_non_null(f);
+    fprintf(f, "x,y,phi,vx,vy,kt,kr,samples\n");
+    for (int j = 0; j < 50; j++)
+        for (int i = 0; i < 20; i++) {
+            double x = -9.5 + i, y = 0.5 + j, r = sqrt(x * x + y * y);
+            fprintf(f, "%g,%g,%g,%g,%g,%g,%g,%d\n", x, y, 0.82 - 0.3 * exp(-r / 5),
+                    -x / (r + 1) * exp(-r / 6), -2 * exp(-r / 6), 0.01 * exp(-r / 5),
+                    0.001 * exp(-r / 3), 50);
+        }
+    fclose(f);
+    const char *paths[1] = {tmp("silo.csv")};
+    sf_field_grid phi, vx;
+    char msg[256];
+    assert_int_equal(sf_field_average(paths, 1, SF_FIELD_PHI, &phi, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_field_average(paths, 1, SF_FIELD_VX, &vx, msg, sizeof msg), SF_OK);
+    double lo, hi;
+    const sf_field_grid *gs[1] = {&vx};
+    sf_field_range(gs, 1, true, &lo, &hi);
+    assert_true(lo < 0 && fabs(lo + hi) < 1e-15);
+    sf_field_panel p[2] = {
+        {"phi", "φ", &phi, NAN, NAN, false, 20, 10, NAN, 40},
+        {"vx", "vx (m/s)", &vx, lo, hi, true, 20, 10, NAN, 40},
+    };
+    sf_page page = {SF_PLOT_PNG, 900, 800, 2, 1, "fields", 0};
+    assert_int_equal(sf_plot_fields(tmp("m.png"), &page, p, 2, msg, sizeof msg), SF_OK);
+    assert_figure_png(tmp("m.png"), 900, 800);
+    page.format = SF_PLOT_PDF;
+    assert_int_equal(sf_plot_fields(tmp("m.pdf"), &page, p, 2, msg, sizeof msg), SF_OK);
+    assert_prefix(tmp("m.pdf"), "%PDF", 2000);
+    sf_field_grid_free(&phi);
+    sf_field_grid_free(&vx);
+}
+
+/* ---- montage ----------------------------------------------------------------------------------- */
+
+static void montage_places_images_side_by_side(void **state)
+{
+    (void)state;
+    write_png(tmp("a.png"), 100, 200, false);
+    write_png(tmp("b.png"), 50, 100, false);
+    const char *imgs[2] = {tmp("a.png"), tmp("b.png")}, *caps[2] = {"a", "b"};
+    char msg[256];
+    assert_int_equal(sf_png_montage(tmp("mo.png"), imgs, caps, NULL, 2, 400, msg, sizeof msg),
+                     SF_OK);
+    sf_png_info in;
+    assert_int_equal(sf_png_inspect(tmp("mo.png"), &in, msg, sizeof msg), SF_OK);
+    /* Both scaled to 200 px high: widths 100 and 100, three 16 px gaps. */
+    assert_int_equal(in.width, 100 + 100 + 3 * 16);
+    assert_int_equal(in.height, 200 + 36 + 16);
+    /* Keeping the lowest 100 rows of the first image halves the common height. */
+    const int keep[2] = {100, 0};
+    assert_int_equal(sf_png_montage(tmp("mo2.png"), imgs, caps, keep, 2, 400, msg, sizeof msg),
+                     SF_OK);
+    assert_int_equal(sf_png_inspect(tmp("mo2.png"), &in, msg, sizeof msg), SF_OK);
+    assert_int_equal(in.height, 100 + 36 + 16);
+    assert_int_equal(sf_pdf_montage(tmp("mo.pdf"), imgs, caps, keep, 2, 400, msg, sizeof msg),
+                     SF_OK);
+    assert_prefix(tmp("mo.pdf"), "%PDF", 1000);
+    const char *missing[1] = {tmp("none.png")};
+    assert_int_equal(sf_png_montage(tmp("mo3.png"), missing, NULL, NULL, 1, 400, msg, sizeof msg),
+                     SF_ERR_IO);
+    assert_non_null(strstr(msg, "none.png"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(table_reads_quotes_and_numbers),
+        cmocka_unit_test(table_errors_name_the_line),
+        cmocka_unit_test(table_append_matches_columns_by_name),
+        cmocka_unit_test(png_inspect_tells_blank_from_drawn),
+        cmocka_unit_test(curves_draw_png_pdf_svg),
+        cmocka_unit_test(curves_reject_bad_pages),
+        cmocka_unit_test(field_average_weights_by_samples),
+        cmocka_unit_test(field_maps_draw),
+        cmocka_unit_test(montage_places_images_side_by_side),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# `siloflow paper --quick` end to end: every figure a valid image, table1.csv readable, the
+# report written; run again, it resumes and runs nothing.
+# Usage: paper_quick.sh SILOFLOW CHECK_OUTPUTS
+set -euo pipefail
+siloflow=$1
+check=$2
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+start=$(date +%s)
+"$siloflow" paper --quick --out "$dir/paper" -j 2
+echo "first pass: $(( $(date +%s) - start )) s"
+"$check" "$dir/paper"
+again=$("$siloflow" paper --quick --out "$dir/paper" -j 2)
+echo "$again"
+if echo "$again" | grep -E '^study' | grep -vq ' (0 run now'; then
+  echo "FAIL: the second pass ran runs again"
+  exit 1
+fi

@@ -1,0 +1,251 @@
+/* Paper layer: built-in studies, every item drawn from a synthetic study with known Beverloo
+ * parameters, Table I recovering them, the provenance of each item, and the report. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cmocka.h>
+
+#include "siloflow/engine.h"
+#include "siloflow/figures.h"
+#include "siloflow/paper.h"
+#include "siloflow/study.h"
+#include "synth.h"
+
+static char root[256];
+
+static int setup(void **state)
+{
+    (void)state;
+    snprintf(root, sizeof root, "/tmp/sf_test_paper_XXXXXX");
+    return mkdtemp(root) ? 0 : -1;
+}
+
+static int teardown(void **state)
+{
+    (void)state;
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", root);
+    return system(cmd) == 0 ? 0 : -1;
+}
+
+static const char *path_in(const char *dir, const char *name)
+{
+    static char buf[8][600];
+    static int k = 0;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", dir, name);
+    return buf[k];
+}
+
+static void make_dir(const char *p) { assert_true(mkdir(p, 0777) == 0 || access(p, F_OK) == 0); }
+
+static void built_in_studies_load(void **state)
+{
+    (void)state;
+    assert_int_equal(sf_paper_study_count(), 5);
+    for (int q = 0; q < 2; q++)
+        for (int i = 0; i < sf_paper_study_count(); i++) {
+            const char *name = sf_paper_study_name(i);
+            const char *text = sf_paper_study_ini(name, q == 1);
+            assert_non_null(text);
+            sf_study *st = NULL;
+            char msg[4096];
+            int rc = sf_study_load_string(text, name, &st, msg, sizeof msg);
+            if (rc != SF_OK)
+                fail_msg("%s%s: %s", q ? "quick/" : "", name, msg);
+            /* The full studies use the paper's 15 realisations, the quick ones 2. */
+            if (strcmp(name, "fig1") != 0)
+                assert_int_equal(st->realizations, q ? 2 : 15);
+            assert_true(sf_study_run_count(st) >= 3);
+            sf_study_free(st);
+        }
+    assert_null(sf_paper_study_ini("fig4", false));
+    int item = 0;
+    assert_int_equal(sf_paper_item_parse("fig5", &item), SF_OK);
+    assert_int_equal(item, 5);
+    assert_int_equal(sf_paper_item_parse("table1", &item), SF_OK);
+    assert_int_equal(item, SF_PAPER_TABLE1);
+    assert_int_equal(sf_paper_item_parse("fig9", &item), SF_ERR_INVALID);
+}
+
+/* Reads table1.csv and checks every fitted shape against the synthetic truth. */
+static void check_table1(const char *dir, double tol_sigma, double tol_abs)
+{
+    sf_table *t = NULL;
+    char msg[256];
+    assert_int_equal(sf_table_read(path_in(dir, "table1.csv"), &t, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_table_rows(t), 5);
+    int count = 0;
+    const sf_paper_published *pub = sf_paper_table1_published(&count);
+    assert_int_equal(count, 5);
+    for (int r = 0; r < 5; r++) {
+        assert_string_equal(sf_table_text_by(t, r, "shape"), synth_shapes[r]);
+        double C = sf_table_num_by(t, r, "C"), Ce = sf_table_num_by(t, r, "C_stderr");
+        double k = sf_table_num_by(t, r, "k"), ke = sf_table_num_by(t, r, "k_stderr");
+        if (!(isfinite(C) && isfinite(k) && Ce > 0 && ke > 0))
+            fail_msg("%s: C = %g +- %g, k = %g +- %g (%s)", synth_shapes[r], C, Ce, k, ke,
+                     sf_table_text_by(t, r, "note"));
+        double tc = fmax(tol_sigma * Ce, tol_abs), tk = fmax(tol_sigma * ke, tol_abs);
+        if (fabs(C - synth_C[r]) > tc || fabs(k - synth_k[r]) > tk)
+            fail_msg("%s: C = %g +- %g (true %g), k = %g +- %g (true %g)", synth_shapes[r], C, Ce,
+                     synth_C[r], k, ke, synth_k[r]);
+        if (isfinite(pub[r].C)) {
+            assert_true(fabs(sf_table_num_by(t, r, "C_paper") - pub[r].C) < 1e-9);
+            assert_true(fabs(sf_table_num_by(t, r, "C_ratio") - C / pub[r].C) < 2e-3);
+            assert_true(fabs(sf_table_num_by(t, r, "k_ratio") - k / pub[r].k) < 2e-3);
+        } else {
+            assert_string_equal(sf_table_text_by(t, r, "C_paper"), "");
+            assert_string_equal(sf_table_text_by(t, r, "C_ratio"), "");
+        }
+    }
+    /* Squares clog at D <= 6 in the synthetic study: the table says so. */
+    assert_non_null(strstr(sf_table_text_by(t, 2, "note"), "clogged at 2 of 6"));
+    sf_table_free(t);
+}
+
+static void table1_recovers_known_parameters(void **state)
+{
+    (void)state;
+    char msg[512], exact[300], noisy[300];
+    snprintf(exact, sizeof exact, "%s/exact", root);
+    snprintf(noisy, sizeof noisy, "%s/noisy", root);
+    assert_int_equal(synth_study(exact, 1e-4, msg, sizeof msg), 0);
+    const char *dirs[1] = {exact};
+    sf_paper_item_info info;
+    assert_int_equal(sf_paper_draw(SF_PAPER_TABLE1, dirs, 1, exact, NULL, &info, msg, sizeof msg),
+                     SF_OK);
+    /* Nearly exact rates (0.01 % scatter): the fit lands on the truth within its errors, which
+     * are themselves tiny. */
+    check_table1(exact, 4.0, 0.0);
+
+    assert_int_equal(synth_study(noisy, 0.02, msg, sizeof msg), 0);
+    dirs[0] = noisy;
+    assert_int_equal(sf_paper_draw(SF_PAPER_TABLE1, dirs, 1, noisy, NULL, &info, msg, sizeof msg),
+                     SF_OK);
+    check_table1(noisy, 4.0, 0.0);
+}
+
+static void assert_png(const char *path)
+{
+    sf_png_info in;
+    char msg[256];
+    if (sf_png_inspect(path, &in, msg, sizeof msg) != SF_OK)
+        fail_msg("%s", msg);
+    assert_true(in.width >= 300 && in.height >= 200);
+    assert_true(in.distinct_colors > 20);
+    assert_true(in.nonwhite_fraction > 0.01);
+}
+
+static void every_item_draws_with_its_provenance(void **state)
+{
+    (void)state;
+    char msg[512], study[300], out[300];
+    snprintf(study, sizeof study, "%s/study", root);
+    snprintf(out, sizeof out, "%s/out", root);
+    assert_int_equal(synth_study(study, 0.01, msg, sizeof msg), 0);
+    make_dir(out);
+    const char *dirs[1] = {study};
+    sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
+    sf_paper_draw_options o = {true, true, true};
+    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
+    for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++) {
+        int rc = sf_paper_draw(order[i], dirs, 1, out, &o, &infos[i], msg, sizeof msg);
+        if (rc != SF_OK)
+            fail_msg("%s: %s", sf_paper_item_name(order[i]), msg);
+        if (order[i] != SF_PAPER_TABLE1) {
+            char name[32];
+            snprintf(name, sizeof name, "%s.png", sf_paper_item_name(order[i]));
+            assert_png(path_in(out, name));
+            snprintf(name, sizeof name, "%s.pdf", sf_paper_item_name(order[i]));
+            assert_non_null(strstr(infos[i].files, name));
+        }
+    }
+    /* Figure 2: five shapes at six apertures, three runs each; squares clog at two. */
+    const sf_paper_item_info *f2 = &infos[2];
+    assert_int_equal(f2->item, 2);
+    assert_int_equal(f2->conditions, 30);
+    assert_int_equal(f2->runs, 90);
+    assert_int_equal(f2->clogged, 6);
+    assert_int_equal(f2->seed_count, 3);
+    assert_true(f2->seed_min == 1000 && f2->seed_max == 1002);
+    assert_string_equal(f2->engines, "native");
+    assert_string_equal(f2->versions, "0.1.0");
+    assert_true(fabs(f2->run_wall_time - 90 * 1.5) < 1e-9);
+    assert_non_null(strstr(f2->notes, "squares: every run clogged at 2 of 6"));
+    /* Figures 4 to 6: the three unclogged disk and three triangle runs at D = 10. */
+    for (int i = 4; i <= 6; i++) {
+        assert_int_equal(infos[i].runs, 6);
+        assert_int_equal(infos[i].clogged, 0);
+    }
+    /* Figure 1: one run per shape. */
+    assert_int_equal(infos[1].runs, 3);
+    /* Figure 1 has no SVG; the others do. */
+    assert_non_null(strstr(infos[1].notes, "PNG and PDF only"));
+    assert_non_null(strstr(infos[3].files, "fig3.svg"));
+
+    sf_paper_report_meta meta = {"0.1.0", true, 2, 12.5, "siloflow paper --quick"};
+    assert_int_equal(sf_paper_report(out, infos, SF_PAPER_ITEM_COUNT, &meta, msg, sizeof msg),
+                     SF_OK);
+    /* Every image the report shows exists, and every figure is shown. */
+    FILE *f = fopen(path_in(out, "report.html"), "r");
+    assert_non_null(f);
+    static char html[1 << 20];
+    size_t n = fread(html, 1, sizeof html - 1, f);
+    fclose(f);
+    html[n] = '\0';
+    int images = 0;
+    for (const char *p = html; (p = strstr(p, "<img src=\"")) != NULL; p++) {
+        p += strlen("<img src=\"");
+        char name[64];
+        size_t len = strcspn(p, "\"");
+        assert_true(len < sizeof name);
+        memcpy(name, p, len);
+        name[len] = '\0';
+        assert_true(access(path_in(out, name), R_OK) == 0);
+        images++;
+    }
+    assert_int_equal(images, 8);
+    assert_non_null(strstr(html, "<table>"));
+    assert_non_null(strstr(html, "clogged: 6"));
+    assert_true(access(path_in(out, "report.md"), R_OK) == 0);
+}
+
+static void missing_studies_are_reported(void **state)
+{
+    (void)state;
+    char msg[512] = "", empty[300];
+    snprintf(empty, sizeof empty, "%s/empty", root);
+    make_dir(empty);
+    const char *dirs[1] = {empty};
+    sf_paper_item_info info;
+    for (int item = 1; item <= SF_PAPER_ITEM_COUNT; item++) {
+        msg[0] = '\0';
+        assert_int_equal(sf_paper_draw(item, dirs, 1, empty, NULL, &info, msg, sizeof msg),
+                         SF_ERR_INVALID);
+        assert_true(strlen(msg) > 10);
+    }
+    const char *none[1] = {path_in(root, "does-not-exist")};
+    assert_int_equal(sf_paper_draw(2, none, 1, empty, NULL, &info, msg, sizeof msg), SF_ERR_IO);
+    assert_non_null(strstr(msg, "does-not-exist"));
+    assert_int_equal(sf_paper_draw(0, dirs, 1, empty, NULL, &info, msg, sizeof msg),
+                     SF_ERR_INVALID);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(built_in_studies_load),
+        cmocka_unit_test(table1_recovers_known_parameters),
+        cmocka_unit_test(every_item_draws_with_its_provenance),
+        cmocka_unit_test(missing_studies_are_reported),
+    };
+    return cmocka_run_group_tests(tests, setup, teardown);
+}
