@@ -13,7 +13,7 @@ for a in "$@"; do
 done
 pkgs=(build-essential g++ cmake pkg-config
       libinih-dev libgsl-dev libcairo2-dev libplplot-dev plplot-driver-cairo libgeos-dev
-      libbox2d-dev libcjson-dev libcmocka-dev fonts-dejavu-core)
+      libbox2d-dev libcjson-dev libcmocka-dev fonts-dejavu-core ffmpeg chromium)
 if [ "$want_slurm" = 1 ]; then
   pkgs+=(slurmctld slurmd slurm-client munge)
 fi
