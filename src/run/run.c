@@ -150,7 +150,38 @@ static int check_out_dir(const sf_run_options *opt, char *msg, size_t len)
             return fail(msg, len, SF_ERR_INVALID, "%s: cannot write there: %s", opt->out_dir,
                         strerror(errno));
     } else if (errno != ENOENT) {
-        return fail(msg, len, SF_ERR_INVALID, "%s: %s", opt->out_dir, strerror(errno));
+        return fail(msg, len, SF_ERR_INVALID, "%s: cannot create the folder: %s", opt->out_dir,
+                    strerror(errno));
+    } else {
+        /* The folder will be made: its nearest existing ancestor must be a writable folder, so
+         * that a bad --out is found now rather than after placing and settling the grains. */
+        char anc[4096];
+        if (snprintf(anc, sizeof anc, "%s", opt->out_dir) >= (int)sizeof anc)
+            return fail(msg, len, SF_ERR_INVALID, "output folder name too long");
+        for (;;) {
+            char *slash = strrchr(anc, '/');
+            while (slash && slash > anc && slash[1] == '\0') { /* trailing slashes */
+                *slash = '\0';
+                slash = strrchr(anc, '/');
+            }
+            if (!slash)
+                strcpy(anc, ".");
+            else if (slash == anc)
+                anc[1] = '\0';
+            else
+                *slash = '\0';
+            if (stat(anc, &st) == 0)
+                break;
+            if (errno != ENOENT || strcmp(anc, ".") == 0 || strcmp(anc, "/") == 0)
+                return fail(msg, len, SF_ERR_INVALID, "%s: cannot create the folder: %s: %s",
+                            opt->out_dir, anc, strerror(errno));
+        }
+        if (!S_ISDIR(st.st_mode))
+            return fail(msg, len, SF_ERR_INVALID,
+                        "%s: cannot create the folder: %s is not a folder", opt->out_dir, anc);
+        if (access(anc, W_OK) != 0)
+            return fail(msg, len, SF_ERR_INVALID, "%s: cannot create the folder in %s: %s",
+                        opt->out_dir, anc, strerror(errno));
     }
     return SF_OK;
 }

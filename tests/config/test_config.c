@@ -96,6 +96,17 @@ static void test_file_values_and_comments(void **state)
     assert_string_equal(c.where[i], "test.ini:5");
 }
 
+/* Files written on other systems: a byte-order mark and CRLF line ends. */
+static void test_bom_and_crlf(void **state)
+{
+    (void)state;
+    sf_config c;
+    assert_int_equal(load_resolve(&c, "\xEF\xBB\xBF[silo]\r\naperture = 7\r\n[grains]\r\ncount = 40\r\n"),
+                     SF_OK);
+    assert_true(c.silo.aperture == 7.0);
+    assert_int_equal(c.silo.grain_count, 40);
+}
+
 static void test_set_overrides_file(void **state)
 {
     (void)state;
@@ -398,6 +409,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_defaults_are_the_paper),
         cmocka_unit_test(test_file_values_and_comments),
+        cmocka_unit_test(test_bom_and_crlf),
         cmocka_unit_test(test_set_overrides_file),
         cmocka_unit_test(test_unknown_section_suggests),
         cmocka_unit_test(test_unknown_key_suggests),

@@ -270,6 +270,11 @@ static void test_bad_input_writes_nothing(void **state)
     small_config(&c, NULL);
     assert_int_equal(run_into(&c, file, false, NULL), SF_ERR_INVALID);
     assert_contains(msg, "not a folder");
+    /* a folder that cannot be made, found before the grains are placed */
+    char below[300];
+    snprintf(below, sizeof below, "%s/sub/out", file);
+    assert_int_equal(run_into(&c, below, false, NULL), SF_ERR_INVALID);
+    assert_contains(msg, "cannot create the folder");
     remove_tree(base);
     free(base);
 }
@@ -442,6 +447,50 @@ static void test_observer_hook(void **state)
     free(dir);
 }
 
+/* A failure while running (here the folder vanishes under the run) is a runtime error, and
+ * leaves no summary.json. */
+static int vanish_step(void *user, const sf_run_context *ctx, char *m, size_t len)
+{
+    (void)user;
+    (void)m;
+    (void)len;
+    if (ctx->just_opened)
+        remove_tree(ctx->out_dir);
+    return SF_OK;
+}
+
+static int make_vanisher(const sf_config *cfg, sf_run_observer *out, char *m, size_t len)
+{
+    (void)cfg;
+    (void)m;
+    (void)len;
+    memset(out, 0, sizeof *out);
+    out->name = "vanisher";
+    out->step = vanish_step;
+    return SF_OK;
+}
+
+static void test_runtime_failure_no_summary(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    char dir[256];
+    snprintf(dir, sizeof dir, "%s/run", base);
+    sf_config c;
+    small_config(&c, NULL);
+    const sf_run_observer_factory extra[] = {make_vanisher};
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = dir;
+    o.observers = extra;
+    o.observer_count = 1;
+    int rc = sf_run(&c, &o, NULL, msg, sizeof msg);
+    assert_int_equal(rc, SF_ERR_IO);
+    assert_contains(msg, dir);
+    assert_false(exists(dir, "summary.json"));
+    remove_tree(base);
+    free(base);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -452,6 +501,7 @@ int main(void)
         cmocka_unit_test(test_cancel_leaves_no_summary),
         cmocka_unit_test(test_narrow_outlet_clogs),
         cmocka_unit_test(test_observer_hook),
+        cmocka_unit_test(test_runtime_failure_no_summary),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
