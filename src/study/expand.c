@@ -59,6 +59,8 @@ static int is_integer_literal(const char *s)
  * a few digits ("20", "0.5", "1e-07"), so "6.0" and "6" name the same value. */
 void sf_study_format_number(double x, char *buf, size_t len)
 {
+    if (!buf || len == 0)
+        return;
     if (x == 0.0)
         x = 0.0; /* no "-0" */
     double ax = fabs(x);
