@@ -129,8 +129,8 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
     if (r->escaped)
         printf("  warning              %d grains escaped other than through the outlet\n",
                r->escaped);
-    printf("  results              %s/summary.json, exits.csv%s\n", out_dir,
-           cfg->snapshots ? ", snapshot_open.png, snapshot_mid.png" : "");
+    printf("  results              %s%ssummary.json, exits.csv and more (docs/outputs.md)\n",
+           out_dir, out_dir[strlen(out_dir) - 1] == '/' ? "" : "/");
 }
 
 int sf_cmd_run(int argc, char **argv)
