@@ -11,3 +11,6 @@ sf_test(test_flow_rate SOURCES test_flow_rate.c LIBS sf_measure)
 sf_test(test_fields_io SOURCES test_fields_io.c LIBS sf_io sf_measure PkgConfig::CAIRO)
 sf_test(test_fields_pile SOURCES test_fields_pile.c LIBS sf_measure sf_silo)
 sf_test(test_fields_run SOURCES test_fields_run.c LIBS sf_run)
+# cairo's text goes through fontconfig, whose process-wide cache is never freed.
+set_tests_properties(test_fields_io test_fields_run PROPERTIES ENVIRONMENT
+                     "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")

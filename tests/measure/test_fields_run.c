@@ -134,6 +134,43 @@ static void run_writes_fields(void **state)
     cleanup(dir);
 }
 
+static char *slurp(const char *dir, const char *name, size_t *len)
+{
+    char path[256];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    fseek(f, 0, SEEK_END);
+    long n = ftell(f);
+    fseek(f, 0, SEEK_SET);
+    char *b = malloc((size_t)n + 1);
+    *len = fread(b, 1, (size_t)n, f);
+    fclose(f);
+    return b;
+}
+
+/* Two runs of one configuration in one process give the same fields, byte for byte. */
+static void fields_reproducible(void **state)
+{
+    (void)state;
+    sf_config c;
+    small_config(&c, "run.seed=11");
+    char a[64] = "/tmp/sf_fields_run_XXXXXX", b[64] = "/tmp/sf_fields_run_XXXXXX";
+    cJSON_Delete(run_into(&c, a));
+    cJSON_Delete(run_into(&c, b));
+    const char *names[] = {"fields.csv", "fields.vtk", "profiles.csv"};
+    for (int k = 0; k < 3; ++k) {
+        size_t na, nb;
+        char *x = slurp(a, names[k], &na), *y = slurp(b, names[k], &nb);
+        assert_int_equal(na, nb);
+        assert_memory_equal(x, y, na);
+        free(x);
+        free(y);
+    }
+    cleanup(a);
+    cleanup(b);
+}
+
 /* fields.enabled = false: no field file, and the summary says so. */
 static void run_without_fields(void **state)
 {
@@ -167,6 +204,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(run_writes_fields),
+        cmocka_unit_test(fields_reproducible),
         cmocka_unit_test(run_without_fields),
         cmocka_unit_test(bad_keys_refused),
     };

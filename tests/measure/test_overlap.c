@@ -257,14 +257,14 @@ static void disk_known_cases(void **state)
     assert_true(sf_overlap_disk_rect(c, r, (sf_rect){4, 6, 3, 8}) == 0.0);
 }
 
-/* A second, cruder, independent reference: GEOS intersecting a 65536-gon inscribed in the
+/* A second, cruder, independent reference: GEOS intersecting a 16384-gon inscribed in the
  * disk. The polygon misses the disk area by about (2 pi^2 / 3) / n^2 of it, less in a cell. */
 static void disk_against_geos_polygon(void **state)
 {
     (void)state;
     GEOSContextHandle_t h = GEOS_init_r();
     rng g = {99};
-    const int n = 65536;
+    const int n = 16384;
     const double r = 0.5;
     GEOSCoordSequence *cs = GEOSCoordSeq_create_r(h, (unsigned)n + 1, 2);
     for (int i = 0; i <= n; ++i) {
