@@ -21,6 +21,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "siloflow/silo.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -201,6 +203,40 @@ int sf_png_montage(const char *path, const char *const *images, const char *cons
 /** The same montage as a one-page PDF (vector captions, embedded images). */
 int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
                    const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Movies                                                                                       */
+
+/** A movie being made: PNG frames of the silo (the snapshot renderer of io.h) in a folder,
+ * encoded at the end by the ffmpeg program. */
+typedef struct sf_movie sf_movie;
+
+/**
+ * SF_OK when the ffmpeg program is on the PATH; else SF_ERR_UNSUPPORTED with a message saying
+ * how to install it.
+ */
+int sf_movie_check_encoder(char *msg, size_t msg_len);
+
+/**
+ * Starts a movie whose frames go to frames_dir (created; emptied of earlier frames). Frames are
+ * px_per_d pixels per d and show the silo up to y_max (units of d) with the snapshot colour
+ * scale topped at speed_max (m/s, 0 = sqrt(g D d)).
+ */
+int sf_movie_open(const char *frames_dir, double px_per_d, double y_max, double speed_max,
+                  sf_movie **out, char *msg, size_t msg_len);
+/** Draws the silo as it is now as the next frame, titled with `title` (may be NULL). */
+int sf_movie_add_frame(sf_movie *m, const sf_silo *silo, const char *title, char *msg,
+                       size_t msg_len);
+/** Frames drawn so far. */
+int sf_movie_frames(const sf_movie *m);
+/**
+ * Encodes the frames at fps frames per second into path (H.264 in MP4, written atomically),
+ * with ffmpeg's messages in frames_dir/ffmpeg.log; then removes the frames. At least one frame
+ * is needed.
+ */
+int sf_movie_encode(sf_movie *m, const char *path, double fps, char *msg, size_t msg_len);
+/** Frees the movie and removes whatever frames are left. NULL is fine. */
+void sf_movie_close(sf_movie *m);
 
 #ifdef __cplusplus
 }

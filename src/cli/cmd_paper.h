@@ -5,6 +5,7 @@
 #include <stdio.h>
 
 #include "siloflow/paper.h"
+#include "siloflow/run.h"
 
 int sf_cmd_plot(int argc, char **argv);
 void sf_cmd_plot_help(FILE *out);
@@ -17,5 +18,8 @@ int sf_cli_parse_formats(const char *cmd, const char *list, sf_paper_draw_option
 void sf_cli_print_item(FILE *out, const sf_paper_item_info *info);
 /* Prints Table I from DIR/table1.csv beside the published values; returns 0 if it was read. */
 int sf_cli_print_table1(FILE *out, const char *dir);
+
+/* The observer behind `siloflow run --movie` (movie_observer.c): movie.mp4 in the run folder. */
+int sf_cli_movie_observer(const sf_config *cfg, sf_run_observer *out, char *msg, size_t len);
 
 #endif

@@ -18,3 +18,7 @@ add_test(NAME paper_quick
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_quick.sh $<TARGET_FILE:siloflow>
                  $<TARGET_FILE:paper_check_outputs>)
 set_tests_properties(paper_quick PROPERTIES LABELS "slow;paper" TIMEOUT 1800)
+
+# siloflow run --movie, and its clear refusal without ffmpeg.
+add_test(NAME paper_movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie.sh $<TARGET_FILE:siloflow>)
+set_tests_properties(paper_movie PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
