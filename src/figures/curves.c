@@ -135,6 +135,11 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
     char_ndc(&cx, &cy);
+    /* Characters scale with the page: keep the margins within half of a small cell. */
+    if (9.5 * cx > 0.5 * (x1 - x0))
+        cx = 0.5 * (x1 - x0) / 9.5;
+    if (7.5 * cy > 0.5 * (y1 - y0))
+        cy = 0.5 * (y1 - y0) / 7.5;
     plvpor(x0 + 7.5 * cx, x1 - 2.0 * cx, y0 + 4.5 * cy, y1 - 3.0 * cy);
     double xmin, xmax, ymin, ymax;
     panel_limits(p, &xmin, &xmax, &ymin, &ymax);

@@ -305,6 +305,12 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
     char_ndc(&cx, &cy);
+    /* PLplot's characters scale with the page, so narrow cells could leave no room at all:
+     * keep the margins within half the cell. */
+    if (16.0 * cx > 0.5 * (x1 - x0))
+        cx = 0.5 * (x1 - x0) / 16.0;
+    if (7.5 * cy > 0.5 * (y1 - y0))
+        cy = 0.5 * (y1 - y0) / 7.5;
     /* Leave room on the right for the colour bar and its numbers. */
     plvpor(x0 + 5.0 * cx, x1 - 11.0 * cx, y0 + 4.0 * cy, y1 - 3.5 * cy);
     plvpas(x0 + 5.0 * cx, x1 - 11.0 * cx, y0 + 4.0 * cy, y1 - 3.5 * cy,

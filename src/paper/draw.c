@@ -804,10 +804,12 @@ static int fields_fig(int item, const paper_data *d, const char *out,
             if (rc != SF_OK)
                 goto done;
             pair[s] = &grids[np];
-            const char *qty = item == 4 ? "φ" : item == 5 ? (k == 0 ? "vx" : "vy")
-                                                          : (k == 0 ? "kt" : "kr");
-            snprintf(titles[np], sizeof titles[np], "(%c) %s %s, %d runs, D = %g d",
-                     letters[np], qty, paper_shape_label(two[s]), nsel[s], ap[s]);
+            if (near(ap[s], 10))
+                snprintf(titles[np], sizeof titles[np], "(%c) %s", letters[np],
+                         paper_shape_label(two[s]));
+            else
+                snprintf(titles[np], sizeof titles[np], "(%c) %s, D = %g d", letters[np],
+                         paper_shape_label(two[s]), ap[s]);
             sf_field_panel *fp = &j.panels[np];
             fp->title = titles[np];
             fp->bar_label = bar[k];
@@ -839,7 +841,8 @@ static int fields_fig(int item, const paper_data *d, const char *out,
     j.page.cols = np;
     j.page.rows = 1;
     j.page.width = np * 430;
-    j.page.height = 1000;
+    j.page.height = np > 2 ? 720 : 1000;
+    j.page.text_scale = np > 2 ? 0.7 : 0.9;
     j.page.title = item == 4   ? "Packing fraction, same area, μ = 0.5"
                    : item == 5 ? "Mean velocity, same area, μ = 0.5"
                                : "Mean kinetic energy per grain, same area, μ = 0.5";
