@@ -107,6 +107,7 @@ typedef struct sf_run_flow {
 typedef struct sf_run_result {
     sf_end_reason end;    /**< completed, clogged or time_limit; NONE when it did not end */
     int grains_exited;
+    int target_exits;     /**< exits that complete the run, ceil(stop_fraction grain_count) */
     int escaped;          /**< grains that left other than through the outlet (0) */
     long steps;
     double sim_time;      /**< s */

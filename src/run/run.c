@@ -431,6 +431,7 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
 
     r->end = sf_silo_end_reason(silo);
     r->grains_exited = sf_silo_exit_count(silo);
+    r->target_exits = sf_silo_target_exits(silo);
     r->escaped = sf_silo_escaped_count(silo);
     r->steps = sf_silo_steps(silo);
     r->sim_time = sf_silo_time(silo);
@@ -486,7 +487,8 @@ done:
     }
     if (r->wall_seconds == 0.0)
         r->wall_seconds = now_seconds() - wall0;
-    if (rc != SF_OK) {
+    if (rc != SF_OK && silo) {
+        r->target_exits = sf_silo_target_exits(silo);
         r->grains_exited = sf_silo_exit_count(silo);
         r->escaped = sf_silo_escaped_count(silo);
         r->steps = sf_silo_steps(silo);
