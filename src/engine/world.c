@@ -298,9 +298,9 @@ sf_world_def sf_default_world_def(void)
     sf_world_def d;
     memset(&d, 0, sizeof d);
     d.gravity = (sf_vec2){0.0, -9.81};
-    d.substeps = 4;
+    d.substeps = 5;
     d.relax_iterations = 1;
-    d.contact_hz = 120.0;
+    d.contact_hz = 150.0;
     d.contact_damping = 10.0;
     d.max_push_speed = 3.0;
     d.restitution_threshold = 1.0;
