@@ -1,6 +1,8 @@
 /* The siloflow program as a user meets it: help on every command, exit statuses, errors that
  * leave the output folder untouched, --print-config that runs again, clobber refusal, a quiet
  * run with no terminal, and Ctrl-C. Runs the built binary (SILOFLOW_BIN). */
+/* posix_openpt and friends, for the terminal test */
+#define _XOPEN_SOURCE 700
 #include <setjmp.h>
 #include <stdbool.h>
 #include <stdarg.h>
@@ -268,6 +270,53 @@ static void test_run_quiet_then_refuse_then_force(void **state)
     assert_string_equal(err_text, "");
 }
 
+/* On a terminal, one progress line kept up to date with \r; the summary still on stdout. */
+static void test_progress_on_terminal(void **state)
+{
+    (void)state;
+    int master = posix_openpt(O_RDWR | O_NOCTTY);
+    assert_true(master >= 0);
+    assert_int_equal(grantpt(master), 0);
+    assert_int_equal(unlockpt(master), 0);
+    const char *slave = ptsname(master);
+    assert_non_null(slave);
+    char out[128];
+    snprintf(out, sizeof out, "%s/stdout", tmp);
+    const char *argv[] = {SILOFLOW_BIN, "run", SMALL, "--out", path_in("tty"), NULL};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, slave, O_RDWR | O_NOCTTY, 0);
+    pid_t pid;
+    assert_int_equal(posix_spawn(&pid, SILOFLOW_BIN, &fa, NULL, (char *const *)argv, environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    /* read while it runs, so the terminal never fills up */
+    static char tty[65536];
+    size_t used = 0;
+    for (;;) {
+        ssize_t n = read(master, tty + used, sizeof tty - 1 - used);
+        if (n <= 0)
+            break; /* EIO once the program has closed the terminal */
+        used += (size_t)n;
+    }
+    tty[used] = '\0';
+    int st;
+    assert_int_equal(waitpid(pid, &st, 0), pid);
+    close(master);
+    assert_true(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+    assert_contains(tty, "\r");
+    assert_contains(tty, "settling");
+    assert_contains(tty, "done");
+    assert_contains(tty, "out    108/108");
+    assert_contains(tty, "rate ");
+    assert_contains(tty, "ETA ");
+    slurp(out, out_text, sizeof out_text);
+    assert_contains(out_text, "completed: 108 of 120 grains out");
+    /* the line is cleared before the summary, so nothing but escapes and \r is left over */
+    assert_null(strstr(out_text, "ETA"));
+}
+
 /* A clogged run is a result: status 0. */
 static void test_clogged_is_success(void **state)
 {
@@ -309,6 +358,7 @@ int main(void)
         cmocka_unit_test(test_bad_input_leaves_no_folder),
         cmocka_unit_test(test_print_config_round_trip),
         cmocka_unit_test(test_run_quiet_then_refuse_then_force),
+        cmocka_unit_test(test_progress_on_terminal),
         cmocka_unit_test(test_clogged_is_success),
         cmocka_unit_test(test_sigint_stops_cleanly),
     };
