@@ -27,7 +27,7 @@ int nv_grow_bodies(nv_world *w, int need)
         return SF_ERR_NOMEM;
     G(id) G(type) G(is_static) G(px) G(py) G(angle) G(mass) G(inertia) G(area) G(radius)
     G(friction) G(restitution) G(user) G(half_extents) G(p1) G(p2) G(vert_off) G(vert_count)
-    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors)
+    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(remap)
 #undef G
     if (grow((void **)&w->box, 4 * sizeof *w->box, cap) != SF_OK)
         return SF_ERR_NOMEM;
@@ -189,20 +189,44 @@ int nv_backend_remove_body(void *impl, sf_body_id id)
             w->vert_off[i] -= removed;
     }
     w->n--;
-    /* Drop the body's contacts and renumber the others, keeping their order. */
+    /*
+     * The contacts still name bodies by their index before this removal. Rather than rewrite
+     * the contact list for every grain that leaves, keep a map from the indices the contacts use
+     * to the current ones (-1: removed) and apply it once, when the contacts are next used.
+     */
+    if (!w->remap_dirty) {
+        for (int i = 0; i <= w->n; ++i)
+            w->remap[i] = i;
+        w->remap_n = w->n + 1;
+        w->remap_dirty = 1;
+    }
+    for (int i = 0; i < w->remap_n; ++i) {
+        if (w->remap[i] == k)
+            w->remap[i] = -1;
+        else if (w->remap[i] > k)
+            w->remap[i]--;
+    }
+    return SF_OK;
+}
+
+void nv_flush_removals(nv_world *w)
+{
+    if (!w->remap_dirty)
+        return;
     int m = 0;
     for (int c = 0; c < w->ncontacts; ++c) {
-        nv_contact ct = w->contacts[c];
-        if (ct.a == k || ct.b == k)
+        nv_contact *ct = &w->contacts[c];
+        const int a = w->remap[ct->a], b = w->remap[ct->b];
+        if (a < 0 || b < 0)
             continue;
-        if (ct.a > k)
-            ct.a--;
-        if (ct.b > k)
-            ct.b--;
-        w->contacts[m++] = ct;
+        if (m != c)
+            w->contacts[m] = *ct;
+        w->contacts[m].a = a;
+        w->contacts[m].b = b;
+        m++;
     }
     w->ncontacts = m;
-    return SF_OK;
+    w->remap_dirty = 0;
 }
 
 int nv_backend_body_count(const void *impl) { return ((const nv_world *)impl)->n; }

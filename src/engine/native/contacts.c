@@ -24,6 +24,7 @@ static int grow_ints(int **p, int *cap, int need)
 
 int nv_begin_contacts(nv_world *w)
 {
+    nv_flush_removals(w);
     /* Last step's contacts become the previous ones; their buffer is reused for the new list. */
     nv_contact *tmp = w->prev;
     const int tcap = w->cap_prev;
@@ -113,10 +114,19 @@ int nv_collide_pair(nv_world *w, int a, int b)
     return SF_OK;
 }
 
-int nv_backend_contact_count(const void *impl) { return ((const nv_world *)impl)->ncontacts; }
+/*
+ * The views apply pending removals first. That changes only how the world stores its contacts,
+ * not what any view shows, so the const interface holds.
+ */
+int nv_backend_contact_count(const void *impl)
+{
+    nv_flush_removals((nv_world *)impl);
+    return ((const nv_world *)impl)->ncontacts;
+}
 
 int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out)
 {
+    nv_flush_removals((nv_world *)impl);
     const nv_world *w = impl;
     if (index < 0 || index >= w->ncontacts || !out)
         return SF_ERR_INVALID;

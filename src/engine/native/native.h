@@ -37,27 +37,30 @@ typedef struct nv_point {
 typedef struct nv_contact {
     int a, b;           /* dense body indices, a < b */
     int count;          /* 1 or 2 */
-    int first;          /* index of the first point's constraint */
+    int slot[2];        /* 2 * wide + lane of each point's constraint */
     double nx, ny;      /* unit normal from a to b */
     double friction, restitution;
     nv_point p[2];
 } nv_contact;
 
 /*
- * What the substep loop reads and writes for one contact point, packed so that the passes stream
- * through memory; two-point manifolds are two consecutive constraints.
+ * What the substep loop reads and writes, for two contact points side by side (lanes 0 and 1)
+ * so that both are solved with the same instructions. The two lanes never share a moving body.
+ * Each lane reads bodies ra, rb and writes wa, wb: a static body is read where it is but
+ * written to a sink slot past the last body (so constraints on one wall do not wait for each
+ * other), and an empty lane reads a zero body and writes the sink.
  */
-typedef struct nv_constraint {
-    int a, b;
-    int fixed_a, fixed_b;      /* the body is static: never written, and the wall spring applies */
-    double nx, ny, mu;
-    double rna, rnb, rta, rtb; /* cross(anchor, normal) and cross(anchor, tangent), m */
-    double sep0;               /* separation at the start of the step, m */
-    double normal_mass, tangent_mass; /* kg */
-    double normal_impulse, tangent_impulse; /* accumulated in the current substep, N s */
-} nv_constraint;
+typedef struct nv_wide {
+    int ra[2], rb[2], wa[2], wb[2];
+    double wall[2];            /* 1 when one body is static: the wall spring applies */
+    double nx[2], ny[2], mu[2];
+    double rna[2], rnb[2], rta[2], rtb[2]; /* cross(anchor, normal), cross(anchor, tangent), m */
+    double sep0[2];            /* separation at the start of the step, m */
+    double nmass[2], tmass[2]; /* effective masses, kg */
+    double ln[2], lt[2];       /* impulses accumulated in the current substep, N s */
+} nv_wide;
 
-/* Per constraint data used once per step. */
+/* Per point data used once per step, indexed by 2 * wide + lane. */
 typedef struct nv_extra {
     double approach;    /* relative normal velocity at the start of the step, m/s */
     double restitution;
@@ -110,11 +113,15 @@ typedef struct nv_world {
     int *prev_head, *prev_next; /* previous contacts chained by body a */
     int cap_prev_head, cap_prev_next;
 
-    int ncons, cap_cons;
-    nv_constraint *cons;
+    int nwide, cap_wide;
+    nv_wide *wide;
     nv_extra *extra;
-    int *color_order;   /* contacts by solver colour, cap_cons */
+    int *color_order;   /* contacts by solver colour, 2 * cap_wide */
     uint64_t *body_colors; /* colours used at each body while colouring, cap */
+
+    /* removals not yet applied to the contacts (see nv_flush_removals) */
+    int *remap;
+    int remap_n, remap_dirty;
 
     nv_grid grid;
     double h;      /* substep of the current step, s */
@@ -134,6 +141,8 @@ int nv_grow_bodies(nv_world *w, int need);
 int nv_find_index(const nv_world *w, sf_body_id id);
 void nv_update_world_vertices(nv_world *w, int i);
 void nv_body_shape(const nv_world *w, int i, nv_shape *s);
+
+void nv_flush_removals(nv_world *w);
 
 /* broadphase.c: calls nv_collide_pair for every candidate pair in a fixed order */
 int nv_find_pairs(nv_world *w);
