@@ -148,7 +148,7 @@ void sf_config_suggest_section(const char *section, char *out, size_t len)
     out[0] = '\0';
 }
 
-static void all_sections(char *out, size_t len)
+void sf_config_all_sections(char *out, size_t len)
 {
     size_t used = 0;
     out[0] = '\0';
@@ -164,7 +164,7 @@ int sf_config_apply(sf_config *c, const char *section, const char *name, const c
     if (!sf_config_section_known(section)) {
         char hint[80], sections[160];
         sf_config_suggest_section(section, hint, sizeof hint);
-        all_sections(sections, sizeof sections);
+        sf_config_all_sections(sections, sizeof sections);
         sf_msg_add(m, "%s: unknown section [%s]%s; sections: %s", at, section, hint, sections);
         return SF_ERR_INVALID;
     }
@@ -202,7 +202,7 @@ int sf_config_set_value(sf_config *c, const char *dotted_key, const char *value,
     size_t n = dot ? (size_t)(dot - dotted_key) : 0;
     if (!dot || n == 0 || n >= sizeof section || dot[1] == '\0') {
         char sections[160];
-        all_sections(sections, sizeof sections);
+        sf_config_all_sections(sections, sizeof sections);
         sf_msg_add(&m, "%s: \"%s\" is not of the form section.key (sections: %s)",
                    where && where[0] ? where : "(value)", dotted_key, sections);
         return SF_ERR_INVALID;

@@ -256,8 +256,9 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         char *end;
         errno = 0;
         double v = strtod(text, &end);
-        if (end == text || *end != '\0') {
-            snprintf(why, why_len, "\"%s\" is not a number; allowed: %s", text, allowed);
+        /* strtod also reads hexadecimal, which no one means in a configuration. */
+        if (end == text || *end != '\0' || strpbrk(text, "xX")) {
+            snprintf(why, why_len, "\"%s\" is not a decimal number; allowed: %s", text, allowed);
             return SF_ERR_INVALID;
         }
         if (!isfinite(v) || errno == ERANGE) {

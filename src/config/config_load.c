@@ -109,12 +109,11 @@ static char *reader(char *str, int num, void *stream)
         while (an > 0 && isspace((unsigned char)a[an - 1]))
             a[--an] = '\0';
         if (!sf_config_section_known(a)) {
-            char hint[80];
+            char hint[80], sections[200];
             sf_config_suggest_section(a, hint, sizeof hint);
-            sf_msg_add(L->m,
-                       "%s:%d: unknown section [%s]%s; sections: silo, grains, walls, run, engine, "
-                       "protocol, flow, output",
-                       L->name, L->line, a, hint);
+            sf_config_all_sections(sections, sizeof sections);
+            sf_msg_add(L->m, "%s:%d: unknown section [%s]%s; sections: %s", L->name, L->line, a,
+                       hint, sections);
         }
     } else {
         const char *eq = strpbrk(s, "=:");

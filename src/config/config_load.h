@@ -20,6 +20,8 @@ void sf_msg_add(sf_msg *m, const char *fmt, ...) __attribute__((format(printf, 2
 
 int sf_config_section_known(const char *section);
 void sf_config_suggest_section(const char *section, char *out, size_t len);
+/* "silo, grains, ...": every section name, in order. */
+void sf_config_all_sections(char *out, size_t len);
 
 /* Validates and stores one value; `where` labels it. Errors go to m. */
 int sf_config_apply(sf_config *c, const char *section, const char *name, const char *value,

@@ -131,6 +131,12 @@ static void test_unknown_section_suggests(void **state)
     assert_contains(msg, "test.ini:3");
     assert_contains(msg, "unknown section [grain]");
     assert_contains(msg, "did you mean [grains]?");
+    /* the list of sections is complete */
+    for (int i = 0; i < sf_config_key_count(); i++) {
+        char section[64];
+        snprintf(section, sizeof section, " %s", sf_config_key_at(i)->section);
+        assert_contains(msg, section);
+    }
     /* its keys are not reported again one by one */
     assert_null(strstr(msg, "count"));
 }
@@ -165,7 +171,8 @@ static void test_wrong_types(void **state)
     assert_int_equal(load(&c, "[grains]\ncount = 12.5\n"), SF_ERR_INVALID);
     assert_contains(msg, "not an integer");
     assert_int_equal(load(&c, "[silo]\nwidth = 2O\n"), SF_ERR_INVALID);
-    assert_contains(msg, "\"2O\" is not a number");
+    assert_contains(msg, "\"2O\" is not a decimal number");
+    assert_int_equal(load(&c, "[silo]\nwidth = 0x10\n"), SF_ERR_INVALID);
     assert_int_equal(load(&c, "[silo]\nwidth = nan\n"), SF_ERR_INVALID);
     assert_contains(msg, "not a finite number");
     assert_int_equal(load(&c, "[output]\nsnapshots = maybe\n"), SF_ERR_INVALID);
