@@ -189,14 +189,14 @@ static int check_out_dir(const sf_run_options *opt, char *msg, size_t len)
 /* With force: the old summary first (see the top of the file), then the rest of our files. */
 static int clear_previous(const char *dir, char *msg, size_t len)
 {
-    static const char *const order[] = {"summary.json",   "exits.csv",      "snapshot_open.png",
-                                        "snapshot_mid.png", "fields.csv",   "fields.vtk",
-                                        "profiles.csv",   "fields_phi.png", "fields_vx.png",
-                                        "fields_vy.png",  "fields_kt.png",  "fields_kr.png",
-                                        NULL};
-    for (int i = 0; order[i]; i++) {
-        char path[4096];
-        if (sf_path_join(path, sizeof path, dir, order[i]) != SF_OK)
+    char path[4096];
+    if (sf_path_join(path, sizeof path, dir, "summary.json") != SF_OK)
+        return fail(msg, len, SF_ERR_INVALID, "output folder name too long");
+    if (unlink(path) != 0 && errno != ENOENT)
+        return fail(msg, len, SF_ERR_IO, "%s: cannot remove the previous result: %s", path,
+                    strerror(errno));
+    for (int i = 0; sf_run_output_files[i]; i++) {
+        if (sf_path_join(path, sizeof path, dir, sf_run_output_files[i]) != SF_OK)
             return fail(msg, len, SF_ERR_INVALID, "output folder name too long");
         if (unlink(path) != 0 && errno != ENOENT)
             return fail(msg, len, SF_ERR_IO, "%s: cannot remove the previous result: %s", path,

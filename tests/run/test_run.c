@@ -240,7 +240,13 @@ static void test_refuses_to_clobber(void **state)
     char *after = read_file(dir, "summary.json", NULL);
     assert_string_equal(before, after);
     free(after);
+    /* forced, without snapshots: the old pictures go too, none of the old run is left */
+    assert_int_equal(sf_config_set(&c2, "output.snapshots=false", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c2, msg, sizeof msg), SF_OK);
+    assert_true(exists(dir, "snapshot_open.png"));
     assert_int_equal(run_into(&c2, dir, true, NULL), SF_OK);
+    assert_false(exists(dir, "snapshot_open.png"));
+    assert_false(exists(dir, "snapshot_mid.png"));
     after = read_file(dir, "summary.json", NULL);
     assert_contains(after, "\"seed\":\t7");
     free(before);
