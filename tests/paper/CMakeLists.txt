@@ -1,4 +1,7 @@
 sf_test(test_paper SOURCES test_paper.c synth.c LIBS sf_paper)
+# fontconfig (behind PLplot's and cairo's text) keeps its caches until exit.
+set(SF_LSAN "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
+set_tests_properties(test_paper PROPERTIES ENVIRONMENT "${SF_LSAN}")
 
 # The synthetic report, for the browser check.
 add_executable(paper_make_report make_report.c synth.c)
@@ -17,8 +20,8 @@ target_link_libraries(paper_check_outputs PRIVATE sf_figures)
 add_test(NAME paper_quick
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_quick.sh $<TARGET_FILE:siloflow>
                  $<TARGET_FILE:paper_check_outputs>)
-set_tests_properties(paper_quick PROPERTIES LABELS "slow;paper" TIMEOUT 1800)
+set_tests_properties(paper_quick PROPERTIES LABELS "slow;paper" TIMEOUT 1800 ENVIRONMENT "${SF_LSAN}")
 
 # siloflow run --movie, and its clear refusal without ffmpeg.
 add_test(NAME paper_movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie.sh $<TARGET_FILE:siloflow>)
-set_tests_properties(paper_movie PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+set_tests_properties(paper_movie PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "${SF_LSAN}")
