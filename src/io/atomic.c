@@ -1,10 +1,12 @@
 /* Atomic files: temporary file in the destination's folder, fsync, rename, fsync the folder. */
 #include <errno.h>
 #include <fcntl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "siloflow/io.h"
@@ -71,7 +73,7 @@ int sf_atomic_open(const char *path, sf_atomic_file **out, char *msg, size_t msg
     size_t dn = slash ? (size_t)(slash - path) : 0;
     const char *base = slash ? slash + 1 : path;
     f->dir = malloc(dn + 2);
-    f->tmp = malloc(strlen(path) + 16);
+    f->tmp = malloc(strlen(path) + 16);  /* "/." + "." + 6 hex digits + NUL */
     if (!f->path || !f->dir || !f->tmp) {
         free_file(f);
         return SF_ERR_NOMEM;
@@ -82,22 +84,31 @@ int sf_atomic_open(const char *path, sf_atomic_file **out, char *msg, size_t msg
     } else {
         strcpy(f->dir, ".");
     }
-    /* A dot name, so a half-written file never looks like a result to a glob. */
-    sprintf(f->tmp, "%.*s%s.%s.XXXXXX", (int)dn, path, slash ? "/" : "", base);
-    int fd = mkstemp(f->tmp);
+    /* A dot name, so a half-written file never looks like a result to a glob. The file is
+     * made by open() with mode 0666, so the kernel applies the umask as for any file the user
+     * creates (mkstemp would make it 0600, and reading the umask means changing it, which is
+     * not safe while other threads create files). */
+    int fd = -1, err = 0;
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    uint64_t salt = (uint64_t)ts.tv_nsec ^ ((uint64_t)ts.tv_sec << 30) ^ (uint64_t)(uintptr_t)f;
+    for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
+        salt = salt * 6364136223846793005ULL + 1442695040888963407ULL;
+        sprintf(f->tmp, "%.*s%s.%s.%06llx", (int)dn, path, slash ? "/" : "", base,
+                (unsigned long long)(salt >> 40));
+        fd = open(f->tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        err = errno;
+        if (fd < 0 && err != EEXIST)
+            break;
+    }
     if (fd < 0) {
-        int err = errno;
         int rc = fail(msg, msg_len, SF_ERR_IO, "%s: cannot create a file beside it: %s", path, err);
         free_file(f);
         return rc;
     }
-    /* mkstemp makes 0600; results are meant to be shared like any file the user creates. */
-    mode_t mask = umask(0);
-    umask(mask);
-    fchmod(fd, 0666 & ~mask);
     f->stream = fdopen(fd, "w");
     if (!f->stream) {
-        int err = errno;
+        err = errno;
         close(fd);
         unlink(f->tmp);
         free_file(f);
