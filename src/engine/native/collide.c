@@ -93,20 +93,18 @@ static double max_separation(const nv_shape *p, const nv_shape *q, double limit,
 {
     double best = -INFINITY;
     int best_i = 0;
+    /* Selects instead of branches: which face wins is close to random across pairs. */
     for (int i = 0; i < p->count; ++i) {
         const sf_vec2 n = p->n[i], v = p->v[i];
         double s = INFINITY;
         for (int j = 0; j < q->count; ++j) {
             const double sj = n.x * (q->v[j].x - v.x) + n.y * (q->v[j].y - v.y);
-            if (sj < s)
-                s = sj;
+            s = sj < s ? sj : s;
         }
-        if (s > best) {
-            best = s;
-            best_i = i;
-            if (best > limit)
-                break;
-        }
+        best_i = s > best ? i : best_i;
+        best = s > best ? s : best;
+        if (best > limit)
+            break;
     }
     *edge = best_i;
     return best;

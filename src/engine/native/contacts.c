@@ -2,6 +2,7 @@
  * The contact list of the native engine: manifolds of the broad phase's pairs, warm started from
  * the previous step's impulses by matching feature ids, and the read-only contact views.
  */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -57,7 +58,19 @@ static const nv_contact *find_prev(const nv_world *w, int a, int b)
 
 int nv_collide_pair(nv_world *w, int a, int b)
 {
-    const double keep = w->margin[a] + w->margin[b];
+    /*
+     * How close the pair must be to be kept: the speculative distance plus how far the two can
+     * approach each other within the step. Grains share gravity, so only their relative motion
+     * counts (bounded by the L1 norm, which needs no square root); a wall does not fall, so
+     * against it gravity adds its part. Grains falling together thus get no long reach.
+     */
+    const nv_state *A = &w->state[a], *B = &w->state[b];
+    const double dt = w->dt;
+    double rel = fabs(B->vx - A->vx) + fabs(B->vy - A->vy) + fabs(A->w) * w->radius[a] +
+                 fabs(B->w) * w->radius[b];
+    if (w->is_static[a] || w->is_static[b])
+        rel += w->gravity_norm * dt;
+    const double keep = w->def.speculative_distance + dt * rel;
     /* Bounding circles first: most candidate pairs of a dense pile end here. */
     const double dx = w->px[b] - w->px[a], dy = w->py[b] - w->py[a];
     const double reach = w->radius[a] + w->radius[b] + 2.0 * w->def.polygon_radius + keep;

@@ -124,6 +124,8 @@ typedef struct nv_world {
     int remap_n, remap_dirty;
 
     nv_grid grid;
+    double dt;     /* the current step, s */
+    double gravity_norm; /* m/s^2 */
     double h;      /* substep of the current step, s */
     double last_h; /* substep of the previous step, s (0 before the first) */
     sf_step_profile profile;

@@ -112,6 +112,8 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
 {
     nv_world *w = impl;
     const double t0 = now();
+    w->dt = dt;
+    w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
     prepare_bodies(w, dt);
     int rc = nv_begin_contacts(w);
