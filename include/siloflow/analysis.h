@@ -52,10 +52,10 @@ int sf_linfit_wls(const double *x, const double *y, const double *w, size_t n, b
 
 /** A mean with its batch-means standard error. */
 typedef struct sf_batch_result {
-    double mean;   /**< the estimate */
-    double se;     /**< its standard error */
-    int batches;   /**< batches used */
-    int dof;       /**< batches - 1: use Student's t with this many degrees of freedom */
+    double mean; /**< the estimate */
+    double se;   /**< its standard error */
+    int batches; /**< batches used */
+    int dof;     /**< batches - 1: use Student's t with this many degrees of freedom */
 } sf_batch_result;
 
 /**

@@ -46,16 +46,16 @@ const char *sf_flow_status_name(sf_flow_status s);
 
 typedef struct sf_flow_rate {
     sf_flow_status status;
-    int rank_start, rank_end;    /**< i0 and i1: ranks (from 1) of the exits bounding the window */
-    int exits_needed;            /**< exits a run needs for this window (i1) */
-    int exits_in_window;         /**< i1 - i0 */
-    double t0, t1;               /**< the window, s since opening (NaN if not reached) */
-    double mass_in_window;       /**< kg */
+    int rank_start, rank_end; /**< i0 and i1: ranks (from 1) of the exits bounding the window */
+    int exits_needed;         /**< exits a run needs for this window (i1) */
+    int exits_in_window;      /**< i1 - i0 */
+    double t0, t1;            /**< the window, s since opening (NaN if not reached) */
+    double mass_in_window;    /**< kg */
     double mass_rate, mass_rate_se;         /**< Q, kg/s */
     double particle_rate, particle_rate_se; /**< Q_p, grains/s */
     double mass_rate_dimensionless;         /**< Q / (rho sqrt(g) d^(3/2)) */
     double mass_rate_dimensionless_se;
-    int batches;                 /**< batches used */
+    int batches; /**< batches used */
 } sf_flow_rate;
 
 /**
@@ -71,8 +71,8 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
                          size_t msg_len);
 
 /** The same for a silo's exits so far, with its grain count, density, d and gravity. */
-int sf_flow_rate_of_silo(const sf_silo *silo, const sf_flow_def *def, sf_flow_rate *out,
-                         char *msg, size_t msg_len);
+int sf_flow_rate_of_silo(const sf_silo *silo, const sf_flow_def *def, sf_flow_rate *out, char *msg,
+                         size_t msg_len);
 
 #ifdef __cplusplus
 }

@@ -15,9 +15,15 @@ static bool all_finite(const double *x, size_t n)
     return true;
 }
 
-double sf_mean(const double *x, size_t n) { return n == 0 ? NAN : gsl_stats_mean(x, 1, n); }
+double sf_mean(const double *x, size_t n)
+{
+    return n == 0 ? NAN : gsl_stats_mean(x, 1, n);
+}
 
-double sf_variance(const double *x, size_t n) { return n < 2 ? NAN : gsl_stats_variance(x, 1, n); }
+double sf_variance(const double *x, size_t n)
+{
+    return n < 2 ? NAN : gsl_stats_variance(x, 1, n);
+}
 
 double sf_stderr_mean(const double *x, size_t n)
 {

@@ -18,8 +18,10 @@ sf_flow_def sf_default_flow_def(void)
 const char *sf_flow_status_name(sf_flow_status s)
 {
     switch (s) {
-    case SF_FLOW_OK: return "ok";
-    case SF_FLOW_TOO_FEW_EXITS: return "too_few_exits";
+    case SF_FLOW_OK:
+        return "ok";
+    case SF_FLOW_TOO_FEW_EXITS:
+        return "too_few_exits";
     }
     return "unknown";
 }
@@ -63,10 +65,9 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     if (initial_grains < 1 || count < 0 || (count > 0 && !exits))
         return say(msg, msg_len, SF_ERR_INVALID, "initial grains %d, exits %d; allowed >= 1, >= 0",
                    initial_grains, count);
-    if (!(rho > 0.0) || !(d > 0.0) || !(g > 0.0) || !isfinite(rho) || !isfinite(d) ||
-        !isfinite(g))
-        return say(msg, msg_len, SF_ERR_INVALID,
-                   "density %g, d %g, g %g; allowed finite and > 0", rho, d, g);
+    if (!(rho > 0.0) || !(d > 0.0) || !(g > 0.0) || !isfinite(rho) || !isfinite(d) || !isfinite(g))
+        return say(msg, msg_len, SF_ERR_INVALID, "density %g, d %g, g %g; allowed finite and > 0",
+                   rho, d, g);
     for (int i = 0; i < count; ++i) {
         if (!isfinite(exits[i].t) || !isfinite(exits[i].mass))
             return say(msg, msg_len, SF_ERR_NONFINITE, "exit %d has a non-finite time or mass",
@@ -100,8 +101,8 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     }
     if (count < i1) {
         say(msg, msg_len, SF_OK,
-            "only %d grains left; the flow window (%g to %g of %d grains) needs %d exits",
-            count, def.window_start, def.window_end, initial_grains, i1);
+            "only %d grains left; the flow window (%g to %g of %d grains) needs %d exits", count,
+            def.window_start, def.window_end, initial_grains, i1);
         return SF_OK;
     }
     out->t0 = exits[i0 - 1].t;
@@ -150,8 +151,8 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     return SF_OK;
 }
 
-int sf_flow_rate_of_silo(const sf_silo *silo, const sf_flow_def *def, sf_flow_rate *out,
-                         char *msg, size_t msg_len)
+int sf_flow_rate_of_silo(const sf_silo *silo, const sf_flow_def *def, sf_flow_rate *out, char *msg,
+                         size_t msg_len)
 {
     const sf_silo_def *sd = sf_silo_get_def(silo);
     const double g = hypot(sd->world.gravity.x, sd->world.gravity.y);

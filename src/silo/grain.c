@@ -7,11 +7,16 @@
 const char *sf_size_match_name(sf_size_match m)
 {
     switch (m) {
-    case SF_MATCH_AREA: return "area";
-    case SF_MATCH_CIRCUMRADIUS: return "circumradius";
-    case SF_MATCH_PERIMETER: return "perimeter";
-    case SF_MATCH_SIDE: return "side";
-    case SF_MATCH_INRADIUS: return "inradius";
+    case SF_MATCH_AREA:
+        return "area";
+    case SF_MATCH_CIRCUMRADIUS:
+        return "circumradius";
+    case SF_MATCH_PERIMETER:
+        return "perimeter";
+    case SF_MATCH_SIDE:
+        return "side";
+    case SF_MATCH_INRADIUS:
+        return "inradius";
     }
     return "unknown";
 }
@@ -39,14 +44,22 @@ int sf_size_match_parse(const char *name, sf_size_match *out)
 const char *sf_grain_kind_name(int sides)
 {
     switch (sides) {
-    case 0: return "disk";
-    case 3: return "triangle";
-    case 4: return "square";
-    case 5: return "pentagon";
-    case 6: return "hexagon";
-    case 7: return "heptagon";
-    case 8: return "octagon";
-    default: return "polygon";
+    case 0:
+        return "disk";
+    case 3:
+        return "triangle";
+    case 4:
+        return "square";
+    case 5:
+        return "pentagon";
+    case 6:
+        return "hexagon";
+    case 7:
+        return "heptagon";
+    case 8:
+        return "octagon";
+    default:
+        return "polygon";
     }
 }
 
@@ -69,12 +82,23 @@ int sf_grain_geometry_make(int sides, sf_size_match match, double d, sf_grain_ge
     const double s1 = sin(M_PI / n), c1 = cos(M_PI / n), s2 = sin(2.0 * M_PI / n);
     double r; /* circumradius */
     switch (match) {
-    case SF_MATCH_AREA: r = sqrt(M_PI * d * d / (2.0 * n * s2)); break;
-    case SF_MATCH_CIRCUMRADIUS: r = 0.5 * d; break;
-    case SF_MATCH_PERIMETER: r = M_PI * d / (2.0 * n * s1); break;
-    case SF_MATCH_SIDE: r = d / (2.0 * s1); break;
-    case SF_MATCH_INRADIUS: r = d / (2.0 * c1); break;
-    default: return SF_ERR_INVALID;
+    case SF_MATCH_AREA:
+        r = sqrt(M_PI * d * d / (2.0 * n * s2));
+        break;
+    case SF_MATCH_CIRCUMRADIUS:
+        r = 0.5 * d;
+        break;
+    case SF_MATCH_PERIMETER:
+        r = M_PI * d / (2.0 * n * s1);
+        break;
+    case SF_MATCH_SIDE:
+        r = d / (2.0 * s1);
+        break;
+    case SF_MATCH_INRADIUS:
+        r = d / (2.0 * c1);
+        break;
+    default:
+        return SF_ERR_INVALID;
     }
     out->sides = sides;
     out->circumradius = r;

@@ -22,7 +22,10 @@ void sf_rng_seed(sf_rng *r, uint64_t seed)
         r->s[i] = splitmix64(&x);
 }
 
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+static uint64_t rotl(uint64_t x, int k)
+{
+    return (x << k) | (x >> (64 - k));
+}
 
 uint64_t sf_rng_next(sf_rng *r)
 {
@@ -38,7 +41,10 @@ uint64_t sf_rng_next(sf_rng *r)
     return result;
 }
 
-double sf_rng_uniform(sf_rng *r) { return (double)(sf_rng_next(r) >> 11) * 0x1.0p-53; }
+double sf_rng_uniform(sf_rng *r)
+{
+    return (double)(sf_rng_next(r) >> 11) * 0x1.0p-53;
+}
 
 /* ---- exact shape tests ---- */
 

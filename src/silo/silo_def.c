@@ -96,10 +96,10 @@ int sf_silo_def_check(const sf_silo_def *def, char *msg, size_t len)
             return fail(msg, len, SF_ERR_NONFINITE, "%s = %g is not a finite number", reals[i].key,
                         reals[i].v);
 
-#define REQUIRE(cond, ...)                                                                        \
-    do {                                                                                          \
-        if (!(cond))                                                                              \
-            return fail(msg, len, SF_ERR_INVALID, __VA_ARGS__);                                   \
+#define REQUIRE(cond, ...)                                                                         \
+    do {                                                                                           \
+        if (!(cond))                                                                               \
+            return fail(msg, len, SF_ERR_INVALID, __VA_ARGS__);                                    \
     } while (0)
 
     REQUIRE(def->d > 0.0, "silo.d = %g; allowed > 0 (the reference disk diameter, m)", def->d);
@@ -121,8 +121,9 @@ int sf_silo_def_check(const sf_silo_def *def, char *msg, size_t len)
     REQUIRE(def->height > cdiam,
             "silo.height = %g is lower than one grain (circumdiameter %.4g d); allowed > %.4g",
             def->height, cdiam, cdiam);
-    REQUIRE(def->aperture > 0.0, "silo.aperture = %g; allowed 0 < aperture < width (silo.width = %g)",
-            def->aperture, def->width);
+    REQUIRE(def->aperture > 0.0,
+            "silo.aperture = %g; allowed 0 < aperture < width (silo.width = %g)", def->aperture,
+            def->width);
     REQUIRE(def->aperture < def->width,
             "silo.aperture = %g is %s silo.width = %g; allowed 0 < aperture < width", def->aperture,
             def->aperture == def->width ? "as wide as" : "wider than", def->width);
@@ -153,8 +154,7 @@ int sf_silo_def_check(const sf_silo_def *def, char *msg, size_t len)
 
     REQUIRE(def->settle_ke > 0.0, "protocol.settle_ke = %g; allowed > 0 (units of m g d)",
             def->settle_ke);
-    REQUIRE(def->settle_hold >= 0.0, "protocol.settle_hold = %g; allowed >= 0 s",
-            def->settle_hold);
+    REQUIRE(def->settle_hold >= 0.0, "protocol.settle_hold = %g; allowed >= 0 s", def->settle_hold);
     REQUIRE(def->settle_min_time >= 0.0, "protocol.settle_min_time = %g; allowed >= 0 s",
             def->settle_min_time);
     REQUIRE(def->settle_max_time >= def->settle_min_time,

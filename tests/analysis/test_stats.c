@@ -11,14 +11,14 @@
 
 #include "siloflow/analysis.h"
 
-#define assert_close(a, b, tol)                                                                   \
-    do {                                                                                          \
-        const double a_ = (a), b_ = (b), t_ = (tol);                                              \
-        if (!(fabs(a_ - b_) <= t_)) {                                                             \
-            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,       \
-                        fabs(a_ - b_), t_);                                                       \
-            fail();                                                                               \
-        }                                                                                         \
+#define assert_close(a, b, tol)                                                                    \
+    do {                                                                                           \
+        const double a_ = (a), b_ = (b), t_ = (tol);                                               \
+        if (!(fabs(a_ - b_) <= t_)) {                                                              \
+            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,         \
+                        fabs(a_ - b_), t_);                                                        \
+            fail();                                                                                \
+        }                                                                                          \
     } while (0)
 
 /* A small test generator of its own (splitmix64) and normal deviates by Box-Muller. */
@@ -29,7 +29,10 @@ static uint64_t next_u64(uint64_t *s)
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     return z ^ (z >> 31);
 }
-static double uniform(uint64_t *s) { return ((double)(next_u64(s) >> 11) + 0.5) * 0x1.0p-53; }
+static double uniform(uint64_t *s)
+{
+    return ((double)(next_u64(s) >> 11) + 0.5) * 0x1.0p-53;
+}
 static double normal(uint64_t *s)
 {
     return sqrt(-2.0 * log(uniform(s))) * cos(2.0 * M_PI * uniform(s));

@@ -13,14 +13,14 @@
 
 #include "siloflow/flow_rate.h"
 
-#define assert_close(a, b, tol)                                                                   \
-    do {                                                                                          \
-        const double a_ = (a), b_ = (b), t_ = (tol);                                              \
-        if (!(fabs(a_ - b_) <= t_)) {                                                             \
-            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,       \
-                        fabs(a_ - b_), t_);                                                       \
-            fail();                                                                               \
-        }                                                                                         \
+#define assert_close(a, b, tol)                                                                    \
+    do {                                                                                           \
+        const double a_ = (a), b_ = (b), t_ = (tol);                                               \
+        if (!(fabs(a_ - b_) <= t_)) {                                                              \
+            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,         \
+                        fabs(a_ - b_), t_);                                                        \
+            fail();                                                                                \
+        }                                                                                          \
     } while (0)
 
 #define N 2000
@@ -36,8 +36,14 @@ static uint64_t next_u64(uint64_t *s)
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
     return z ^ (z >> 31);
 }
-static double uniform(uint64_t *s) { return ((double)(next_u64(s) >> 11) + 0.5) * 0x1.0p-53; }
-static double exponential(uint64_t *s, double rate) { return -log(uniform(s)) / rate; }
+static double uniform(uint64_t *s)
+{
+    return ((double)(next_u64(s) >> 11) + 0.5) * 0x1.0p-53;
+}
+static double exponential(uint64_t *s, double rate)
+{
+    return -log(uniform(s)) / rate;
+}
 
 static void fill(sf_exit_event *e, int n, const double *t)
 {
@@ -202,19 +208,16 @@ static void test_too_few_exits(void **state)
     sf_flow_rate f;
     char msg[256] = "";
     /* a run that clogged after 1000 of 2000 grains never reaches exit 1400 */
-    assert_int_equal(sf_flow_rate_measure(e, 1000, N, RHO, D, G, NULL, &f, msg, sizeof msg),
-                     SF_OK);
+    assert_int_equal(sf_flow_rate_measure(e, 1000, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
     assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
     assert_true(isnan(f.mass_rate) && isnan(f.particle_rate) && isnan(f.t1));
     assert_int_equal(f.exits_needed, 1400);
     assert_non_null(strstr(msg, "1400"));
     assert_string_equal(sf_flow_status_name(f.status), "too_few_exits");
     /* 15 grains: the window (exits 2 to 10) holds 8 exits, fewer than 2 per batch */
-    assert_int_equal(sf_flow_rate_measure(e, 15, 15, RHO, D, G, NULL, &f, msg, sizeof msg),
-                     SF_OK);
+    assert_int_equal(sf_flow_rate_measure(e, 15, 15, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
     assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
-    assert_int_equal(sf_flow_rate_measure(NULL, 0, N, RHO, D, G, NULL, &f, msg, sizeof msg),
-                     SF_OK);
+    assert_int_equal(sf_flow_rate_measure(NULL, 0, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
     assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
 }
 
@@ -251,9 +254,9 @@ static void test_bad_arguments(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_regular_exits),   cmocka_unit_test(test_custom_window),
-        cmocka_unit_test(test_poisson_single),  cmocka_unit_test(test_error_bars_are_honest),
-        cmocka_unit_test(test_too_few_exits),   cmocka_unit_test(test_bad_arguments),
+        cmocka_unit_test(test_regular_exits),  cmocka_unit_test(test_custom_window),
+        cmocka_unit_test(test_poisson_single), cmocka_unit_test(test_error_bars_are_honest),
+        cmocka_unit_test(test_too_few_exits),  cmocka_unit_test(test_bad_arguments),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -11,19 +11,18 @@
 
 #include "siloflow/silo.h"
 
-#define assert_close(a, b, tol)                                                                   \
-    do {                                                                                          \
-        const double a_ = (a), b_ = (b), t_ = (tol);                                              \
-        if (!(fabs(a_ - b_) <= t_)) {                                                             \
-            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,       \
-                        fabs(a_ - b_), t_);                                                       \
-            fail();                                                                               \
-        }                                                                                         \
+#define assert_close(a, b, tol)                                                                    \
+    do {                                                                                           \
+        const double a_ = (a), b_ = (b), t_ = (tol);                                               \
+        if (!(fabs(a_ - b_) <= t_)) {                                                              \
+            print_error("%s = %.17g, %s = %.17g, differ by %.3g > %.3g\n", #a, a_, #b, b_,         \
+                        fabs(a_ - b_), t_);                                                        \
+            fail();                                                                                \
+        }                                                                                          \
     } while (0)
 
 static const sf_size_match all_matches[] = {SF_MATCH_AREA, SF_MATCH_CIRCUMRADIUS,
-                                            SF_MATCH_PERIMETER, SF_MATCH_SIDE,
-                                            SF_MATCH_INRADIUS};
+                                            SF_MATCH_PERIMETER, SF_MATCH_SIDE, SF_MATCH_INRADIUS};
 
 static void test_polygons_match_the_disk(void **state)
 {
@@ -44,11 +43,21 @@ static void test_polygons_match_the_disk(void **state)
                 assert_close(g.inradius, R * cos(M_PI / n), tol);
                 /* and the matched quantity is the disk's */
                 switch (all_matches[m]) {
-                case SF_MATCH_AREA: assert_close(g.area, M_PI * d * d / 4.0, tol); break;
-                case SF_MATCH_CIRCUMRADIUS: assert_close(R, d / 2.0, tol); break;
-                case SF_MATCH_PERIMETER: assert_close(g.perimeter, M_PI * d, tol); break;
-                case SF_MATCH_SIDE: assert_close(g.side, d, tol); break;
-                case SF_MATCH_INRADIUS: assert_close(g.inradius, d / 2.0, tol); break;
+                case SF_MATCH_AREA:
+                    assert_close(g.area, M_PI * d * d / 4.0, tol);
+                    break;
+                case SF_MATCH_CIRCUMRADIUS:
+                    assert_close(R, d / 2.0, tol);
+                    break;
+                case SF_MATCH_PERIMETER:
+                    assert_close(g.perimeter, M_PI * d, tol);
+                    break;
+                case SF_MATCH_SIDE:
+                    assert_close(g.side, d, tol);
+                    break;
+                case SF_MATCH_INRADIUS:
+                    assert_close(g.inradius, d / 2.0, tol);
+                    break;
                 }
             }
         }
@@ -196,8 +205,7 @@ static void expect_bad(const sf_silo_def *d, const char *a, const char *b)
     char msg[512] = "";
     const int rc = sf_silo_def_check(d, msg, sizeof msg);
     if (rc == SF_OK || !strstr(msg, a) || (b && !strstr(msg, b))) {
-        print_error("rc %d, message \"%s\", wanted \"%s\" and \"%s\"\n", rc, msg, a,
-                    b ? b : "");
+        print_error("rc %d, message \"%s\", wanted \"%s\" and \"%s\"\n", rc, msg, a, b ? b : "");
         fail();
     }
 }

@@ -177,8 +177,14 @@ static void test_too_many_grains_fail_clearly(void **state)
     sf_grain_geometry g;
     sf_grain_geometry_make(0, SF_MATCH_AREA, 1.0, &g);
     /* 60 disks cannot fit in a 5 x 10 box (covered fraction 0.94) */
-    sf_place_spec spec = {.geom = &g, .count = 60, .x_min = -2.5, .x_max = 2.5, .y_min = 0,
-                          .y_max = 10, .seed = 1, .max_attempts = 2000};
+    sf_place_spec spec = {.geom = &g,
+                          .count = 60,
+                          .x_min = -2.5,
+                          .x_max = 2.5,
+                          .y_min = 0,
+                          .y_max = 10,
+                          .seed = 1,
+                          .max_attempts = 2000};
     sf_vec2 pos[60];
     double ang[60];
     char msg[512] = "";
