@@ -12,6 +12,7 @@
 #include <cmocka.h>
 
 #include <dirent.h>
+#include <pthread.h>
 #include <math.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -220,6 +221,55 @@ static void test_same_seed_same_exits(void **state)
     free(ea);
     free(eb);
     free(eo);
+    remove_tree(base);
+    free(base);
+}
+
+/* Two runs at once in one process (as a sweep runner may do) give the same exits as one alone:
+ * nothing is shared between runs. */
+typedef struct thread_run {
+    const sf_config *cfg;
+    char dir[256];
+    int rc;
+    char msg[512];
+} thread_run;
+
+static void *run_thread(void *arg)
+{
+    thread_run *t = arg;
+    sf_run_options o = sf_default_run_options();
+    o.out_dir = t->dir;
+    t->rc = sf_run(t->cfg, &o, NULL, t->msg, sizeof t->msg);
+    return NULL;
+}
+
+static void test_concurrent_runs_independent(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    sf_config c;
+    small_config(&c, "run.seed=5");
+    thread_run t[3];
+    for (int i = 0; i < 3; i++) {
+        t[i].cfg = &c;
+        snprintf(t[i].dir, sizeof t[i].dir, "%s/t%d", base, i);
+    }
+    run_thread(&t[0]); /* alone */
+    pthread_t th[2];
+    for (int i = 0; i < 2; i++)
+        assert_int_equal(pthread_create(&th[i], NULL, run_thread, &t[i + 1]), 0);
+    for (int i = 0; i < 2; i++)
+        assert_int_equal(pthread_join(th[i], NULL), 0);
+    size_t n0, n;
+    char *e0 = read_file(t[0].dir, "exits.csv", &n0);
+    for (int i = 0; i < 3; i++) {
+        if (t[i].rc != SF_OK)
+            fail_msg("%s", t[i].msg);
+        char *e = read_file(t[i].dir, "exits.csv", &n);
+        assert_true(n == n0 && memcmp(e, e0, n) == 0);
+        free(e);
+    }
+    free(e0);
     remove_tree(base);
     free(base);
 }
@@ -502,6 +552,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_outputs_agree),
         cmocka_unit_test(test_same_seed_same_exits),
+        cmocka_unit_test(test_concurrent_runs_independent),
         cmocka_unit_test(test_refuses_to_clobber),
         cmocka_unit_test(test_bad_input_writes_nothing),
         cmocka_unit_test(test_cancel_leaves_no_summary),
