@@ -274,6 +274,56 @@ static void test_concurrent_runs_independent(void **state)
     free(base);
 }
 
+/* summary.json's config, turned back into assignments, repeats the run exactly. */
+static void test_summary_config_repeats_run(void **state)
+{
+    (void)state;
+    char *base = make_tmpdir();
+    char a[256], b[256];
+    snprintf(a, sizeof a, "%s/a", base);
+    snprintf(b, sizeof b, "%s/b", base);
+    sf_config c;
+    small_config(&c, "run.seed=11");
+    assert_int_equal(sf_config_set(&c, "grains.shape=pentagon", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "grains.friction=0.3", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    assert_int_equal(run_into(&c, a, false, NULL), SF_OK);
+    char *js = read_file(a, "summary.json", NULL);
+    cJSON *s = cJSON_Parse(js);
+    cJSON *conf = cJSON_GetObjectItem(s, "config");
+    sf_config again;
+    sf_config_default(&again);
+    int keys = 0;
+    for (cJSON *sec = conf->child; sec; sec = sec->next) {
+        for (cJSON *k = sec->child; k; k = k->next) {
+            char dotted[128], value[64];
+            snprintf(dotted, sizeof dotted, "%s.%s", sec->string, k->string);
+            if (cJSON_IsString(k))
+                snprintf(value, sizeof value, "%s", k->valuestring);
+            else if (cJSON_IsBool(k))
+                snprintf(value, sizeof value, "%s", cJSON_IsTrue(k) ? "true" : "false");
+            else
+                snprintf(value, sizeof value, "%.17g", k->valuedouble);
+            if (sf_config_set_value(&again, dotted, value, "summary.json", msg, sizeof msg) != SF_OK)
+                fail_msg("%s", msg);
+            keys++;
+        }
+    }
+    assert_int_equal(keys, sf_config_key_count());
+    assert_int_equal(sf_config_resolve(&again, msg, sizeof msg), SF_OK);
+    assert_int_equal(run_into(&again, b, false, NULL), SF_OK);
+    size_t na, nb;
+    char *ea = read_file(a, "exits.csv", &na);
+    char *eb = read_file(b, "exits.csv", &nb);
+    assert_true(na > 30 && na == nb && memcmp(ea, eb, na) == 0);
+    free(ea);
+    free(eb);
+    cJSON_Delete(s);
+    free(js);
+    remove_tree(base);
+    free(base);
+}
+
 static void test_refuses_to_clobber(void **state)
 {
     (void)state;
@@ -553,6 +603,7 @@ int main(void)
         cmocka_unit_test(test_outputs_agree),
         cmocka_unit_test(test_same_seed_same_exits),
         cmocka_unit_test(test_concurrent_runs_independent),
+        cmocka_unit_test(test_summary_config_repeats_run),
         cmocka_unit_test(test_refuses_to_clobber),
         cmocka_unit_test(test_bad_input_writes_nothing),
         cmocka_unit_test(test_cancel_leaves_no_summary),
