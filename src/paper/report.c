@@ -212,10 +212,14 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
         m.version ? m.version : "", m.quick ? " (quick, CI-sized variant: fewer grains, "
                                               "apertures and realisations)"
                                             : "");
-    put(&md, "- wall time of the studies and the drawing: %s", wall);
-    if (m.jobs > 0)
-        put(&md, " with %d worker process%s", m.jobs, m.jobs == 1 ? "" : "es");
-    put(&md, "\n");
+    if (isfinite(m.wall_time)) {
+        put(&md, "- wall time of the studies and the drawing: %s", wall);
+        if (m.jobs > 0)
+            put(&md, " with %d worker process%s", m.jobs, m.jobs == 1 ? "" : "es");
+        put(&md, "\n");
+    } else {
+        put(&md, "- drawn from existing study folders (nothing run by this command)\n");
+    }
     if (m.command)
         put(&md, "- command: `%s`\n", m.command);
     put(&md, "\n");
@@ -225,7 +229,7 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     put(&h, "<style>\nbody{font-family:DejaVu Sans,sans-serif;max-width:1100px;margin:2em auto;"
             "padding:0 1em;color:#111}\nimg{max-width:100%%;height:auto;border:1px solid #ccc}\n"
             "table{border-collapse:collapse;margin:1em 0}\ntd,th{border:1px solid #bbb;"
-            "padding:.3em .6em;text-align:right}\ntd:first-child,th:first-child{text-align:left}"
+            "padding:.3em .6em;text-align:right}\ntd:first-child,th:first-child,td:last-child,th:last-child{text-align:left}"
             "\nfigure{margin:2em 0}\nfigcaption{margin:.5em 0;font-style:italic}\n"
             ".prov{font-size:90%%;color:#333}\n</style>\n</head>\n<body>\n");
     put(&h, "<h1>%s</h1>\n<p>Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1 to 8, "
@@ -234,10 +238,15 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     put_html(&h, m.version ? m.version : "");
     if (m.quick)
         put(&h, " (quick, CI-sized variant: fewer grains, apertures and realisations)");
-    put(&h, ".</p>\n<ul>\n<li>wall time of the studies and the drawing: %s", wall);
-    if (m.jobs > 0)
-        put(&h, " with %d worker process%s", m.jobs, m.jobs == 1 ? "" : "es");
-    put(&h, "</li>\n");
+    put(&h, ".</p>\n<ul>\n");
+    if (isfinite(m.wall_time)) {
+        put(&h, "<li>wall time of the studies and the drawing: %s", wall);
+        if (m.jobs > 0)
+            put(&h, " with %d worker process%s", m.jobs, m.jobs == 1 ? "" : "es");
+        put(&h, "</li>\n");
+    } else {
+        put(&h, "<li>drawn from existing study folders (nothing run by this command)</li>\n");
+    }
     if (m.command) {
         put(&h, "<li>command: <code>");
         put_html(&h, m.command);
