@@ -77,7 +77,7 @@ typedef struct sf_world_def {
     double cell_size;             /**< [native] broad-phase grid cell, m; 0 = from the largest grain */
 } sf_world_def;
 
-/** Defaults; see docs/model.md for why each value was chosen. */
+/** Defaults; see docs/engine.md for why each value was chosen. */
 sf_world_def sf_default_world_def(void);
 
 /** Shape of a body. Dynamic bodies are disks or polygons; static ones any of the four. */
