@@ -3,6 +3,7 @@
 #include <limits.h>
 #include <math.h>
 #include <signal.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -245,7 +246,10 @@ int sf_cmd_paper(int argc, char **argv)
         }
         int rc = sf_paper_draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
         if (rc != SF_OK) {
-            fprintf(stderr, "siloflow paper: %s: %s\n", sf_paper_item_name(k), msg);
+            /* Messages about one item already start with its name. */
+            const char *name = sf_paper_item_name(k);
+            bool named = strncmp(msg, name, strlen(name)) == 0 && msg[strlen(name)] == ':';
+            fprintf(stderr, "siloflow paper: %s%s%s\n", named ? "" : name, named ? "" : ": ", msg);
             failed++;
         } else {
             sf_cli_print_item(stdout, &infos[oi]);

@@ -1,5 +1,6 @@
 /* siloflow plot: the paper's figures and Table I drawn from existing study folders. */
 #include <math.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -198,7 +199,10 @@ int sf_cmd_plot(int argc, char **argv)
         sf_paper_item_info info;
         int rc = sf_paper_draw(k, dirs, ndirs, out, &opts, &info, msg, sizeof msg);
         if (rc != SF_OK) {
-            fprintf(stderr, "siloflow plot: %s: %s\n", sf_paper_item_name(k), msg);
+            /* Messages about one item already start with its name. */
+            const char *name = sf_paper_item_name(k);
+            bool named = strncmp(msg, name, strlen(name)) == 0 && msg[strlen(name)] == ':';
+            fprintf(stderr, "siloflow plot: %s%s%s\n", named ? "" : name, named ? "" : ": ", msg);
             failed++;
         } else {
             sf_cli_print_item(stdout, &info);

@@ -25,3 +25,9 @@ set_tests_properties(paper_quick PROPERTIES LABELS "slow;paper" TIMEOUT 1800 ENV
 # siloflow run --movie, and its clear refusal without ffmpeg.
 add_test(NAME paper_movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie.sh $<TARGET_FILE:siloflow>)
 set_tests_properties(paper_movie PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 ENVIRONMENT "${SF_LSAN}")
+
+# siloflow plot from a synthetic study, and its usage errors.
+add_test(NAME paper_plot_cli
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_cli.sh $<TARGET_FILE:siloflow>
+                 $<TARGET_FILE:paper_make_report> $<TARGET_FILE:paper_check_outputs>)
+set_tests_properties(paper_plot_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "${SF_LSAN}")
