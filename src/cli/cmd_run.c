@@ -8,14 +8,16 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "cmd_paper.h"
 #include "siloflow/config.h"
+#include "siloflow/figures.h"
 #include "siloflow/run.h"
 
 void sf_cmd_run_help(FILE *out)
 {
     fprintf(out,
             "usage: siloflow run [CONFIG.ini] [--set SECTION.KEY=VALUE ...] --out DIR\n"
-            "                    [--force] [--quiet]\n"
+            "                    [--force] [--quiet] [--movie]\n"
             "       siloflow run [CONFIG.ini] [--set SECTION.KEY=VALUE ...] --print-config\n"
             "\n"
             "Fills the silo with grains at random, lets them settle with the outlet closed,\n"
@@ -31,6 +33,9 @@ void sf_cmd_run_help(FILE *out)
             "  -f, --force                replace an earlier result in DIR (without it a DIR that\n"
             "                             holds a summary.json is refused)\n"
             "  -q, --quiet                print nothing but errors\n"
+            "      --movie                also write movie.mp4 of the discharge: 25 frames per\n"
+            "                             simulated second drawn like the snapshots, encoded by\n"
+            "                             the ffmpeg program (Debian package ffmpeg)\n"
             "      --print-config         print the resolved configuration as INI and exit\n"
             "  -h, --help                 this help\n"
             "\n"
@@ -136,15 +141,15 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
 int sf_cmd_run(int argc, char **argv)
 {
     const char *config_path = NULL, *out_dir = NULL;
-    bool quiet = false, force = false, print_config = false;
+    bool quiet = false, force = false, print_config = false, movie = false;
     int nsets = 0;
     const char **sets = calloc((size_t)argc + 1, sizeof *sets);
     if (!sets) {
         fprintf(stderr, "siloflow run: out of memory\n");
         return SF_EXIT_FAILURE;
     }
-    static const char *const options[] = {"--set",   "--out",          "--force", "--quiet",
-                                          "--help",  "--print-config", NULL};
+    static const char *const options[] = {"--set",  "--out",          "--force", "--quiet",
+                                          "--help", "--print-config", "--movie", NULL};
     int status = SF_EXIT_OK;
     bool only_args = false;
     for (int i = 1; i < argc; i++) {
@@ -178,6 +183,10 @@ int sf_cmd_run(int argc, char **argv)
         }
         if (strcmp(a, "--print-config") == 0) {
             print_config = true;
+            continue;
+        }
+        if (strcmp(a, "--movie") == 0) {
+            movie = true;
             continue;
         }
         bool is_set = strcmp(a, "-s") == 0 || strcmp(a, "--set") == 0;
@@ -272,6 +281,17 @@ int sf_cmd_run(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
 
     sf_run_options opt = sf_default_run_options();
+    static const sf_run_observer_factory movie_factory[1] = {sf_cli_movie_observer};
+    if (movie) {
+        /* Before the run, not after minutes of simulation. */
+        if (sf_movie_check_encoder(msg, sizeof msg) != SF_OK) {
+            fprintf(stderr, "siloflow run: %s\n", msg);
+            status = SF_EXIT_USAGE;
+            goto out;
+        }
+        opt.observers = movie_factory;
+        opt.observer_count = 1;
+    }
     opt.out_dir = out_dir;
     opt.force = force;
     opt.cancel = &stop.requested;
