@@ -1,8 +1,9 @@
 /*
  * Slow validation (ctest label "slow"): the paper's disks, mu = 0.5, at D = 6, 8, 10 with seeds
  * 1..3 on every engine, against the paper's fit Q = 0.92 rho sqrt(g) (D - 2.01 d)^(3/2).
- * Prints the table; fails if a run does not complete, a grain escapes, an engine's mean is more
- * than 15 % off the fit, or the native mean is more than 10 % off Box2D's.
+ * As in the paper, clogged discharges are discarded: a clogged seed is replaced by the next one
+ * (seeds up to 6). Prints the table; fails if a grain escapes, more than 3 seeds clog, an
+ * engine's mean is more than 15 % off the fit, or the native mean is more than 10 % off Box2D's.
  */
 #include <math.h>
 #include <setjmp.h>
@@ -17,9 +18,11 @@
 #include "siloflow/silo.h"
 
 #define SEEDS 3
+#define MAX_SEED 6
 static const double apertures[] = {6.0, 8.0, 10.0};
 
-static double run(sf_engine_kind engine, double aperture, uint64_t seed, double *se)
+/* Returns false for a clogged run. */
+static bool run(sf_engine_kind engine, double aperture, uint64_t seed, double *q, double *se)
 {
     sf_silo_def def = sf_default_silo_def();
     def.engine = engine;
@@ -37,14 +40,19 @@ static double run(sf_engine_kind engine, double aperture, uint64_t seed, double 
             fail();
         }
     }
-    assert_int_equal(sf_silo_end_reason(s), SF_END_COMPLETED);
     assert_int_equal(sf_silo_escaped_count(s), 0);
+    if (sf_silo_end_reason(s) == SF_END_CLOGGED) {
+        sf_silo_destroy(s);
+        return false;
+    }
+    assert_int_equal(sf_silo_end_reason(s), SF_END_COMPLETED);
     sf_flow_rate f;
     assert_int_equal(sf_flow_rate_of_silo(s, NULL, &f, msg, sizeof msg), SF_OK);
     assert_int_equal(f.status, SF_FLOW_OK);
     sf_silo_destroy(s);
     *se = f.mass_rate_dimensionless_se;
-    return f.mass_rate_dimensionless;
+    *q = f.mass_rate_dimensionless;
+    return true;
 }
 
 static void test_disks_against_the_paper(void **state)
@@ -62,12 +70,19 @@ static void test_disks_against_the_paper(void **state)
             char line[256];
             int len = snprintf(line, sizeof line, "%-6s D = %2.0f  fit %6.2f  runs",
                                sf_engine_name(engines[e]), apertures[a], fit);
-            for (uint64_t seed = 1; seed <= SEEDS; ++seed) {
-                double se;
-                const double q = run(engines[e], apertures[a], seed, &se);
+            int done = 0;
+            for (uint64_t seed = 1; done < SEEDS && seed <= MAX_SEED; ++seed) {
+                double q, se;
+                if (!run(engines[e], apertures[a], seed, &q, &se)) {
+                    len += snprintf(line + len, sizeof line - (size_t)len, " (seed %d clogged)",
+                                    (int)seed);
+                    continue;
+                }
                 mean[e][a] += q / SEEDS;
+                ++done;
                 len += snprintf(line + len, sizeof line - (size_t)len, " %6.2f +- %4.2f", q, se);
             }
+            assert_int_equal(done, SEEDS);
             print_message("%s  mean %6.2f (%+.1f %%)\n", line, mean[e][a],
                           100.0 * (mean[e][a] / fit - 1.0));
             assert_true(fabs(mean[e][a] / fit - 1.0) < 0.15);
