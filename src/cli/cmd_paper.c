@@ -56,20 +56,34 @@ static void on_signal(int sig)
 typedef struct progress_state {
     const char *study;
     int quiet;
+    double last_line; /* wall time of the last line written to a log, s */
+    bool ended;       /* the final line was written to the log */
 } progress_state;
+
+static double now_seconds(void);
 
 static void progress_line(const sf_sweep_progress *p, void *user)
 {
-    const progress_state *s = user;
-    /* A progress line rewritten in place only makes sense on a terminal. */
-    if (s->quiet || !isatty(STDERR_FILENO))
+    progress_state *s = user;
+    if (s->quiet)
         return;
     char eta[32] = "?";
     if (p->eta >= 0)
         snprintf(eta, sizeof eta, "%.0fs", p->eta);
-    fprintf(stderr, "\rpaper: study %s: %d/%d runs done, %d failed, %d clogged, %d running, "
-                    "%.0fs, ETA %s\033[K",
-            s->study, p->done, p->total, p->failed, p->clogged, p->running, p->elapsed, eta);
+    /* On a terminal one line rewritten in place; in a log, a line a minute. */
+    bool tty = isatty(STDERR_FILENO);
+    if (!tty) {
+        double t = now_seconds();
+        bool end = p->done >= p->total;
+        if ((t - s->last_line < 60.0 && !end) || (end && s->ended))
+            return;
+        s->last_line = t;
+        s->ended = end;
+    }
+    fprintf(stderr, "%spaper: study %s: %d/%d runs done, %d failed, %d clogged, %d running, "
+                    "%.0fs, ETA %s%s",
+            tty ? "\r" : "", s->study, p->done, p->total, p->failed, p->clogged, p->running,
+            p->elapsed, eta, tty ? "\033[K" : "\n");
     fflush(stderr);
 }
 
@@ -203,7 +217,7 @@ int sf_cmd_paper(int argc, char **argv)
             if (jobs > 0)
                 o.jobs = jobs;
             o.stop = &stop_flag;
-            progress_state ps = {name, quiet};
+            progress_state ps = {name, quiet, now_seconds(), false};
             o.progress = progress_line;
             o.progress_user = &ps;
             sf_sweep_progress res;
