@@ -66,6 +66,7 @@ typedef struct run_result {
     double dt;
     long settle_steps, discharge_steps;
     double settle_wall_s, discharge_wall_s;
+    double settle_cpu_s, discharge_cpu_s; /* process CPU time, immune to waiting for a core */
     double settle_collide_s, settle_solve_s, settle_total_s; /* engine profile sums */
     double discharge_collide_s, discharge_solve_s, discharge_total_s;
     double open_time_s, end_time_s;
@@ -273,6 +274,13 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static double cpu_now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double rss_mb(void)
 {
     struct rusage ru;
@@ -400,9 +408,11 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
 
     while (sf_silo_phase(silo) != SF_PHASE_DONE) {
         const sf_phase before = sf_silo_phase(silo);
+        const double c0 = cpu_now_s();
         const double t0 = now_s();
         rc = sf_silo_step(silo);
         const double t1 = now_s();
+        const double c1 = cpu_now_s();
         if (rc != SF_OK) {
             fail_result(r, rc, "stepping the silo", sf_silo_error(silo));
             break;
@@ -411,6 +421,7 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
         if (before == SF_PHASE_SETTLE) {
             r->settle_steps++;
             r->settle_wall_s += t1 - t0;
+            r->settle_cpu_s += c1 - c0;
             r->settle_collide_s += p.collide, r->settle_solve_s += p.solve;
             r->settle_total_s += p.total;
             /* The pile as it stands on the last step before the outlet opens; the opening
@@ -421,6 +432,7 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
         } else {
             r->discharge_steps++;
             r->discharge_wall_s += t1 - t0;
+            r->discharge_cpu_s += c1 - c0;
             r->discharge_collide_s += p.collide, r->discharge_solve_s += p.solve;
             r->discharge_total_s += p.total;
         }
@@ -527,6 +539,8 @@ typedef struct combo {
     run_result first; /* physical results (deterministic: the same in every run) */
     double settle_ms[100], discharge_ms[100];
     double settle_ms_median, discharge_ms_median;
+    double settle_cpu_ms[100], discharge_cpu_ms[100];
+    double settle_cpu_ms_median, discharge_cpu_ms_median;
     double peak_rss_mb; /* largest over the runs */
     bool repeat_mismatch; /* a repeat gave different physical results */
 } combo;
@@ -566,10 +580,15 @@ static void run_once(const options *o, combo *c, int k)
     c->settle_ms[k] = r.status == SF_OK ? per_step_ms(r.settle_wall_s, r.settle_steps) : NAN;
     c->discharge_ms[k] =
         r.status == SF_OK ? per_step_ms(r.discharge_wall_s, r.discharge_steps) : NAN;
+    c->settle_cpu_ms[k] = r.status == SF_OK ? per_step_ms(r.settle_cpu_s, r.settle_steps) : NAN;
+    c->discharge_cpu_ms[k] =
+        r.status == SF_OK ? per_step_ms(r.discharge_cpu_s, r.discharge_steps) : NAN;
     if (r.peak_rss_mb > c->peak_rss_mb)
         c->peak_rss_mb = r.peak_rss_mb;
     c->settle_ms_median = median(c->settle_ms, c->runs);
     c->discharge_ms_median = median(c->discharge_ms, c->runs);
+    c->settle_cpu_ms_median = median(c->settle_cpu_ms, c->runs);
+    c->discharge_cpu_ms_median = median(c->discharge_cpu_ms, c->runs);
 }
 
 /* ---------------------------------------------------------------- JSON ------------------- */
@@ -653,6 +672,11 @@ static cJSON *combo_json(const options *o, const combo *c, const char *timestamp
     add_num(j, "discharge_ms_per_step", c->discharge_ms_median);
     cJSON_AddItemToObject(j, "settle_ms_per_step_runs", ms_array(c->settle_ms, c->runs));
     cJSON_AddItemToObject(j, "discharge_ms_per_step_runs", ms_array(c->discharge_ms, c->runs));
+    add_num(j, "settle_cpu_ms_per_step", c->settle_cpu_ms_median);
+    add_num(j, "discharge_cpu_ms_per_step", c->discharge_cpu_ms_median);
+    cJSON_AddItemToObject(j, "settle_cpu_ms_per_step_runs", ms_array(c->settle_cpu_ms, c->runs));
+    cJSON_AddItemToObject(j, "discharge_cpu_ms_per_step_runs",
+                          ms_array(c->discharge_cpu_ms, c->runs));
     add_num(j, "settle_engine_collide_ms_per_step",
             per_step_ms(r->settle_collide_s, r->settle_steps));
     add_num(j, "settle_engine_solve_ms_per_step", per_step_ms(r->settle_solve_s, r->settle_steps));
@@ -775,13 +799,18 @@ static void print_table(const combo *c, int n)
                 c[k].sides != c[i].sides || c[k].aperture != c[i].aperture)
                 continue;
             if (!header) {
-                printf("\nnative / box2d\n%-9s %5s %9s %9s %9s\n", "shape", "D", "settle",
-                       "dischrg", "Q");
+                printf("\nnative / box2d (time per step: wall clock, and process CPU time)\n"
+                       "%-9s %5s %9s %9s %9s %9s %9s\n",
+                       "shape", "D", "settle", "dischrg", "settle", "dischrg", "Q");
+                printf("%-9s %5s %9s %9s %9s %9s %9s\n", "", "(d)", "wall", "wall", "cpu", "cpu",
+                       "");
                 header = true;
             }
             printf("%-9s %5g", shape_name(c[i].sides, sbuf, sizeof sbuf), c[i].aperture);
             print_fixed(c[i].settle_ms_median / c[k].settle_ms_median, 9, 3);
             print_fixed(c[i].discharge_ms_median / c[k].discharge_ms_median, 9, 3);
+            print_fixed(c[i].settle_cpu_ms_median / c[k].settle_cpu_ms_median, 9, 3);
+            print_fixed(c[i].discharge_cpu_ms_median / c[k].discharge_cpu_ms_median, 9, 3);
             print_fixed(c[i].first.grains_per_second / c[k].first.grains_per_second, 9, 3);
             printf("\n");
         }
