@@ -130,6 +130,17 @@ typedef struct sf_run_result {
 int sf_run(const sf_config *cfg, const sf_run_options *opt, sf_run_result *res, char *msg,
            size_t msg_len);
 
+/**
+ * sf_run() on a silo the caller made from cfg->silo (sf_silo_create) and may have stepped: in
+ * particular one settled and held (sf_silo_hold_open) then given cfg's aperture
+ * (sf_silo_set_aperture), so one settled packing serves several apertures; the outputs are those
+ * a fresh sf_run() of cfg would write (wall_seconds counts only this call). The silo is stepped
+ * to its end and left to the caller to destroy. SF_ERR_INVALID when the silo has ended or its
+ * aperture is not cfg's.
+ */
+int sf_run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt, sf_run_result *res,
+                char *msg, size_t msg_len);
+
 /** The names of the files a run writes into its folder, NULL-terminated (summary.json last). */
 extern const char *const sf_run_output_files[];
 

@@ -182,6 +182,23 @@ int sf_silo_step(sf_silo *silo);
 int sf_silo_open(sf_silo *silo);
 
 /**
+ * With hold set, the step that meets the settling criterion (or reaches settle_max_time) does
+ * not open the outlet: sf_silo_held() becomes true and the opening waits for sf_silo_open() or
+ * the next sf_silo_step(), which opens first. The outcome is bit-identical to not holding; in
+ * between, the settled silo can be copied (fork) and each copy given its own aperture.
+ */
+void sf_silo_hold_open(sf_silo *silo, bool hold);
+/** True while a settled silo waits to open (see sf_silo_hold_open). */
+bool sf_silo_held(const sf_silo *silo);
+/**
+ * Changes the outlet width D (units of d) before opening. The closed base is one piece, so the
+ * filling and settling never depend on D: a silo settled for one aperture, given another, is
+ * exactly the silo a fresh run with that aperture would have at opening. SF_ERR_INVALID after
+ * opening or for a D that sf_silo_def_check refuses (message via sf_silo_error).
+ */
+int sf_silo_set_aperture(sf_silo *silo, double aperture);
+
+/**
  * Moves a grain (centre, angle, velocity, angular velocity; SI) between steps and restarts its
  * crossing test from there: the move itself never counts as crossing the base line.
  * SF_ERR_NOT_FOUND for a grain already removed.

@@ -60,6 +60,7 @@ typedef struct sf_study {
     sf_study_axis *axes;   /**< every key of the file outside [sweep] */
     int realizations;      /**< [sweep] realizations, >= 1 (1) */
     uint64_t base_seed;    /**< [sweep] base_seed (1) */
+    int reuse_packing;     /**< [sweep] reuse_packing: settle once per packing group (true) */
     int condition_count;   /**< product of the axes' counts */
     char **condition_names; /**< run name of each condition, without the realisation */
 } sf_study;
@@ -95,6 +96,19 @@ int sf_study_run_count(const sf_study *study);
  */
 int sf_study_run_at(const sf_study *study, int index, sf_study_run *out);
 
+/**
+ * Packing groups: the runs that differ only in silo.aperture (same realisation, same values of
+ * every other key) start from the same settled packing, since the closed base does not depend on
+ * the aperture (silo.h). True when the study has several apertures and reuse_packing is on.
+ */
+int sf_study_reuses_packing(const sf_study *study);
+/** The packing group of run `index` (0 .. realizations * conditions / apertures - 1); every run is
+ * its own group (the run index) when sf_study_reuses_packing() is false. */
+long sf_study_group_of(const sf_study *study, int index);
+/** The task (0 .. tasks-1) that runs run `index` when a sweep is split in `tasks`: whole packing
+ * groups go round-robin to the tasks. */
+int sf_study_task_of(const sf_study *study, int index, int tasks);
+
 /** The resolved configuration of a run: defaults, the study's values, its seed. */
 int sf_study_run_config(const sf_study *study, const sf_study_run *run, sf_config *out, char *msg,
                         size_t msg_len);
@@ -122,7 +136,7 @@ typedef struct sf_sweep_progress {
 
 typedef struct sf_sweep_options {
     int jobs;        /**< worker processes, >= 1 */
-    int task, tasks; /**< this process runs the runs with index % tasks == task (0, 1) */
+    int task, tasks; /**< this process runs the runs with sf_study_task_of() == task (0, 1) */
     sf_study_run_fn run;   /**< NULL: sf_run, the same discharge as `siloflow run` */
     void *run_user;
     /** When non-NULL and set (e.g. by a SIGINT handler), no new run starts; runs in flight are

@@ -351,7 +351,9 @@ int sf_cmd_sweep(int argc, char **argv)
     /* Name the failed runs with the first line of their error. */
     if (p.failed > 0) {
         int shown = 0;
-        for (int i = o.task; i < total && shown < 20; i += o.tasks) {
+        for (int i = 0; i < total && shown < 20; i++) {
+            if (sf_study_task_of(st, i, o.tasks) != o.task)
+                continue;
             sf_study_run r;
             sf_study_run_at(st, i, &r);
             char path[PATH_MAX + 512];

@@ -337,10 +337,48 @@ static cJSON *build_summary(const sf_config *cfg, const sf_silo *silo, const sf_
     return s;
 }
 
+static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
+                    sf_run_result *res, char *msg, size_t msg_len, double wall0);
+
 int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *res, char *msg,
            size_t msg_len)
 {
     const double wall0 = now_seconds();
+    if (msg && msg_len)
+        msg[0] = '\0';
+    if (!cfg || !opt_in)
+        return fail(msg, msg_len, SF_ERR_INVALID, "no configuration or options given");
+    if (!cfg->resolved)
+        return fail(msg, msg_len, SF_ERR_INVALID,
+                    "the configuration is not resolved (sf_config_resolve)");
+    int rc = check_out_dir(opt_in, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    sf_silo *silo = NULL;
+    rc = sf_silo_create(&cfg->silo, &silo, msg, msg_len);
+    if (rc != SF_OK) {
+        if (res) {
+            memset(res, 0, sizeof *res);
+            res->open_time = -1.0;
+        }
+        return rc;
+    }
+    rc = run_silo(cfg, silo, opt_in, res, msg, msg_len, wall0);
+    sf_silo_destroy(silo);
+    return rc;
+}
+
+int sf_run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
+                sf_run_result *res, char *msg, size_t msg_len)
+{
+    if (!silo)
+        return fail(msg, msg_len, SF_ERR_INVALID, "no silo given");
+    return run_silo(cfg, silo, opt_in, res, msg, msg_len, now_seconds());
+}
+
+static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
+                    sf_run_result *res, char *msg, size_t msg_len, double wall0)
+{
     sf_run_result local;
     sf_run_result *r = res ? res : &local;
     memset(r, 0, sizeof *r);
@@ -356,11 +394,9 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
     int rc = check_out_dir(&opt, msg, msg_len);
     if (rc != SF_OK)
         return rc;
-
-    sf_silo *silo = NULL;
-    rc = sf_silo_create(&cfg->silo, &silo, msg, msg_len);
-    if (rc != SF_OK)
-        return rc;
+    if (sf_silo_phase(silo) == SF_PHASE_DONE || sf_silo_get_def(silo)->aperture != cfg->silo.aperture)
+        return fail(msg, msg_len, SF_ERR_INVALID,
+                    "the silo given has ended or does not match the configuration's aperture");
 
     const int nobs = builtin_observer_count + (opt.observers ? opt.observer_count : 0);
     sf_run_observer *obs = calloc((size_t)(nobs > 0 ? nobs : 1), sizeof *obs);
@@ -393,6 +429,9 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
 
     double next_progress = wall0;
     double wall_open = -1.0;
+    /* A silo settled and held by the caller opens now, where it would have opened in the step
+     * that settled it; the observers see that step's end as the opening. */
+    bool open_now = sf_silo_held(silo);
     while (sf_silo_phase(silo) != SF_PHASE_DONE) {
         if (opt.cancel && atomic_load(opt.cancel)) {
             rc = fail(msg, msg_len, SF_ERR_INTERRUPTED,
@@ -401,7 +440,8 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
             goto done;
         }
         const sf_phase before = sf_silo_phase(silo);
-        rc = sf_silo_step(silo);
+        rc = open_now ? sf_silo_open(silo) : sf_silo_step(silo);
+        open_now = false;
         if (rc != SF_OK) {
             fail(msg, msg_len, rc, "step %ld at t = %.4f s: %s", sf_silo_steps(silo),
                  sf_silo_time(silo), sf_silo_error(silo));
@@ -495,6 +535,5 @@ done:
         r->sim_time = sf_silo_time(silo);
         r->open_time = sf_silo_open_time(silo);
     }
-    sf_silo_destroy(silo);
     return rc;
 }

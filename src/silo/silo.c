@@ -30,6 +30,8 @@ struct sf_silo {
     double x_left, x_right, half_width; /* outlet edges and inner wall abscissa, m */
     sf_world *world;
     sf_body_id gate;
+    bool hold_open;    /* settled: wait for the caller before opening (sf_silo_hold_open) */
+    bool held;         /* the settling criterion held and the opening waits */
     grain *grains;
     int in_world;      /* grains still in the world */
     sf_phase phase;
@@ -113,14 +115,14 @@ static int build(sf_silo *s, char *msg, size_t len)
         put_msg(msg, len, s->error);
         return rc;
     }
-    /* Walls from the bottom of the base up past the column; base on both sides of the outlet;
-     * the gate fills the outlet flush with the base top (y = 0) until the outlet opens. */
+    /* Walls from the bottom of the base up past the column. While the outlet is closed the base
+     * is one piece (the gate), so the filling and settling do not depend on the aperture at
+     * all: no joint under the pile, and one settled packing serves every aperture
+     * (sf_silo_hold_open, sf_silo_set_aperture). Opening replaces it by the two sides. */
     sf_body_id id;
     if ((rc = add_box(s, -hw - tw, -hw, -tb, top, &id)) != SF_OK ||
         (rc = add_box(s, hw, hw + tw, -tb, top, &id)) != SF_OK ||
-        (rc = add_box(s, -hw - tw, s->x_left, -tb, 0.0, &id)) != SF_OK ||
-        (rc = add_box(s, s->x_right, hw + tw, -tb, 0.0, &id)) != SF_OK ||
-        (rc = add_box(s, s->x_left, s->x_right, -tb, 0.0, &s->gate)) != SF_OK) {
+        (rc = add_box(s, -hw, hw, -tb, 0.0, &s->gate)) != SF_OK) {
         snprintf(s->error, sizeof s->error, "building the silo walls: %s",
                  sf_world_error(s->world));
         put_msg(msg, len, s->error);
@@ -259,10 +261,18 @@ int sf_silo_open(sf_silo *s)
     if (s->phase != SF_PHASE_SETTLE)
         return set_error(s, SF_ERR_INVALID, "the outlet is already open (phase %s)",
                          sf_phase_name(s->phase));
-    const int rc = sf_world_remove_body(s->world, s->gate);
+    int rc = sf_world_remove_body(s->world, s->gate);
     if (rc != SF_OK)
         return set_error(s, rc, "removing the gate: %s", sf_world_error(s->world));
     s->gate = -1;
+    const double d = s->def.d, hw = s->half_width, tb = SF_SILO_BASE_THICKNESS * d,
+                 tw = SF_SILO_WALL_THICKNESS * d;
+    sf_body_id id;
+    if ((rc = add_box(s, -hw - tw, s->x_left, -tb, 0.0, &id)) != SF_OK ||
+        (rc = add_box(s, s->x_right, hw + tw, -tb, 0.0, &id)) != SF_OK)
+        return set_error(s, rc, "building the base beside the outlet: %s",
+                         sf_world_error(s->world));
+    s->held = false;
     s->phase = SF_PHASE_DISCHARGE;
     s->open_time = s->time;
     s->last_exit_time = s->time;
@@ -354,8 +364,15 @@ int sf_silo_step(sf_silo *s)
     if (s->phase == SF_PHASE_DONE)
         return set_error(s, SF_ERR_INVALID, "the discharge has already ended (%s)",
                          sf_end_reason_name(s->end));
+    int rc;
+    /* A held opening happens now, exactly where an unheld one would have happened: after the
+     * step that met the criterion, before the next. */
+    if (s->held && (rc = sf_silo_open(s)) != SF_OK) {
+        s->failed = rc;
+        return rc;
+    }
     const double t_prev = s->time;
-    int rc = sf_world_step(s->world, s->dt);
+    rc = sf_world_step(s->world, s->dt);
     if (rc != SF_OK) {
         s->failed = rc;
         return set_error(s, rc, "engine %s failed at step %ld (t = %.6g s, %s): %s",
@@ -386,6 +403,10 @@ int sf_silo_step(sf_silo *s)
                              s->time - s->below_since >= def->settle_hold;
         if (settled || s->time >= def->settle_max_time) {
             s->settle_forced = !settled;
+            if (s->hold_open) {
+                s->held = true;
+                return SF_OK;
+            }
             rc = sf_silo_open(s);
             if (rc != SF_OK) {
                 s->failed = rc;
@@ -402,6 +423,26 @@ int sf_silo_step(sf_silo *s)
         s->end = SF_END_TIME_LIMIT;
     if (s->end != SF_END_NONE)
         s->phase = SF_PHASE_DONE;
+    return SF_OK;
+}
+
+void sf_silo_hold_open(sf_silo *s, bool hold) { s->hold_open = hold; }
+bool sf_silo_held(const sf_silo *s) { return s->held; }
+
+int sf_silo_set_aperture(sf_silo *s, double aperture)
+{
+    if (s->phase != SF_PHASE_SETTLE)
+        return set_error(s, SF_ERR_INVALID, "silo.aperture can change only before opening");
+    sf_silo_def def = s->def;
+    def.aperture = aperture;
+    char msg[sizeof s->error];
+    const int rc = sf_silo_def_check(&def, msg, sizeof msg);
+    if (rc != SF_OK)
+        return set_error(s, rc, "%s", msg);
+    /* The closed base is one piece, so nothing in the world depends on the aperture yet. */
+    s->def.aperture = aperture;
+    s->x_left = -0.5 * aperture * def.d;
+    s->x_right = 0.5 * aperture * def.d;
     return SF_OK;
 }
 

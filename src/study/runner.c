@@ -15,6 +15,8 @@
 
 #include "siloflow/engine.h"
 #include "siloflow/io.h"
+#include "siloflow/run.h"
+#include "siloflow/silo.h"
 #include "study_internal.h"
 
 uint64_t sf_study_config_hash(const char *text)
@@ -142,7 +144,8 @@ static void first_difference(const char *a, const char *b, char *out, size_t len
 
 typedef struct slot {
     pid_t pid;
-    int run;        /* index into the task's list */
+    int *runs;      /* study run indices of the worker */
+    int count;
     double started; /* s */
 } slot;
 
@@ -228,22 +231,209 @@ static int write_records(const sf_study *st, const sf_study_run *run, const char
     return rc;
 }
 
-/* The child: one discharge, then _exit (no atexit handlers, no stdio buffers of the parent). */
-static void child_main(const sf_sweep_options *o, const sf_config *cfg, const char *run_dir)
+static int cmp_key(const void *a, const void *b)
+{
+    const long *x = a, *y = b;
+    if (x[0] != y[0])
+        return x[0] < y[0] ? -1 : 1;
+    return (x[1] > y[1]) - (x[1] < y[1]);
+}
+
+/* Locks a run's folder and writes its records. Returns the lock's descriptor, or -1 when the
+ * run is not to be started (busy, complete meanwhile, or failed to prepare: counted here). */
+static int prepare_run(sweep_state *s, const char *runs_dir, int index)
+{
+    sf_study_run run;
+    sf_study_run_at(s->st, index, &run);
+    char run_dir[4096];
+    sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+    char m[2048];
+    if (sf_make_dirs(run_dir, m, sizeof m) != SF_OK) {
+        s->p.failed++;
+        s->p.done++;
+        s->finished_here++;
+        return -1;
+    }
+    char lock_path[4200];
+    snprintf(lock_path, sizeof lock_path, "%s/.lock", run_dir);
+    int fd = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (fd >= 0)
+            close(fd);
+        s->p.busy++;
+        report(s);
+        return -1;
+    }
+    /* Another sweep may have finished it between the scan and the lock. */
+    char status[32];
+    summary_status(run_dir, status, sizeof status);
+    if (status[0]) {
+        close(fd);
+        s->p.skipped++;
+        s->p.done++;
+        s->p.clogged += strcmp(status, "clogged") == 0;
+        report(s);
+        return -1;
+    }
+    sf_config cfg;
+    char *ini = NULL;
+    int rc = sf_study_run_config(s->st, &run, &cfg, m, sizeof m);
+    if (rc == SF_OK) {
+        ini = sf_config_to_ini(&cfg);
+        rc = ini ? write_records(s->st, &run, run_dir, ini, m, sizeof m) : SF_ERR_NOMEM;
+    }
+    free(ini);
+    if (rc != SF_OK) {
+        write_error(run_dir, m);
+        close(fd);
+        s->p.failed++;
+        s->p.done++;
+        s->finished_here++;
+        report(s);
+        return -1;
+    }
+    char err_path[4200];
+    snprintf(err_path, sizeof err_path, "%s/error.txt", run_dir);
+    unlink(err_path);
+    return fd;
+}
+
+/* Counts a run of a worker that ended with wstatus. */
+static void account(sweep_state *s, const char *runs_dir, int index, int wstatus,
+                    int *interrupted)
+{
+    sf_study_run run;
+    sf_study_run_at(s->st, index, &run);
+    char run_dir[4096];
+    sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+    char status[32];
+    summary_status(run_dir, status, sizeof status);
+    if (status[0]) {
+        s->p.ran++;
+        s->p.done++;
+        s->p.clogged += strcmp(status, "clogged") == 0;
+        s->finished_here++;
+        return;
+    }
+    if (WIFSIGNALED(wstatus) && s->o->stop && *s->o->stop) {
+        (*interrupted)++;
+        return;
+    }
+    char path[4200];
+    snprintf(path, sizeof path, "%s/error.txt", run_dir);
+    if (access(path, F_OK) != 0) {
+        char text[160];
+        if (WIFSIGNALED(wstatus))
+            snprintf(text, sizeof text, "the worker was killed by signal %d (%s)",
+                     WTERMSIG(wstatus), strsignal(WTERMSIG(wstatus)));
+        else if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0)
+            snprintf(text, sizeof text, "the run ended without writing summary.json");
+        else
+            snprintf(text, sizeof text, "the worker exited with status %d",
+                     WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1);
+        write_error(run_dir, text);
+    }
+    s->p.failed++;
+    s->p.done++;
+    s->finished_here++;
+}
+
+static void error_to_all(const sf_study *st, const char *runs_dir, const int *runs, int count,
+                         const char *text)
+{
+    for (int i = 0; i < count; i++) {
+        sf_study_run run;
+        sf_study_run_at(st, runs[i], &run);
+        char run_dir[4096];
+        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        write_error(run_dir, text);
+    }
+}
+
+/*
+ * A worker: one run, or a packing group. A group's silo is filled and settled once, held at
+ * the moment it would open, and each run is a fork of it given its own aperture: the closed
+ * base does not depend on the aperture (silo.h), so every run is bit-identical to a fresh one.
+ */
+static void worker_main(const sf_sweep_options *o, const sf_study *st, const char *runs_dir,
+                        const int *runs, int count)
 {
     /* The parent may catch these to stop cleanly; a worker just dies, and since summary.json
      * is written last and atomically, a killed run is simply not complete. */
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
-    char msg[4096] = "";
-    sf_study_run_fn fn = o->run ? o->run : sf_study_default_run;
-    int rc = fn(cfg, run_dir, msg, sizeof msg, o->run_user);
+    char msg[4096] = "", text[4200];
+    sf_config cfg;
+    sf_study_run run;
+    char run_dir[4096];
+    if (count == 1) {
+        sf_study_run_at(st, runs[0], &run);
+        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        int rc = sf_study_run_config(st, &run, &cfg, msg, sizeof msg);
+        if (rc == SF_OK) {
+            sf_study_run_fn fn = o->run ? o->run : sf_study_default_run;
+            rc = fn(&cfg, run_dir, msg, sizeof msg, o->run_user);
+        }
+        if (rc != SF_OK) {
+            snprintf(text, sizeof text, "%s: %s", sf_status_str(rc), msg[0] ? msg : "(no message)");
+            write_error(run_dir, text);
+            _exit(1);
+        }
+        _exit(0);
+    }
+    sf_study_run_at(st, runs[0], &run);
+    int rc = sf_study_run_config(st, &run, &cfg, msg, sizeof msg);
+    sf_silo *silo = NULL;
+    if (rc == SF_OK)
+        rc = sf_silo_create(&cfg.silo, &silo, msg, sizeof msg);
+    if (rc == SF_OK) {
+        sf_silo_hold_open(silo, true);
+        while (rc == SF_OK && !sf_silo_held(silo) && sf_silo_phase(silo) == SF_PHASE_SETTLE)
+            if ((rc = sf_silo_step(silo)) != SF_OK)
+                snprintf(msg, sizeof msg, "settling: %s", sf_silo_error(silo));
+    }
     if (rc != SF_OK) {
-        char text[4200];
         snprintf(text, sizeof text, "%s: %s", sf_status_str(rc), msg[0] ? msg : "(no message)");
-        write_error(run_dir, text);
+        error_to_all(st, runs_dir, runs, count, text);
         _exit(1);
+    }
+    for (int i = 0; i < count; i++) {
+        sf_study_run_at(st, runs[i], &run);
+        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        fflush(NULL);
+        pid_t pid = fork();
+        if (pid < 0) {
+            snprintf(text, sizeof text, "cannot start a worker: %s", strerror(errno));
+            error_to_all(st, runs_dir, runs + i, count - i, text);
+            _exit(1);
+        }
+        if (pid == 0) {
+            rc = sf_study_run_config(st, &run, &cfg, msg, sizeof msg);
+            if (rc == SF_OK && (rc = sf_silo_set_aperture(silo, cfg.silo.aperture)) != SF_OK)
+                snprintf(msg, sizeof msg, "%s", sf_silo_error(silo));
+            if (rc == SF_OK) {
+                sf_run_options ro = sf_default_run_options();
+                ro.out_dir = run_dir;
+                ro.force = true;
+                rc = sf_run_silo(&cfg, silo, &ro, NULL, msg, sizeof msg);
+            }
+            if (rc != SF_OK) {
+                snprintf(text, sizeof text, "%s: %s", sf_status_str(rc),
+                         msg[0] ? msg : "(no message)");
+                write_error(run_dir, text);
+                _exit(1);
+            }
+            _exit(0);
+        }
+        int ws = 0;
+        while (waitpid(pid, &ws, 0) < 0 && errno == EINTR) {
+        }
+        if (WIFSIGNALED(ws)) {
+            snprintf(text, sizeof text, "the worker was killed by signal %d (%s)", WTERMSIG(ws),
+                     strsignal(WTERMSIG(ws)));
+            write_error(run_dir, text);
+        }
     }
     _exit(0);
 }
@@ -272,7 +462,7 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
         return rc;
 
     int total = sf_study_run_count(st);
-    int *mine = malloc(((size_t)total / (size_t)o.tasks + 1) * sizeof *mine);
+    int *mine = malloc(((size_t)total + 1) * sizeof *mine);
     char *state = calloc((size_t)total + 1, 1); /* 0 to do, 1 done */
     slot *slots = calloc((size_t)o.jobs, sizeof *slots);
     if (!mine || !state || !slots) {
@@ -284,8 +474,9 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
     }
     sweep_state s = {st, dir, &o, {0}, now_s(), 0.0, 0};
     int n = 0;
-    for (int i = o.task; i < total; i += o.tasks)
-        mine[n++] = i;
+    for (int i = 0; i < total; i++)
+        if (sf_study_task_of(st, i, o.tasks) == o.task)
+            mine[n++] = i;
     s.p.total = n;
 
     /* Skip complete runs; refuse folders holding another configuration's results. */
@@ -348,87 +539,80 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
     }
     report(&s);
 
+    /* Packing groups (runs differing only in aperture, settled once by one worker) when the
+     * default discharge runs; a custom run function gets single runs. */
+    const int reuse = o.run == NULL && sf_study_reuses_packing(st);
+    int *chain = malloc(((size_t)n + 1) * sizeof *chain); /* next member of k's group, or -1 */
+    long *key = malloc(((size_t)n + 1) * 2 * sizeof *key);
+    if (!chain || !key) {
+        free(chain);
+        free(key);
+        free(mine);
+        free(state);
+        free(slots);
+        snprintf(msg, msg_len, "sweep: out of memory");
+        return SF_ERR_NOMEM;
+    }
+    for (int k = 0; k < n; k++) {
+        key[2 * k] = reuse ? sf_study_group_of(st, mine[k]) : -1 - (long)k;
+        key[2 * k + 1] = k;
+    }
+    qsort(key, (size_t)n, 2 * sizeof *key, cmp_key);
+    for (int i = 0; i < n; i++)
+        chain[key[2 * i + 1]] = i + 1 < n && key[2 * i + 2] == key[2 * i] ? (int)key[2 * i + 3] : -1;
+    free(key);
+
     int next = 0;
     int running = 0;
     int interrupted = 0;
     int launch_error = SF_OK;
     double last_report = now_s();
+    int *unit = malloc(((size_t)n + 1) * sizeof *unit);
+    int *fds = malloc(((size_t)n + 1) * sizeof *fds);
+    if (!unit || !fds)
+        launch_error = SF_ERR_NOMEM;
     for (;;) {
         int stopping = (o.stop && *o.stop) || launch_error;
         while (!stopping && running < o.jobs && next < n) {
-            int k = next++;
-            if (state[k])
+            int first = next++;
+            if (state[first])
                 continue;
-            sf_study_run run;
-            sf_study_run_at(st, mine[k], &run);
-            char run_dir[4096];
-            sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
-            char m[2048];
-            if (sf_make_dirs(run_dir, m, sizeof m) != SF_OK) {
-                s.p.failed++;
-                s.p.done++;
-                s.finished_here++;
+            int count = 0;
+            for (int k = first; k >= 0; k = chain[k]) {
+                if (state[k])
+                    continue;
+                state[k] = 2;
+                int fd = prepare_run(&s, runs_dir, mine[k]);
+                if (fd >= 0) {
+                    unit[count] = mine[k];
+                    fds[count++] = fd;
+                }
+            }
+            if (count == 0)
                 continue;
-            }
-            char lock_path[4200];
-            snprintf(lock_path, sizeof lock_path, "%s/.lock", run_dir);
-            int fd = open(lock_path, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-            if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
-                if (fd >= 0)
-                    close(fd);
-                s.p.busy++;
-                report(&s);
-                continue;
-            }
-            /* Another sweep may have finished it between the scan and the lock. */
-            char status[32];
-            summary_status(run_dir, status, sizeof status);
-            if (status[0]) {
-                close(fd);
-                s.p.skipped++;
-                s.p.done++;
-                s.p.clogged += strcmp(status, "clogged") == 0;
-                report(&s);
-                continue;
-            }
-            sf_config cfg;
-            char *ini = NULL;
-            int prc = sf_study_run_config(st, &run, &cfg, m, sizeof m);
-            if (prc == SF_OK) {
-                ini = sf_config_to_ini(&cfg);
-                prc = ini ? write_records(st, &run, run_dir, ini, m, sizeof m) : SF_ERR_NOMEM;
-            }
-            free(ini);
-            if (prc != SF_OK) {
-                write_error(run_dir, m);
-                close(fd);
-                s.p.failed++;
-                s.p.done++;
-                s.finished_here++;
-                report(&s);
-                continue;
-            }
-            char err_path[4200];
-            snprintf(err_path, sizeof err_path, "%s/error.txt", run_dir);
-            unlink(err_path);
             fflush(NULL);
             pid_t pid = fork();
             if (pid < 0) {
                 snprintf(msg, msg_len, "sweep: cannot start a worker: %s", strerror(errno));
-                close(fd);
+                for (int i = 0; i < count; i++)
+                    close(fds[i]);
                 launch_error = SF_ERR_IO;
                 break;
             }
             if (pid == 0)
-                child_main(&o, &cfg, run_dir);
-            /* The child holds the lock through its copy of the descriptor until it ends. */
-            close(fd);
+                worker_main(&o, st, runs_dir, unit, count);
+            /* The worker holds the locks through its copies of the descriptors until it ends. */
+            for (int i = 0; i < count; i++)
+                close(fds[i]);
             if (s.first_launch == 0.0)
                 s.first_launch = now_s();
             for (int j = 0; j < o.jobs; j++)
                 if (slots[j].pid == 0) {
                     slots[j].pid = pid;
-                    slots[j].run = k;
+                    slots[j].runs = malloc((size_t)count * sizeof *slots[j].runs);
+                    if (slots[j].runs)
+                        memcpy(slots[j].runs, unit, (size_t)count * sizeof *unit);
+                    slots[j].count = slots[j].runs ? count : 0;
                     slots[j].started = now_s();
                     break;
                 }
@@ -465,47 +649,21 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
             }
             continue;
         }
-        int k = slots[j].run;
         slots[j].pid = 0;
         running--;
         s.p.running = running;
-        sf_study_run run;
-        sf_study_run_at(st, mine[k], &run);
-        char run_dir[4096];
-        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
-        char status[32];
-        summary_status(run_dir, status, sizeof status);
-        if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0 && status[0]) {
-            s.p.ran++;
-            s.p.done++;
-            s.p.clogged += strcmp(status, "clogged") == 0;
-            s.finished_here++;
-        } else if (WIFSIGNALED(wstatus) && o.stop && *o.stop) {
-            interrupted++;
-        } else {
-            if (WIFSIGNALED(wstatus)) {
-                char text[128];
-                snprintf(text, sizeof text, "the worker was killed by signal %d (%s)",
-                         WTERMSIG(wstatus), strsignal(WTERMSIG(wstatus)));
-                write_error(run_dir, text);
-            } else if (WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) {
-                write_error(run_dir, "the run ended without writing summary.json");
-            } else {
-                char path[4200];
-                snprintf(path, sizeof path, "%s/error.txt", run_dir);
-                if (access(path, F_OK) != 0) {
-                    char text[128];
-                    snprintf(text, sizeof text, "the worker exited with status %d",
-                             WIFEXITED(wstatus) ? WEXITSTATUS(wstatus) : -1);
-                    write_error(run_dir, text);
-                }
-            }
-            s.p.failed++;
-            s.p.done++;
-            s.finished_here++;
-        }
+        for (int i = 0; i < slots[j].count; i++)
+            account(&s, runs_dir, slots[j].runs[i], wstatus, &interrupted);
+        free(slots[j].runs);
+        slots[j].runs = NULL;
+        slots[j].count = 0;
         report(&s);
     }
+    free(unit);
+    free(fds);
+    free(chain);
+    if (launch_error == SF_ERR_NOMEM)
+        snprintf(msg, msg_len, "sweep: out of memory");
     report(&s);
 
     char tmsg[1024];

@@ -107,8 +107,25 @@ static int handler(void *user, const char *section, const char *name, const char
                 add_error(ps, "%s:%d: sweep.base_seed: '%s' is not an integer in [0, 2^64-1]",
                           ps->name, ps->line, value);
             ps->have_base_seed = 1;
+        } else if (strcmp(name, "reuse_packing") == 0) {
+            static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {
+                "false", "no", "off", "0"};
+            int v = -1;
+            for (int i = 0; i < 4; i++) {
+                if (strcmp(value, yes[i]) == 0)
+                    v = 1;
+                if (strcmp(value, no[i]) == 0)
+                    v = 0;
+            }
+            if (v < 0)
+                add_error(ps, "%s:%d: sweep.reuse_packing: '%s' is not true or false", ps->name,
+                          ps->line, value);
+            else
+                st->reuse_packing = v;
         } else {
-            add_error(ps, "%s:%d: unknown key sweep.%s; keys of [sweep]: realizations, base_seed",
+            add_error(ps,
+                      "%s:%d: unknown key sweep.%s; keys of [sweep]: realizations, base_seed, "
+                      "reuse_packing",
                       ps->name, ps->line, name);
         }
         return 1;
@@ -356,6 +373,7 @@ static int load(parse_state *ps, int from_file, const char *name, sf_study **out
         return SF_ERR_NOMEM;
     st->realizations = 1;
     st->base_seed = 1;
+    st->reuse_packing = 1;
     st->path = strdup(name);
     ps->study = st;
     ps->name = name;
@@ -467,4 +485,39 @@ int sf_study_run_config(const sf_study *st, const sf_study_run *run, sf_config *
     if (rc)
         return rc;
     return sf_config_resolve(out, msg, msg_len);
+}
+
+static int aperture_axis(const sf_study *st)
+{
+    for (int a = 0; a < st->axis_count; a++)
+        if (strcmp(st->axes[a].key, "silo.aperture") == 0)
+            return st->axes[a].count > 1 ? a : -1;
+    return -1;
+}
+
+int sf_study_reuses_packing(const sf_study *st)
+{
+    return st && st->reuse_packing && aperture_axis(st) >= 0;
+}
+
+long sf_study_group_of(const sf_study *st, int index)
+{
+    const int ax = st ? aperture_axis(st) : -1;
+    if (!st || !st->reuse_packing || ax < 0)
+        return index;
+    const int cond = index / st->realizations, r = index % st->realizations;
+    int stride = 1;
+    for (int a = st->axis_count - 1; a > ax; a--)
+        stride *= st->axes[a].count;
+    const int k = st->axes[ax].count;
+    /* The condition without its aperture digit, then the realisation. */
+    const long compact = (long)(cond / (stride * k)) * stride + cond % stride;
+    return compact * st->realizations + r;
+}
+
+int sf_study_task_of(const sf_study *st, int index, int tasks)
+{
+    if (tasks <= 1)
+        return 0;
+    return (int)(sf_study_group_of(st, index) % tasks);
 }

@@ -76,7 +76,7 @@ static void test_build(void **state)
             assert_true(fabs(b.mass / (0.01 * M_PI / 4.0) - 1.0) < 1e-6);
             assert_int_equal(sf_silo_grain_body(s, (int)b.user_data), b.id);
         }
-        assert_int_equal(statics, 5); /* two walls, two base boxes, the gate */
+        assert_int_equal(statics, 3); /* two walls and the closed base (the gate) */
         for (int i = 0; i < 200; ++i)
             assert_int_equal(seen[i], 1);
         double xl, xr;
@@ -309,17 +309,25 @@ static void test_engine_error_propagates(void **state)
             continue;
         sf_silo_def def = small_def(engines[e]);
         def.grain_count = 20;
-        def.dt = 1e300; /* legal, but the first step overflows every state */
+        def.dt = 1e300; /* legal, but free fall overflows every state within a step */
         sf_silo *s = make(&def);
-        assert_int_equal(sf_silo_step(s), SF_ERR_NONFINITE);
+        /* Grains resting on the closed one-piece base may be held by it for the first step
+         * (the outlet then opens at settle_max_time); the next step lets them fall. */
+        int rc = SF_OK, step = 0;
+        while (rc == SF_OK && step < 2) {
+            rc = sf_silo_step(s);
+            step++;
+        }
+        assert_int_equal(rc, SF_ERR_NONFINITE);
         char want[64];
-        snprintf(want, sizeof want, "engine %s failed at step 1", sf_engine_name(engines[e]));
+        snprintf(want, sizeof want, "engine %s failed at step %d", sf_engine_name(engines[e]),
+                 step);
         assert_non_null(strstr(sf_silo_error(s), want));
         assert_non_null(strstr(sf_silo_error(s), "non-finite"));
         /* the failure sticks; the silo can still be read and destroyed */
         assert_int_equal(sf_silo_step(s), SF_ERR_NONFINITE);
         assert_int_equal(sf_silo_exit_count(s), 0);
-        assert_int_equal(sf_silo_phase(s), SF_PHASE_SETTLE);
+        assert_true(sf_silo_phase(s) != SF_PHASE_DONE);
         sf_silo_destroy(s);
     }
 }

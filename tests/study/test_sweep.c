@@ -20,6 +20,7 @@
 
 #include "siloflow/engine.h"
 #include "siloflow/io.h"
+#include "siloflow/silo.h"
 #include "siloflow/study.h"
 
 static const char *const study_text = "[silo]\nwidth = 10\naperture = 3, 4, 5\n"
@@ -282,7 +283,8 @@ static void test_kill_and_resume(void **state)
                        "[sweep]\nrealizations = 5\nbase_seed = 11\n";
     char *killed = make_dir(), *whole = make_dir();
     sf_study *st = load(text);
-    fake_opts slow = {NULL, 0.05};
+    /* Slow enough that a loaded machine cannot finish all 20 runs between two polls. */
+    fake_opts slow = {NULL, 0.2};
     sf_sweep_options o = options(&slow, 2);
 
     fflush(NULL);
@@ -297,7 +299,7 @@ static void test_kill_and_resume(void **state)
     setpgid(pid, pid);
     /* Wait for at least 4 complete runs, then kill the sweep and its workers at once. */
     int complete = 0;
-    for (int tries = 0; tries < 400 && complete < 4; tries++) {
+    for (int tries = 0; tries < 3000 && complete < 4; tries++) {
         struct timespec ts = {0, 10 * 1000 * 1000};
         nanosleep(&ts, NULL);
         complete = 0;
@@ -405,6 +407,101 @@ static void test_slurm_script(void **state)
     remove_dir(dir);
 }
 
+/* Settling once per packing group and forking each aperture's run from it gives exactly the
+ * outputs of independent runs: the closed base does not depend on the aperture. */
+static void test_packing_reuse_exact(void **state)
+{
+    (void)state;
+    const char *base = "[silo]\nwidth = 8\nheight = 30\naperture = 3.5, 4.5, 5.5\n"
+                       "[grains]\ncount = 120\n[output]\nsnapshots = true\n"
+                       "[sweep]\nrealizations = 2\nbase_seed = 4\n";
+    char text[1024];
+    snprintf(text, sizeof text, "%sreuse_packing = false\n", base);
+    sf_study *shared = load(base), *fresh = load(text);
+    assert_true(sf_study_reuses_packing(shared));
+    assert_false(sf_study_reuses_packing(fresh));
+    /* Groups: the three apertures of one realisation. */
+    sf_study_run r0, r1;
+    sf_study_run_at(shared, 0, &r0); /* D3.5 r000 */
+    sf_study_run_at(shared, 4, &r1); /* D5.5 r000 */
+    assert_int_equal(r1.realization, 0);
+    assert_true(sf_study_group_of(shared, 0) == sf_study_group_of(shared, 4));
+    assert_true(sf_study_group_of(shared, 0) != sf_study_group_of(shared, 1));
+    assert_int_equal(sf_study_task_of(shared, 0, 2), sf_study_task_of(shared, 4, 2));
+
+    char *a = make_dir(), *b = make_dir();
+    sf_sweep_options o = sf_default_sweep_options();
+    o.jobs = 2;
+    sf_sweep_progress p;
+    char msg[2048];
+    int rc = sf_sweep(shared, a, &o, &p, msg, sizeof msg);
+    if (rc)
+        print_error("%s\n", msg);
+    assert_int_equal(rc, SF_OK);
+    assert_int_equal(p.ran, 6);
+    assert_int_equal(sf_sweep(fresh, b, &o, &p, msg, sizeof msg), SF_OK);
+    const char *files[] = {"exits.csv", "snapshot_open.png", "snapshot_mid.png"};
+    for (int i = 0; i < sf_study_run_count(shared); i++) {
+        sf_study_run r;
+        sf_study_run_at(shared, i, &r);
+        for (int f = 0; f < 3; f++) {
+            char pa[4400], pb[4400];
+            snprintf(pa, sizeof pa, "%s/runs/%s/%s", a, r.name, files[f]);
+            snprintf(pb, sizeof pb, "%s/runs/%s/%s", b, r.name, files[f]);
+            char cmd[9000];
+            snprintf(cmd, sizeof cmd, "cmp -s '%s' '%s'", pa, pb);
+            if (system(cmd) != 0)
+                print_error("%s differs between shared and fresh settling\n", pa);
+            assert_int_equal(system(cmd), 0);
+        }
+    }
+    char ta[4400], tb[4400];
+    snprintf(ta, sizeof ta, "%s/table.csv", a);
+    snprintf(tb, sizeof tb, "%s/table.csv", b);
+    char *xa = read_all(ta), *xb = read_all(tb);
+    assert_string_equal(xa, xb);
+    free(xa);
+    free(xb);
+    sf_study_free(shared);
+    sf_study_free(fresh);
+    remove_dir(a);
+    remove_dir(b);
+}
+
+/* The silo side of it: holding, changing the aperture only before opening. */
+static void test_hold_and_aperture(void **state)
+{
+    (void)state;
+    sf_silo_def def = sf_default_silo_def();
+    def.grain_count = 60;
+    def.width = 8;
+    def.height = 20;
+    def.aperture = 4;
+    sf_silo *s = NULL;
+    char msg[512];
+    assert_int_equal(sf_silo_create(&def, &s, msg, sizeof msg), SF_OK);
+    sf_silo_hold_open(s, true);
+    int steps = 0;
+    while (!sf_silo_held(s) && steps < 100000) {
+        assert_int_equal(sf_silo_step(s), SF_OK);
+        steps++;
+    }
+    assert_true(sf_silo_held(s));
+    assert_int_equal(sf_silo_phase(s), SF_PHASE_SETTLE);
+    assert_int_equal(sf_silo_set_aperture(s, 9.0), SF_ERR_INVALID); /* wider than allowed */
+    assert_int_equal(sf_silo_set_aperture(s, 5.0), SF_OK);
+    double xl, xr;
+    sf_silo_outlet(s, &xl, &xr);
+    assert_true(xl == -2.5 && xr == 2.5);
+    /* The held opening happens at the next step. */
+    assert_int_equal(sf_silo_step(s), SF_OK);
+    assert_int_equal(sf_silo_phase(s), SF_PHASE_DISCHARGE);
+    assert_false(sf_silo_held(s));
+    assert_true(sf_silo_open_time(s) == (double)(steps)*sf_silo_dt(s));
+    assert_int_equal(sf_silo_set_aperture(s, 4.0), SF_ERR_INVALID);
+    sf_silo_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -413,6 +510,8 @@ int main(void)
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_table_rebuild),
         cmocka_unit_test(test_slurm_script),
+        cmocka_unit_test(test_packing_reuse_exact),
+        cmocka_unit_test(test_hold_and_aperture),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
