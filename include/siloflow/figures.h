@@ -192,17 +192,25 @@ typedef struct sf_png_info {
 /** Reads a PNG file (signature checked) and describes it. */
 int sf_png_inspect(const char *path, sf_png_info *out, char *msg, size_t msg_len);
 
+/** How a montage is laid out. */
+typedef struct sf_montage_def {
+    int max_height;         /**< common height of the images after scaling, pixels (>= 50) */
+    const int *keep_bottom; /**< per image: keep only the lowest rows (0 = all); may be NULL */
+    const int *keep_left;   /**< per image: keep only the leftmost columns (0 = all); may be NULL */
+    double bar_max;         /**< > 0: a colour bar of the snapshot speed scale (io.h) from 0 to
+                                 this, m/s, beside the images */
+    const char *bar_label;  /**< under the colour bar, e.g. "speed (m/s)" */
+} sf_montage_def;
+
 /**
- * Places PNG images side by side in one PNG, each under its caption (cairo), scaled to a common
- * height of at most max_height pixels. keep_bottom (NULL for whole images) keeps only the
- * lowest keep_bottom[i] pixel rows of image i (0 = all). Missing images are an error naming
- * the file.
+ * Places PNG images side by side in one PNG, each under its caption (cairo), cropped as def
+ * says and scaled to a common height. Missing images are an error naming the file.
  */
 int sf_png_montage(const char *path, const char *const *images, const char *const *captions,
-                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len);
+                   int count, const sf_montage_def *def, char *msg, size_t msg_len);
 /** The same montage as a one-page PDF (vector captions, embedded images). */
 int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
-                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len);
+                   int count, const sf_montage_def *def, char *msg, size_t msg_len);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Movies                                                                                       */

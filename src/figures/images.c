@@ -10,6 +10,7 @@
 
 #include "siloflow/engine.h"
 #include "siloflow/figures.h"
+#include "siloflow/io.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {
@@ -117,6 +118,9 @@ typedef struct montage {
     double height;  /* image height after scaling, pixels */
     double caption; /* caption band height, pixels */
     int *skip;      /* rows cut from the top of each image */
+    int *wide;      /* columns kept from the left of each image */
+    double bar_max; /* > 0: a speed colour bar, m/s */
+    const char *bar_label;
 } montage;
 
 static void montage_free(montage *m)
@@ -126,6 +130,7 @@ static void montage_free(montage *m)
             cairo_surface_destroy(m->img[i]);
     free(m->img);
     free(m->skip);
+    free(m->wide);
 }
 
 static int shown_height(const montage *m, int i)
@@ -133,19 +138,27 @@ static int shown_height(const montage *m, int i)
     return cairo_image_surface_get_height(m->img[i]) - m->skip[i];
 }
 
-static int montage_load(montage *m, const char *const *images, const int *keep_bottom, int count,
-                        int max_height, char *msg, size_t len)
+static const double BAR_W = 120.0; /* pixels for the colour bar and its numbers */
+
+static int montage_load(montage *m, const char *const *images, int count, const sf_montage_def *def,
+                        char *msg, size_t len)
 {
     memset(m, 0, sizeof *m);
-    if (!images || count < 1 || max_height < 50) {
+    if (!images || count < 1 || !def || def->max_height < 50) {
         set_msg(msg, len, "montage: at least one image and a height of 50 pixels or more");
         return SF_ERR_INVALID;
     }
+    const int max_height = def->max_height;
+    const int *keep_bottom = def->keep_bottom;
+    m->bar_max = def->bar_max;
+    m->bar_label = def->bar_label;
     m->img = calloc((size_t)count, sizeof *m->img);
     m->skip = calloc((size_t)count, sizeof *m->skip);
-    if (!m->img || !m->skip) {
+    m->wide = calloc((size_t)count, sizeof *m->wide);
+    if (!m->img || !m->skip || !m->wide) {
         free(m->img);
         free(m->skip);
+        free(m->wide);
         return SF_ERR_NOMEM;
     }
     m->count = count;
@@ -159,6 +172,10 @@ static int montage_load(montage *m, const char *const *images, const int *keep_b
         int h = cairo_image_surface_get_height(m->img[i]);
         if (keep_bottom && keep_bottom[i] > 0 && keep_bottom[i] < h)
             m->skip[i] = h - keep_bottom[i];
+        int w = cairo_image_surface_get_width(m->img[i]);
+        m->wide[i] = (def->keep_left && def->keep_left[i] > 0 && def->keep_left[i] < w)
+                         ? def->keep_left[i]
+                         : w;
         h = shown_height(m, i);
         if (h > hmax)
             hmax = h;
@@ -168,9 +185,11 @@ static int montage_load(montage *m, const char *const *images, const int *keep_b
     m->width = 0;
     for (int i = 0; i < count; i++) {
         double s = m->height / shown_height(m, i);
-        m->width += s * cairo_image_surface_get_width(m->img[i]) + 16.0;
+        m->width += s * m->wide[i] + 16.0;
     }
     m->width += 16.0;
+    if (m->bar_max > 0)
+        m->width += BAR_W;
     return SF_OK;
 }
 
@@ -182,7 +201,7 @@ static void montage_draw(cairo_t *cr, const montage *m, const char *const *capti
     cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
     cairo_set_font_size(cr, 20.0);
     for (int i = 0; i < m->count; i++) {
-        double iw = cairo_image_surface_get_width(m->img[i]);
+        double iw = m->wide[i];
         double s = m->height / shown_height(m, i);
         if (captions && captions[i]) {
             cairo_text_extents_t te;
@@ -206,13 +225,44 @@ static void montage_draw(cairo_t *cr, const montage *m, const char *const *capti
         cairo_stroke(cr);
         x += s * iw + 16.0;
     }
+    if (m->bar_max > 0) {
+        /* The snapshots' own speed scale, once for all the images. */
+        double bx = x + 4.0, by = m->caption + 10.0, bw = 22.0, bh = m->height - 50.0;
+        const int steps = 128;
+        for (int k = 0; k < steps; k++) {
+            double rgb[3];
+            sf_snapshot_colour((k + 0.5) / steps, rgb);
+            cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
+            cairo_rectangle(cr, bx, by + bh * (1.0 - (double)(k + 1) / steps), bw, bh / steps + 0.5);
+            cairo_fill(cr);
+        }
+        cairo_set_source_rgb(cr, 0, 0, 0);
+        cairo_set_line_width(cr, 1.0);
+        cairo_rectangle(cr, bx, by, bw, bh);
+        cairo_stroke(cr);
+        cairo_set_font_size(cr, 15.0);
+        for (int k = 0; k <= 4; k++) {
+            double v = m->bar_max * k / 4.0, y = by + bh * (1.0 - k / 4.0);
+            char buf[32];
+            snprintf(buf, sizeof buf, "%.3g", v);
+            cairo_move_to(cr, bx + bw, y);
+            cairo_line_to(cr, bx + bw + 5, y);
+            cairo_stroke(cr);
+            cairo_move_to(cr, bx + bw + 8, y + 5);
+            cairo_show_text(cr, buf);
+        }
+        if (m->bar_label) {
+            cairo_move_to(cr, bx - 2, by + bh + 24);
+            cairo_show_text(cr, m->bar_label);
+        }
+    }
 }
 
 int sf_png_montage(const char *path, const char *const *images, const char *const *captions,
-                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len)
+                   int count, const sf_montage_def *def, char *msg, size_t msg_len)
 {
     montage m;
-    int rc = montage_load(&m, images, keep_bottom, count, max_height, msg, msg_len);
+    int rc = montage_load(&m, images, count, def, msg, msg_len);
     if (rc != SF_OK)
         return rc;
     int w = (int)(m.width + 0.5), h = (int)(m.height + m.caption + 16.0 + 0.5);
@@ -231,10 +281,10 @@ int sf_png_montage(const char *path, const char *const *images, const char *cons
 }
 
 int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
-                   const int *keep_bottom, int count, int max_height, char *msg, size_t msg_len)
+                   int count, const sf_montage_def *def, char *msg, size_t msg_len)
 {
     montage m;
-    int rc = montage_load(&m, images, keep_bottom, count, max_height, msg, msg_len);
+    int rc = montage_load(&m, images, count, def, msg, msg_len);
     if (rc != SF_OK)
         return rc;
     /* Points at half the pixel size, as the PLplot vector pages. */

@@ -255,6 +255,9 @@ static int add_runs(paper_data *d, const char *dir)
         run.removal_depth = c.silo.removal_depth;
         run.snapshot_scale = c.snapshot_scale;
         run.width = c.silo.width;
+        /* As the snapshot renderer chooses it (io.h). */
+        run.speed_max = c.snapshot_speed_max > 0 ? c.snapshot_speed_max
+                                                 : sqrt(c.gravity * c.silo.aperture * c.silo.d);
         snprintf(path, sizeof path, "%s/summary.json", run.dir);
         read_summary(&run, path);
         d->runs[d->run_count++] = run;

@@ -871,7 +871,7 @@ static int fig1(const paper_data *d, const char *out, const sf_paper_draw_option
     const char *three[3] = {"disk", "triangle", "square"};
     char paths[3][1100];
     const char *images[3], *captions[3];
-    int keep[3], sel[3], n = 0;
+    int keep[3], left[3], sel[3], n = 0;
     for (int s = 0; s < 3; s++) {
         int best = -1;
         for (int r = 0; r < d->run_count; r++) {
@@ -880,13 +880,15 @@ static int fig1(const paper_data *d, const char *out, const sf_paper_draw_option
             snprintf(p, sizeof p, "%s/snapshot_mid.png", run->dir);
             if (strcmp(run->shape, three[s]) != 0 || !file_exists(p))
                 continue;
-            /* Prefer the paper's condition: same area, mu = 0.5, D = 10 d. */
-            int score = (paper_same_match(three[s], run->size_match, "area") ? 4 : 0) +
+            /* Prefer a flowing run of the paper's condition: same area, mu = 0.5, D = 10 d. */
+            int score = (!run->clogged ? 8 : 0) +
+                        (paper_same_match(three[s], run->size_match, "area") ? 4 : 0) +
                         (near(run->friction, 0.5) ? 2 : 0) + (near(run->aperture, 10) ? 1 : 0);
             int bscore = -1;
             if (best >= 0) {
                 const paper_run *b = &d->runs[best];
-                bscore = (paper_same_match(three[s], b->size_match, "area") ? 4 : 0) +
+                bscore = (!b->clogged ? 8 : 0) +
+                         (paper_same_match(three[s], b->size_match, "area") ? 4 : 0) +
                          (near(b->friction, 0.5) ? 2 : 0) + (near(b->aperture, 10) ? 1 : 0);
             }
             if (score > bscore)
@@ -898,12 +900,18 @@ static int fig1(const paper_data *d, const char *out, const sf_paper_draw_option
             continue;
         }
         const paper_run *run = &d->runs[best];
+        if (run->clogged)
+            paper_append(info->notes, sizeof info->notes,
+                         "%s: no flowing run has a snapshot; the one shown clogged. ",
+                         paper_shape_label(three[s]));
         snprintf(paths[n], sizeof paths[n], "%s/snapshot_mid.png", run->dir);
         images[n] = paths[n];
         captions[n] = paper_shape_label(three[s]);
         /* The lowest 40 d above the base and the drop below it (see the snapshot's layout). */
         double scale = run->snapshot_scale > 0 ? run->snapshot_scale : 8.0;
         keep[n] = (int)lround(scale * (40.0 + run->removal_depth + 2.0));
+        /* The picture without its colour bar: the width and a margin of 1 d each side. */
+        left[n] = (int)ceil(scale * (run->width + 2.0));
         sel[n] = best;
         n++;
     }
@@ -912,19 +920,28 @@ static int fig1(const paper_data *d, const char *out, const sf_paper_draw_option
                           "(output.snapshots = true)");
         return SF_ERR_INVALID;
     }
+    /* One colour bar for all when the pictures share their scale, else each keeps its own. */
+    double vmax = d->runs[sel[0]].speed_max;
+    bool shared = isfinite(vmax) && vmax > 0;
+    for (int i = 1; i < n; i++)
+        shared = shared && fabs(d->runs[sel[i]].speed_max - vmax) <= 1e-9 * vmax;
+    sf_montage_def mdef = {900, keep, shared ? left : NULL, shared ? vmax : 0.0, "speed (m/s)"};
+    if (!shared)
+        paper_append(info->notes, sizeof info->notes,
+                     "the snapshots have different colour scales: each keeps its own bar. ");
     info->conditions = n;
     provenance(d, NULL, sel, n, info);
     int rc = SF_OK;
     char path[1200];
     if (o->png) {
         snprintf(path, sizeof path, "%s/fig1.png", out);
-        rc = sf_png_montage(path, images, captions, keep, n, 900, msg, len);
+        rc = sf_png_montage(path, images, captions, n, &mdef, msg, len);
         if (rc == SF_OK)
             paper_append(info->files, sizeof info->files, "%sfig1.png", info->files[0] ? " " : "");
     }
     if (rc == SF_OK && o->pdf) {
         snprintf(path, sizeof path, "%s/fig1.pdf", out);
-        rc = sf_pdf_montage(path, images, captions, keep, n, 900, msg, len);
+        rc = sf_pdf_montage(path, images, captions, n, &mdef, msg, len);
         if (rc == SF_OK)
             paper_append(info->files, sizeof info->files, "%sfig1.pdf", info->files[0] ? " " : "");
     }

@@ -47,7 +47,8 @@ int sf_paper_item_parse(const char *name, int *item)
     return SF_ERR_INVALID;
 }
 
-static const char *const fig1_s[] = {"fig1", NULL};
+/* Figure 1 prefers a flowing run; the fig2 study has more of them than fig1's one each. */
+static const char *const fig1_s[] = {"fig1", "fig2", NULL};
 static const char *const fig2_s[] = {"fig2", NULL};
 static const char *const fig3_s[] = {"fig2", "fig3", NULL};
 static const char *const fig7_s[] = {"fig2", "fig7", NULL};

@@ -34,6 +34,7 @@ typedef struct paper_run {
     double wall_time;    /* s, NAN when not recorded */
     double removal_depth, snapshot_scale; /* d, px/d */
     double width;        /* silo width, d */
+    double speed_max;    /* top of the snapshots' colour scale, m/s */
 } paper_run;
 
 typedef struct paper_data {

@@ -358,10 +358,13 @@ static void montage_places_images_side_by_side(void **state)
     (void)state;
     write_png(tmp("a.png"), 100, 200, false);
     write_png(tmp("b.png"), 50, 100, false);
-    const char *imgs[2] = {tmp("a.png"), tmp("b.png")}, *caps[2] = {"a", "b"};
+    char a[512], b[512];
+    snprintf(a, sizeof a, "%s", tmp("a.png"));
+    snprintf(b, sizeof b, "%s", tmp("b.png"));
+    const char *imgs[2] = {a, b}, *caps[2] = {"a", "b"};
     char msg[256];
-    assert_int_equal(sf_png_montage(tmp("mo.png"), imgs, caps, NULL, 2, 400, msg, sizeof msg),
-                     SF_OK);
+    sf_montage_def def = {400, NULL, NULL, 0.0, NULL};
+    assert_int_equal(sf_png_montage(tmp("mo.png"), imgs, caps, 2, &def, msg, sizeof msg), SF_OK);
     sf_png_info in;
     assert_int_equal(sf_png_inspect(tmp("mo.png"), &in, msg, sizeof msg), SF_OK);
     /* Both scaled to 200 px high: widths 100 and 100, three 16 px gaps. */
@@ -369,15 +372,24 @@ static void montage_places_images_side_by_side(void **state)
     assert_int_equal(in.height, 200 + 36 + 16);
     /* Keeping the lowest 100 rows of the first image halves the common height. */
     const int keep[2] = {100, 0};
-    assert_int_equal(sf_png_montage(tmp("mo2.png"), imgs, caps, keep, 2, 400, msg, sizeof msg),
-                     SF_OK);
+    def.keep_bottom = keep;
+    assert_int_equal(sf_png_montage(tmp("mo2.png"), imgs, caps, 2, &def, msg, sizeof msg), SF_OK);
     assert_int_equal(sf_png_inspect(tmp("mo2.png"), &in, msg, sizeof msg), SF_OK);
     assert_int_equal(in.height, 100 + 36 + 16);
-    assert_int_equal(sf_pdf_montage(tmp("mo.pdf"), imgs, caps, keep, 2, 400, msg, sizeof msg),
-                     SF_OK);
+    /* Keeping the left 60 columns of the first, and a colour bar of 120 px beside them. */
+    const int left[2] = {60, 0};
+    def.keep_left = left;
+    def.bar_max = 9.9;
+    def.bar_label = "speed (m/s)";
+    assert_int_equal(sf_png_montage(tmp("mo4.png"), imgs, caps, 2, &def, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_png_inspect(tmp("mo4.png"), &in, msg, sizeof msg), SF_OK);
+    /* Heights 100: first image 60 x 100 (scale 1), second 50 x 100 (scale 1). */
+    assert_int_equal(in.width, 60 + 50 + 3 * 16 + 120);
+    if (sf_pdf_montage(tmp("mo.pdf"), imgs, caps, 2, &def, msg, sizeof msg) != SF_OK)
+        fail_msg("%s", msg);
     assert_prefix(tmp("mo.pdf"), "%PDF", 1000);
     const char *missing[1] = {tmp("none.png")};
-    assert_int_equal(sf_png_montage(tmp("mo3.png"), missing, NULL, NULL, 1, 400, msg, sizeof msg),
+    assert_int_equal(sf_png_montage(tmp("mo3.png"), missing, NULL, 1, &def, msg, sizeof msg),
                      SF_ERR_IO);
     assert_non_null(strstr(msg, "none.png"));
 }
