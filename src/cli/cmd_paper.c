@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -252,13 +253,36 @@ int sf_cmd_paper(int argc, char **argv)
         char bufs[8][PATH_MAX];
         const char *dirs[8];
         int nd = 0;
+        char missing[256] = "";
         for (int s = 0; studies[s] && nd < 8; s++) {
-            if (sf_path_join(bufs[nd], sizeof bufs[nd], out, studies[s]) == SF_OK) {
-                dirs[nd] = bufs[nd];
-                nd++;
+            struct stat st;
+            if (sf_path_join(bufs[nd], sizeof bufs[nd], out, studies[s]) != SF_OK)
+                continue;
+            /* With --draw-only some studies may not have been run: draw from the others. */
+            if (stat(bufs[nd], &st) != 0 || !S_ISDIR(st.st_mode)) {
+                size_t n = strlen(missing);
+                snprintf(missing + n, sizeof missing - n, "%s%s", n ? ", " : "", studies[s]);
+                continue;
             }
+            dirs[nd] = bufs[nd];
+            nd++;
         }
-        int rc = sf_paper_draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
+        int rc;
+        if (nd == 0) {
+            memset(&infos[oi], 0, sizeof infos[oi]);
+            infos[oi].item = k;
+            infos[oi].run_wall_time = NAN;
+            snprintf(msg, sizeof msg, "%s: its studies (%s) have not been run", sf_paper_item_name(k),
+                     missing);
+            rc = SF_ERR_INVALID;
+        } else {
+            rc = sf_paper_draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
+        }
+        if (missing[0]) {
+            size_t n = strlen(infos[oi].notes);
+            snprintf(infos[oi].notes + n, sizeof infos[oi].notes - n,
+                     "not run yet: study %s, so its conditions are missing. ", missing);
+        }
         if (rc != SF_OK) {
             /* Messages about one item already start with its name. */
             const char *name = sf_paper_item_name(k);
