@@ -83,9 +83,10 @@ int sf_study_slurm_script(const sf_slurm_options *o, char *script_path, size_t p
     int n = snprintf(text, sizeof text,
                      "#!/bin/sh\n"
                      "# A study as a Slurm job array, written by `siloflow sweep --slurm`.\n"
-                     "# Task I of %d runs the study's runs whose index is I modulo %d; complete\n"
-                     "# runs are skipped, so resubmitting after a failure redoes only what is\n"
-                     "# missing. Afterwards `siloflow table DIR` (or any sweep) rebuilds table.csv.\n"
+                     "# Task I of %d runs the study's packing groups g with g modulo %d = I;\n"
+                     "# complete runs are skipped, so resubmitting after a failure redoes only\n"
+                     "# what is missing. Afterwards `siloflow table DIR` (or any sweep) rebuilds\n"
+                     "# table.csv.\n"
                      "#SBATCH --job-name=%s\n"
                      "#SBATCH --array=0-%d\n"
                      "#SBATCH --ntasks=1\n"
