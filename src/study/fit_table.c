@@ -116,10 +116,13 @@ static void fit_series(strbuf *out, const char *key, const row *rows, int n, int
         free(sQ);
         return;
     }
-    int m = 0;
+    int m = 0, in_series = 0;
     strbuf ap = {0};
     for (int i = first; i < n; i++) {
-        if (strcmp(rows[i].key, key) != 0 || !rows[i].usable || rows[i].D < o->min_aperture)
+        if (strcmp(rows[i].key, key) != 0)
+            continue;
+        in_series++;
+        if (!rows[i].usable || rows[i].D < o->min_aperture)
             continue;
         D[m] = rows[i].D;
         Q[m] = rows[i].Q;
@@ -144,6 +147,14 @@ static void fit_series(strbuf *out, const char *key, const row *rows, int n, int
             sb_num(out, r.chi2_dof);
             sb_printf(out, ",%d,\n", r.dof);
         } else {
+            if (m < (model ? 4 : 3)) {
+                char more[200];
+                snprintf(more, sizeof more,
+                         " (%d of the series' %d rows usable: averaged over >= %d runs with a "
+                         "standard error%s)",
+                         m, in_series, o->min_runs, o->min_aperture > 0 ? " and D >= min" : "");
+                strncat(msg, more, sizeof msg - strlen(msg) - 1);
+            }
             /* The reason, without commas so the CSV stays plain. */
             for (char *c = msg; *c; c++)
                 if (*c == ',' || *c == '\n')

@@ -17,6 +17,7 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
+#include <gsl/gsl_errno.h>
 
 #include "siloflow/engine.h"
 #include "siloflow/io.h"
@@ -502,8 +503,56 @@ static void test_hold_and_aperture(void **state)
     sf_silo_destroy(s);
 }
 
+/* siloflow fit's path: a table with two series from known laws, one unusable. */
+static void test_fit_table(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    char path[4400];
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fprintf(f, "shape,size_match,friction,aperture,runs,clogged,failed,averaged,mass_rate,"
+               "mass_rate_stderr,particle_rate,particle_rate_stderr,mass_rate_dimensionless,"
+               "mass_rate_dimensionless_stderr\n");
+    const double C[2] = {0.92, 0.70}, k[2] = {2.01, 2.30};
+    const char *shape[2] = {"disk", "triangle"};
+    for (int sidx = 0; sidx < 2; sidx++)
+        for (int D = 4; D <= 12; D += 2) {
+            double q = C[sidx] * pow(D - k[sidx], 1.5);
+            fprintf(f, "%s,area,0.5,%d,15,0,0,15,,,,,%.10g,%.10g\n", shape[sidx], D, q, 0.02 * q);
+        }
+    fprintf(f, "square,area,0.5,4,15,15,0,0,,,,,,\n");
+    fclose(f);
+    char *csv = NULL, msg[512];
+    int series = 0;
+    assert_int_equal(sf_study_fit_table(path, NULL, &csv, &series, msg, sizeof msg), SF_OK);
+    assert_int_equal(series, 3);
+    assert_non_null(strstr(csv, "shape,size_match,friction,model,points,apertures,C,C_stderr,k,"
+                                "k_stderr,exponent,exponent_stderr,correlation,chi2_dof,dof,error\n"));
+    /* Exact data: the known parameters come back, chi2 is 0. */
+    double c, cs, kk, ks;
+    const char *row = strstr(csv, "triangle,area,0.5,beverloo,5,4;6;8;10;12,");
+    assert_non_null(row);
+    assert_int_equal(sscanf(row + strlen("triangle,area,0.5,beverloo,5,4;6;8;10;12,"),
+                            "%lf,%lf,%lf,%lf", &c, &cs, &kk, &ks),
+                     4);
+    assert_true(fabs(c - 0.70) < 1e-6 && fabs(kk - 2.30) < 1e-6 && cs > 0 && ks > 0);
+    assert_non_null(strstr(csv, "disk,area,0.5,free_exponent,5,"));
+    assert_non_null(strstr(csv, "square,area,0.5,beverloo,0,,,,,,,,,,,beverloo fit: 0 points"));
+    free(csv);
+    /* A table without the rate column is refused by name. */
+    f = fopen(path, "w");
+    fprintf(f, "shape,size_match,friction,aperture\ndisk,area,0.5,4\n");
+    fclose(f);
+    assert_int_equal(sf_study_fit_table(path, NULL, &csv, &series, msg, sizeof msg), SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "mass_rate_dimensionless"));
+    remove_dir(dir);
+}
+
 int main(void)
 {
+    gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_failure_skip_and_table),
         cmocka_unit_test(test_lock),
@@ -512,6 +561,7 @@ int main(void)
         cmocka_unit_test(test_slurm_script),
         cmocka_unit_test(test_packing_reuse_exact),
         cmocka_unit_test(test_hold_and_aperture),
+        cmocka_unit_test(test_fit_table),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
