@@ -828,9 +828,31 @@ static int fields_fig(int item, const paper_data *d, const char *out,
         for (int s = 0; s < 2; s++)
             if (pair[s])
                 gs[ng++] = pair[s];
-        sf_field_range(gs, ng, diverging[k], &lo, &hi);
-        if (kinds[k] == SF_FIELD_PHI)
-            lo = 0;
+        /* The colour range of the cells shown (the lowest 40 d), so the dilated zone above
+         * the outlet stands out rather than the empty top of the silo. */
+        double ymax_shown = fmin(2.0 * width, 40.0);
+        lo = HUGE_VAL;
+        hi = -HUGE_VAL;
+        for (int gi = 0; gi < ng; gi++)
+            for (int jy = 0; jy < gs[gi]->ny; jy++) {
+                if (gs[gi]->y0 + jy * gs[gi]->cell > ymax_shown)
+                    break;
+                for (int ix = 0; ix < gs[gi]->nx; ix++) {
+                    double v = gs[gi]->values[(long)jy * gs[gi]->nx + ix];
+                    if (isfinite(v)) {
+                        lo = fmin(lo, v);
+                        hi = fmax(hi, v);
+                    }
+                }
+            }
+        if (!(hi > lo))
+            sf_field_range(gs, ng, diverging[k], &lo, &hi);
+        else if (diverging[k]) {
+            hi = fmax(fabs(lo), fabs(hi));
+            lo = -hi;
+        } else if (kinds[k] != SF_FIELD_PHI) {
+            lo = 0; /* energies: from rest */
+        }
         for (int i = first; i < np; i++) {
             j.panels[i].vmin = lo;
             j.panels[i].vmax = hi;
@@ -841,7 +863,7 @@ static int fields_fig(int item, const paper_data *d, const char *out,
     j.page.cols = np;
     j.page.rows = 1;
     j.page.width = np * 430;
-    j.page.height = np > 2 ? 720 : 1000;
+    j.page.height = np > 2 ? 720 : 760;
     j.page.text_scale = np > 2 ? 0.7 : 0.9;
     j.page.title = item == 4   ? "Packing fraction, same area, μ = 0.5"
                    : item == 5 ? "Mean velocity, same area, μ = 0.5"
