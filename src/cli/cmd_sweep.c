@@ -295,8 +295,13 @@ int sf_cmd_sweep(int argc, char **argv)
         so.tasks = tasks > 0 ? tasks : (total + 9) / 10;
         if (so.tasks > 1000 && tasks == 0)
             so.tasks = 1000;
-        if (so.tasks > total)
-            so.tasks = total;
+        /* Tasks get whole packing groups: more tasks than groups would idle. */
+        long groups = 0;
+        for (int i = 0; i < total; i++)
+            if (sf_study_group_of(st, i) + 1 > groups)
+                groups = sf_study_group_of(st, i) + 1;
+        if (so.tasks > groups)
+            so.tasks = (int)groups;
         if (so.tasks < 1)
             so.tasks = 1;
         so.cpus_per_task = jobs > 0 ? jobs : 1;
