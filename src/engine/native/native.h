@@ -94,7 +94,7 @@ typedef struct nv_world {
     uint64_t *user;
     sf_vec2 *half_extents, *p1, *p2;
     int *vert_off, *vert_count; /* into the vertex pool (polygons and boxes) */
-    nv_state *state;
+    nv_state *state;    /* n bodies, then during a solve the sink (n) and zero (n + 1) slots */
     /* per step scratch per body */
     double *cos_a, *sin_a;
     double *margin;     /* speculative reach of a body this step, m */
@@ -103,7 +103,6 @@ typedef struct nv_world {
     /* vertex pool: local vertices about the centroid, and world vertices and normals */
     int nverts, cap_verts;
     sf_vec2 *local, *world_v, *world_n;
-    int world_valid; /* world_v of static bodies are computed once when added */
 
     /* contacts of the last step, and the previous step's during collide */
     int ncontacts, cap_contacts;
