@@ -384,12 +384,13 @@ static void headroom(sf_plot_panel *p, int np, bool shared)
 static int fig2(const paper_data *d, const char *out, const sf_paper_draw_options *o,
                 sf_paper_item_info *info, used_rows *u, char *msg, size_t len)
 {
-    static curve c[5];
+    curve *c = calloc(5, sizeof *c);
+    if (!c)
+        return SF_ERR_NOMEM;
     sf_plot_series s[5];
     int ns = 0;
     for (int i = 0; i < 5; i++) {
         curve *cv = &c[i];
-        memset(cv, 0, sizeof *cv);
         snprintf(cv->label, sizeof cv->label, "%s", paper_shape_label(shapes[i]));
         cv->style = i;
         gather(d, shapes[i], "area", 0.5, RATE_MASS, cv, u);
@@ -401,11 +402,12 @@ static int fig2(const paper_data *d, const char *out, const sf_paper_draw_option
             s[ns++] = to_series(cv, true);
     }
     if (ns == 0) {
+        free(c);
         set_msg(msg, len, "fig2: no flowing condition with size_match = area, friction = 0.5 in "
                           "the study folders");
         return SF_ERR_INVALID;
     }
-    static char note[200];
+    char note[200];
     panel_note(c, 5, note, sizeof note);
     sf_plot_panel p = empty_panel(NULL, DLABEL, QLABEL);
     p.series = s;
@@ -413,7 +415,9 @@ static int fig2(const paper_data *d, const char *out, const sf_paper_draw_option
     p.note = note;
     headroom(&p, 1, false);
     curves_job j = {{SF_PLOT_PNG, 1000, 750, 1, 1, "Same area (mass), μ = 0.5", 0}, &p, 1};
-    return write_formats(out, "fig2", o, draw_curves_page, &j, info, msg, len);
+    int rc = write_formats(out, "fig2", o, draw_curves_page, &j, info, msg, len);
+    free(c);
+    return rc;
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -425,10 +429,18 @@ static int cmp_double(const void *a, const void *b)
 static int fig3(const paper_data *d, const char *out, const sf_paper_draw_options *o,
                 sf_paper_item_info *info, used_rows *u, char *msg, size_t len)
 {
-    static curve c[5][MAX_SERIES];
-    sf_plot_series s[5][MAX_SERIES];
+    typedef struct fig3_work {
+        curve c[5][MAX_SERIES];
+        sf_plot_series s[5][MAX_SERIES];
+        char titles[5][64], notes[5][200];
+    } fig3_work;
+    fig3_work *w = calloc(1, sizeof *w);
+    if (!w)
+        return SF_ERR_NOMEM;
+    curve (*c)[MAX_SERIES] = w->c;
+    sf_plot_series (*s)[MAX_SERIES] = w->s;
+    char (*titles)[64] = w->titles, (*notes)[200] = w->notes;
     sf_plot_panel p[5];
-    static char titles[5][64], notes[5][200];
     double mu[MAX_SERIES];
     int nm = 0;
     /* Every friction of the same-area conditions, so each keeps its style across panels. */
@@ -444,6 +456,7 @@ static int fig3(const paper_data *d, const char *out, const sf_paper_draw_option
             mu[nm++] = row->friction;
     }
     if (nm == 0) {
+        free(w);
         set_msg(msg, len, "fig3: no same-area condition in the study folders");
         return SF_ERR_INVALID;
     }
@@ -453,7 +466,6 @@ static int fig3(const paper_data *d, const char *out, const sf_paper_draw_option
         int ns = 0;
         for (int k = 0; k < nm; k++) {
             curve *cv = &c[i][k];
-            memset(cv, 0, sizeof *cv);
             snprintf(cv->label, sizeof cv->label, "μ = %g", mu[k]);
             cv->style = k;
             gather(d, shapes[i], "area", mu[k], RATE_MASS, cv, u);
@@ -478,6 +490,7 @@ static int fig3(const paper_data *d, const char *out, const sf_paper_draw_option
         p[i].note = notes[i];
     }
     if (any == 0) {
+        free(w);
         set_msg(msg, len, "fig3: every same-area run clogged");
         return SF_ERR_INVALID;
     }
@@ -486,7 +499,9 @@ static int fig3(const paper_data *d, const char *out, const sf_paper_draw_option
     curves_job j = {{SF_PLOT_PNG, 1650, 1050, 3, 2, "Same area (mass): friction coefficient μ",
                      0.6},
                     p, 5};
-    return write_formats(out, "fig3", o, draw_curves_page, &j, info, msg, len);
+    int rc = write_formats(out, "fig3", o, draw_curves_page, &j, info, msg, len);
+    free(w);
+    return rc;
 }
 
 static const char *const match_words[4][2] = {{"circumradius", "same circumradius"},
@@ -497,12 +512,13 @@ static const char *const match_words[4][2] = {{"circumradius", "same circumradiu
 static int fig7(const paper_data *d, const char *out, const sf_paper_draw_options *o,
                 sf_paper_item_info *info, used_rows *u, char *msg, size_t len)
 {
-    static curve c[5];
+    curve *c = calloc(5, sizeof *c);
+    if (!c)
+        return SF_ERR_NOMEM;
     sf_plot_series s[5];
     int ns = 0;
     for (int i = 0; i < 5; i++) {
         curve *cv = &c[i];
-        memset(cv, 0, sizeof *cv);
         const char *shape = i == 0 ? "disk" : "triangle";
         const char *match = i == 0 ? "area" : match_words[i - 1][0];
         if (i == 0)
@@ -519,10 +535,11 @@ static int fig7(const paper_data *d, const char *out, const sf_paper_draw_option
             s[ns++] = to_series(cv, true);
     }
     if (ns == 0) {
+        free(c);
         set_msg(msg, len, "fig7: no flowing disk or triangle condition at friction 0.5");
         return SF_ERR_INVALID;
     }
-    static char note[300];
+    char note[300];
     panel_note(c, 5, note, sizeof note);
     sf_plot_panel p = empty_panel(NULL, DLABEL, QLABEL);
     p.series = s;
@@ -531,16 +548,24 @@ static int fig7(const paper_data *d, const char *out, const sf_paper_draw_option
     headroom(&p, 1, false);
     curves_job j = {{SF_PLOT_PNG, 1000, 750, 1, 1, "Disks and triangles of four sizes, μ = 0.5", 0},
                     &p, 1};
-    return write_formats(out, "fig7", o, draw_curves_page, &j, info, msg, len);
+    int rc = write_formats(out, "fig7", o, draw_curves_page, &j, info, msg, len);
+    free(c);
+    return rc;
 }
 
 static int fig8(const paper_data *d, const char *out, const sf_paper_draw_options *o,
                 sf_paper_item_info *info, used_rows *u, char *msg, size_t len)
 {
-    static curve c[2][5];
+    curve (*c)[5] = calloc(2, sizeof *c);
+    curve *tmp = calloc(1, sizeof *tmp);
+    if (!c || !tmp) {
+        free(c);
+        free(tmp);
+        return SF_ERR_NOMEM;
+    }
     sf_plot_series s[2][5];
     sf_plot_panel p[2];
-    static char notes[2][200];
+    char notes[2][200];
     const char *matches[2] = {"circumradius", "perimeter"};
     const char *titles[2] = {"(a) same circumradius", "(b) same perimeter"};
     int total = 0;
@@ -548,15 +573,13 @@ static int fig8(const paper_data *d, const char *out, const sf_paper_draw_option
         int ns = 0;
         for (int i = 0; i < 5; i++) {
             curve *cv = &c[k][i];
-            memset(cv, 0, sizeof *cv);
             snprintf(cv->label, sizeof cv->label, "%s", paper_shape_label(shapes[i]));
             cv->style = i;
             gather(d, shapes[i], matches[k], 0.5, RATE_PARTICLE, cv, u);
             if (cv->rows == 0 || cv->n == 0 || cv->clogged_rows > 0) {
-                static curve tmp;
-                tmp = *cv;
-                snprintf(tmp.label, sizeof tmp.label, "%.40s by %s", cv->label, matches[k]);
-                note_curve(&tmp, NULL, info->notes, sizeof info->notes);
+                *tmp = *cv;
+                snprintf(tmp->label, sizeof tmp->label, "%.40s by %s", cv->label, matches[k]);
+                note_curve(tmp, NULL, info->notes, sizeof info->notes);
             }
             if (cv->n > 0)
                 s[k][ns++] = to_series(cv, true);
@@ -568,14 +591,18 @@ static int fig8(const paper_data *d, const char *out, const sf_paper_draw_option
         p[k].note = notes[k];
         total += ns;
     }
+    free(tmp);
     if (total == 0) {
+        free(c);
         set_msg(msg, len, "fig8: no flowing circumradius or perimeter condition at friction 0.5");
         return SF_ERR_INVALID;
     }
     shared_x(p, 2);
     headroom(p, 2, true);
     curves_job j = {{SF_PLOT_PNG, 1600, 700, 2, 1, "Particle flow rate, μ = 0.5", 0}, p, 2};
-    return write_formats(out, "fig8", o, draw_curves_page, &j, info, msg, len);
+    int rc = write_formats(out, "fig8", o, draw_curves_page, &j, info, msg, len);
+    free(c);
+    return rc;
 }
 
 /* ---- Table I ---------------------------------------------------------------------------------- */
@@ -773,7 +800,7 @@ static int fields_fig(int item, const paper_data *d, const char *out,
     }
     fields_job j;
     memset(&j, 0, sizeof j);
-    static char titles[4][96];
+    char titles[4][96];
     const char *letters = "abcd";
     int np = 0;
     double width = 20;
