@@ -70,43 +70,43 @@ const char *sf_grain_kind_name(int sides);
  */
 typedef struct sf_silo_def {
     /* geometry, in units of d */
-    double d;            /**< [silo.d] reference disk diameter, m (1) */
-    double width;        /**< [silo.width] inner width, d (20) */
-    double height;       /**< [silo.height] height of the column the grains are placed in, d
-                              (200); the walls rise 2 d above it */
-    double aperture;     /**< [silo.aperture] outlet width D, centred in the base, d (10) */
+    double d;        /**< [silo.d] reference disk diameter, m (1) */
+    double width;    /**< [silo.width] inner width, d (20) */
+    double height;   /**< [silo.height] height of the column the grains are placed in, d
+                          (200); the walls rise 2 d above it */
+    double aperture; /**< [silo.aperture] outlet width D, centred in the base, d (10) */
     /* grains */
-    int grain_count;     /**< [grains.count] (2000) */
-    int sides;           /**< [grains.shape, grains.sides] 0 = disk, else a regular polygon
-                              with this many sides (3..64; at most 8 on box2d) (0) */
+    int grain_count;          /**< [grains.count] (2000) */
+    int sides;                /**< [grains.shape, grains.sides] 0 = disk, else a regular polygon
+                                   with this many sides (3..64; at most 8 on box2d) (0) */
     sf_size_match size_match; /**< [grains.size_match] (area) */
-    double density;      /**< [grains.density] kg/m^2 (0.01) */
-    double friction;     /**< [grains.friction] grain-grain Coulomb coefficient (0.5) */
-    double restitution;  /**< [grains.restitution] (0.01) */
-    double wall_friction;    /**< [walls.friction] walls, base and gate (0.5) */
-    double wall_restitution; /**< [walls.restitution] (0.01) */
+    double density;           /**< [grains.density] kg/m^2 (0.01) */
+    double friction;          /**< [grains.friction] grain-grain Coulomb coefficient (0.5) */
+    double restitution;       /**< [grains.restitution] (0.01) */
+    double wall_friction;     /**< [walls.friction] walls, base and gate (0.5) */
+    double wall_restitution;  /**< [walls.restitution] (0.01) */
     /* engine */
     sf_engine_kind engine; /**< [engine.name] (native) */
     sf_world_def world;    /**< [engine.*] engine parameters (sf_default_world_def()) */
     double dt;             /**< [engine.dt] time step, s; 0 means 0.025 sqrt(d/g) (0) */
     /* protocol */
-    uint64_t seed;           /**< [run.seed] placement and orientations (1) */
-    double settle_ke;        /**< [protocol.settle_ke] settled when the mean kinetic energy per
-                                  grain (translation + rotation), in units of m g d with m one
-                                  grain's mass, stays below this (1e-3) ... */
-    double settle_hold;      /**< [protocol.settle_hold] ... for this long, s (1) */
-    double settle_min_time;  /**< [protocol.settle_min_time] never open before this, s (1) */
-    double settle_max_time;  /**< [protocol.settle_max_time] open anyway at this time, s
-                                  (reported by sf_silo_settle_forced) (100) */
-    double clog_timeout;     /**< [protocol.clog_timeout] clogged when nothing has left for
-                                  this long, s (5) */
-    double max_time;         /**< [protocol.max_time] discharge time limit after opening, s
-                                  (1000) */
-    double stop_fraction;    /**< [protocol.stop_fraction] completed when this fraction of
-                                  the grains has left, in (0, 1] (0.9) */
-    double removal_depth;    /**< [protocol.removal_depth] grains are removed when their centre
-                                  is this far below the base, d; more than the base thickness
-                                  (1 d) plus a grain's circumradius (5) */
+    uint64_t seed;          /**< [run.seed] placement and orientations (1) */
+    double settle_ke;       /**< [protocol.settle_ke] settled when the mean kinetic energy per
+                                 grain (translation + rotation), in units of m g d with m one
+                                 grain's mass, stays below this (1e-3) ... */
+    double settle_hold;     /**< [protocol.settle_hold] ... for this long, s (1) */
+    double settle_min_time; /**< [protocol.settle_min_time] never open before this, s (1) */
+    double settle_max_time; /**< [protocol.settle_max_time] open anyway at this time, s
+                                 (reported by sf_silo_settle_forced) (100) */
+    double clog_timeout;    /**< [protocol.clog_timeout] clogged when nothing has left for
+                                 this long, s (5) */
+    double max_time;        /**< [protocol.max_time] discharge time limit after opening, s
+                                 (1000) */
+    double stop_fraction;   /**< [protocol.stop_fraction] completed when this fraction of
+                                 the grains has left, in (0, 1] (0.9) */
+    double removal_depth;   /**< [protocol.removal_depth] grains are removed when their centre
+                                 is this far below the base, d; more than the base thickness
+                                 (1 d) plus a grain's circumradius (5) */
 } sf_silo_def;
 
 /** The paper's setup (the defaults in brackets above); docs/model.md gives the reasons. */
@@ -129,9 +129,9 @@ typedef enum sf_phase {
 
 typedef enum sf_end_reason {
     SF_END_NONE = 0,
-    SF_END_COMPLETED = 1,  /**< stop_fraction of the grains left */
-    SF_END_CLOGGED = 2,    /**< nothing left for clog_timeout */
-    SF_END_TIME_LIMIT = 3  /**< max_time reached while still flowing */
+    SF_END_COMPLETED = 1, /**< stop_fraction of the grains left */
+    SF_END_CLOGGED = 2,   /**< nothing left for clog_timeout */
+    SF_END_TIME_LIMIT = 3 /**< max_time reached while still flowing */
 } sf_end_reason;
 
 /** "settle", "discharge", "done". */
@@ -140,12 +140,12 @@ const char *sf_end_reason_name(sf_end_reason r); /* "completed", "clogged", "tim
 
 /** One discharged grain, recorded when its centre crossed the base line inside the outlet. */
 typedef struct sf_exit_event {
-    int grain;          /**< grain index 0..grain_count-1 */
-    double t;           /**< time since opening, s, interpolated to the crossing */
-    double x;           /**< crossing abscissa from the outlet centre, m */
-    double vx, vy;      /**< m/s */
-    double omega;       /**< rad/s */
-    double mass;        /**< kg */
+    int grain;     /**< grain index 0..grain_count-1 */
+    double t;      /**< time since opening, s, interpolated to the crossing */
+    double x;      /**< crossing abscissa from the outlet centre, m */
+    double vx, vy; /**< m/s */
+    double omega;  /**< rad/s */
+    double mass;   /**< kg */
 } sf_exit_event;
 
 typedef struct sf_silo sf_silo;
@@ -220,8 +220,8 @@ int sf_silo_grains_in_world(const sf_silo *silo);
 sf_body_id sf_silo_grain_body(const sf_silo *silo, int grain);
 sf_phase sf_silo_phase(const sf_silo *silo);
 sf_end_reason sf_silo_end_reason(const sf_silo *silo);
-double sf_silo_time(const sf_silo *silo);           /**< since the start, s */
-double sf_silo_open_time(const sf_silo *silo);      /**< when the outlet opened, s (-1 before) */
+double sf_silo_time(const sf_silo *silo);      /**< since the start, s */
+double sf_silo_open_time(const sf_silo *silo); /**< when the outlet opened, s (-1 before) */
 long sf_silo_steps(const sf_silo *silo);
 long sf_silo_settle_steps(const sf_silo *silo);
 double sf_silo_kinetic_energy(const sf_silo *silo); /**< of all grains in the world, J */

@@ -11,15 +11,15 @@
 #include "place.h"
 
 typedef enum grain_state {
-    GRAIN_IN = 0,      /* inside the silo (or falling through the outlet, not yet counted) */
-    GRAIN_EXITED = 1,  /* counted as discharged; never counted again */
-    GRAIN_ESCAPED = 2  /* left through a wall, the base or the closed gate */
+    GRAIN_IN = 0,     /* inside the silo (or falling through the outlet, not yet counted) */
+    GRAIN_EXITED = 1, /* counted as discharged; never counted again */
+    GRAIN_ESCAPED = 2 /* left through a wall, the base or the closed gate */
 } grain_state;
 
 typedef struct grain {
-    sf_body_id id;     /* -1 once removed from the world */
+    sf_body_id id; /* -1 once removed from the world */
     unsigned char state;
-    sf_vec2 p, v;      /* centre and velocity after the previous step */
+    sf_vec2 p, v; /* centre and velocity after the previous step */
     double omega;
 } grain;
 
@@ -30,10 +30,10 @@ struct sf_silo {
     double x_left, x_right, half_width; /* outlet edges and inner wall abscissa, m */
     sf_world *world;
     sf_body_id gate;
-    bool hold_open;    /* settled: wait for the caller before opening (sf_silo_hold_open) */
-    bool held;         /* the settling criterion held and the opening waits */
+    bool hold_open; /* settled: wait for the caller before opening (sf_silo_hold_open) */
+    bool held;      /* the settling criterion held and the opening waits */
     grain *grains;
-    int in_world;      /* grains still in the world */
+    int in_world; /* grains still in the world */
     sf_phase phase;
     sf_end_reason end;
     long steps, settle_steps;
@@ -66,9 +66,12 @@ static void put_msg(char *msg, size_t len, const char *text)
 const char *sf_phase_name(sf_phase p)
 {
     switch (p) {
-    case SF_PHASE_SETTLE: return "settle";
-    case SF_PHASE_DISCHARGE: return "discharge";
-    case SF_PHASE_DONE: return "done";
+    case SF_PHASE_SETTLE:
+        return "settle";
+    case SF_PHASE_DISCHARGE:
+        return "discharge";
+    case SF_PHASE_DONE:
+        return "done";
     }
     return "unknown";
 }
@@ -76,10 +79,14 @@ const char *sf_phase_name(sf_phase p)
 const char *sf_end_reason_name(sf_end_reason r)
 {
     switch (r) {
-    case SF_END_NONE: return "none";
-    case SF_END_COMPLETED: return "completed";
-    case SF_END_CLOGGED: return "clogged";
-    case SF_END_TIME_LIMIT: return "time_limit";
+    case SF_END_NONE:
+        return "none";
+    case SF_END_COMPLETED:
+        return "completed";
+    case SF_END_CLOGGED:
+        return "clogged";
+    case SF_END_TIME_LIMIT:
+        return "time_limit";
     }
     return "unknown";
 }
@@ -106,7 +113,8 @@ static double polygon_skin(const sf_silo_def *def)
 static int build(sf_silo *s, char *msg, size_t len)
 {
     const sf_silo_def *def = &s->def;
-    const double d = def->d, hw = 0.5 * def->width * d, top = (def->height + SF_SILO_WALL_MARGIN) * d;
+    const double d = def->d, hw = 0.5 * def->width * d,
+                 top = (def->height + SF_SILO_WALL_MARGIN) * d;
     const double tb = SF_SILO_BASE_THICKNESS * d, tw = SF_SILO_WALL_THICKNESS * d;
     char buf[400];
     int rc = sf_world_create(def->engine, &def->world, &s->world, buf, sizeof buf);
@@ -426,8 +434,14 @@ int sf_silo_step(sf_silo *s)
     return SF_OK;
 }
 
-void sf_silo_hold_open(sf_silo *s, bool hold) { s->hold_open = hold; }
-bool sf_silo_held(const sf_silo *s) { return s->held; }
+void sf_silo_hold_open(sf_silo *s, bool hold)
+{
+    s->hold_open = hold;
+}
+bool sf_silo_held(const sf_silo *s)
+{
+    return s->held;
+}
 
 int sf_silo_set_aperture(sf_silo *s, double aperture)
 {
@@ -455,8 +469,8 @@ int sf_silo_set_grain_state(sf_silo *s, int grain_index, sf_vec2 position, doubl
     grain *gr = &s->grains[grain_index];
     if (gr->id < 0)
         return set_error(s, SF_ERR_NOT_FOUND, "grain %d has been removed", grain_index);
-    const int rc = sf_world_set_body_state(s->world, gr->id, position, angle, velocity,
-                                           angular_velocity);
+    const int rc =
+        sf_world_set_body_state(s->world, gr->id, position, angle, velocity, angular_velocity);
     if (rc != SF_OK)
         return set_error(s, rc, "setting grain %d: %s", grain_index, sf_world_error(s->world));
     /* The move is not a motion across the base line: start the crossing test from here. */
@@ -466,25 +480,82 @@ int sf_silo_set_grain_state(sf_silo *s, int grain_index, sf_vec2 position, doubl
     return SF_OK;
 }
 
-const sf_silo_def *sf_silo_get_def(const sf_silo *s) { return &s->def; }
-const sf_grain_geometry *sf_silo_grain(const sf_silo *s) { return &s->geom; }
-double sf_silo_grain_mass(const sf_silo *s) { return s->mass; }
-double sf_silo_dt(const sf_silo *s) { return s->dt; }
-sf_phase sf_silo_phase(const sf_silo *s) { return s->phase; }
-sf_end_reason sf_silo_end_reason(const sf_silo *s) { return s->end; }
-double sf_silo_time(const sf_silo *s) { return s->time; }
-double sf_silo_open_time(const sf_silo *s) { return s->open_time; }
-bool sf_silo_settle_forced(const sf_silo *s) { return s->settle_forced; }
-long sf_silo_steps(const sf_silo *s) { return s->steps; }
-long sf_silo_settle_steps(const sf_silo *s) { return s->settle_steps; }
-double sf_silo_kinetic_energy(const sf_silo *s) { return s->ke; }
-int sf_silo_exit_count(const sf_silo *s) { return s->exit_count; }
-int sf_silo_target_exits(const sf_silo *s) { return s->target; }
-const sf_exit_event *sf_silo_exits(const sf_silo *s) { return s->exits; }
-int sf_silo_escaped_count(const sf_silo *s) { return s->escaped_count; }
-int sf_silo_grains_in_world(const sf_silo *s) { return s->in_world; }
-const sf_world *sf_silo_world(const sf_silo *s) { return s->world; }
-const char *sf_silo_error(const sf_silo *s) { return s->error; }
+const sf_silo_def *sf_silo_get_def(const sf_silo *s)
+{
+    return &s->def;
+}
+const sf_grain_geometry *sf_silo_grain(const sf_silo *s)
+{
+    return &s->geom;
+}
+double sf_silo_grain_mass(const sf_silo *s)
+{
+    return s->mass;
+}
+double sf_silo_dt(const sf_silo *s)
+{
+    return s->dt;
+}
+sf_phase sf_silo_phase(const sf_silo *s)
+{
+    return s->phase;
+}
+sf_end_reason sf_silo_end_reason(const sf_silo *s)
+{
+    return s->end;
+}
+double sf_silo_time(const sf_silo *s)
+{
+    return s->time;
+}
+double sf_silo_open_time(const sf_silo *s)
+{
+    return s->open_time;
+}
+bool sf_silo_settle_forced(const sf_silo *s)
+{
+    return s->settle_forced;
+}
+long sf_silo_steps(const sf_silo *s)
+{
+    return s->steps;
+}
+long sf_silo_settle_steps(const sf_silo *s)
+{
+    return s->settle_steps;
+}
+double sf_silo_kinetic_energy(const sf_silo *s)
+{
+    return s->ke;
+}
+int sf_silo_exit_count(const sf_silo *s)
+{
+    return s->exit_count;
+}
+int sf_silo_target_exits(const sf_silo *s)
+{
+    return s->target;
+}
+const sf_exit_event *sf_silo_exits(const sf_silo *s)
+{
+    return s->exits;
+}
+int sf_silo_escaped_count(const sf_silo *s)
+{
+    return s->escaped_count;
+}
+int sf_silo_grains_in_world(const sf_silo *s)
+{
+    return s->in_world;
+}
+const sf_world *sf_silo_world(const sf_silo *s)
+{
+    return s->world;
+}
+const char *sf_silo_error(const sf_silo *s)
+{
+    return s->error;
+}
 
 sf_body_id sf_silo_grain_body(const sf_silo *s, int grain_index)
 {

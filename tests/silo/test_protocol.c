@@ -107,12 +107,11 @@ static void test_exit_counted_once(void **state)
         assert_int_equal(sf_silo_open(s), SF_OK);
         assert_int_equal(sf_silo_phase(s), SF_PHASE_DISCHARGE);
         /* grain 1 rests on the base beside the outlet; grain 0 falls through the outlet */
-        assert_int_equal(sf_silo_set_grain_state(s, 1, (sf_vec2){-4.3, 0.5}, 0.0,
-                                                 (sf_vec2){0, 0}, 0.0),
-                         SF_OK);
-        assert_int_equal(sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, 0.8}, 0.0,
-                                                 (sf_vec2){0, -2.0}, 0.0),
-                         SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 1, (sf_vec2){-4.3, 0.5}, 0.0, (sf_vec2){0, 0}, 0.0), SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, 0.8}, 0.0, (sf_vec2){0, -2.0}, 0.0),
+            SF_OK);
         const double dt = sf_silo_dt(s);
         int steps = 0;
         while (sf_silo_exit_count(s) == 0 && steps < 200) {
@@ -129,16 +128,16 @@ static void test_exit_counted_once(void **state)
         assert_true(fabs(ev.mass / (0.01 * M_PI / 4.0) - 1.0) < 1e-6);
 
         /* below the base it drifts sideways, out from under the outlet: still one exit */
-        assert_int_equal(sf_silo_set_grain_state(s, 0, (sf_vec2){3.5, -1.6}, 0.0,
-                                                 (sf_vec2){4.0, 0.0}, 0.0),
-                         SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 0, (sf_vec2){3.5, -1.6}, 0.0, (sf_vec2){4.0, 0.0}, 0.0),
+            SF_OK);
         for (int k = 0; k < 20; ++k)
             step_ok(s);
         assert_int_equal(sf_silo_exit_count(s), 1);
         /* back above the outlet and through it again: still one exit */
-        assert_int_equal(sf_silo_set_grain_state(s, 0, (sf_vec2){0.5, 0.8}, 0.0,
-                                                 (sf_vec2){0, -2.0}, 0.0),
-                         SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 0, (sf_vec2){0.5, 0.8}, 0.0, (sf_vec2){0, -2.0}, 0.0),
+            SF_OK);
         for (int k = 0; k < 400 && sf_silo_grain_body(s, 0) >= 0; ++k)
             step_ok(s);
         assert_int_equal(sf_silo_grain_body(s, 0), -1); /* removed below removal_depth */
@@ -149,9 +148,8 @@ static void test_exit_counted_once(void **state)
                          SF_ERR_NOT_FOUND);
 
         /* grain 1 thrown out through the right wall: an escape, not an exit */
-        assert_int_equal(sf_silo_set_grain_state(s, 1, (sf_vec2){8.0, 3.0}, 0.0,
-                                                 (sf_vec2){0, 0}, 0.0),
-                         SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 1, (sf_vec2){8.0, 3.0}, 0.0, (sf_vec2){0, 0}, 0.0), SF_OK);
         step_ok(s);
         assert_int_equal(sf_silo_escaped_count(s), 1);
         assert_int_equal(sf_silo_exit_count(s), 1);
@@ -174,12 +172,10 @@ static void test_a_move_is_not_a_crossing(void **state)
         def.aperture = 4.0;
         sf_silo *s = make(&def);
         /* moved from above the closed gate to below it: sf_silo_set_grain_state is not motion */
-        assert_int_equal(sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, 0.01}, 0.0,
-                                                 (sf_vec2){0, 0}, 0.0),
-                         SF_OK);
-        assert_int_equal(sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, -3.0}, 0.0,
-                                                 (sf_vec2){0, 0}, 0.0),
-                         SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, 0.01}, 0.0, (sf_vec2){0, 0}, 0.0), SF_OK);
+        assert_int_equal(
+            sf_silo_set_grain_state(s, 0, (sf_vec2){0.0, -3.0}, 0.0, (sf_vec2){0, 0}, 0.0), SF_OK);
         step_ok(s);
         /* a teleport is not a crossing: nothing counted either way */
         assert_int_equal(sf_silo_escaped_count(s), 0);
@@ -271,8 +267,7 @@ static void test_small_discharge(void **state)
         assert_memory_equal(sf_silo_exits(b), ev, (size_t)n * sizeof *ev);
         assert_memory_equal(sf_silo_exits(c), ev, (size_t)n * sizeof *ev);
         assert_int_equal(sf_silo_steps(b), sf_silo_steps(a));
-        assert_true(sf_world_state_hash(sf_silo_world(b)) ==
-                    sf_world_state_hash(sf_silo_world(a)));
+        assert_true(sf_world_state_hash(sf_silo_world(b)) == sf_world_state_hash(sf_silo_world(a)));
         sf_silo_destroy(a);
         sf_silo_destroy(b);
         sf_silo_destroy(c);
