@@ -20,7 +20,7 @@ count = 400
 [output]
 snapshots = false
 [sweep]
-realizations = 4
+realizations = 6
 INI
 now() { date +%s.%N; }
 median() { sort -g | awk '{a[NR]=$1} END {print (NR%2) ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2}'; }
