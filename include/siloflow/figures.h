@@ -94,6 +94,8 @@ typedef struct sf_plot_series {
     bool has_fit;
     double fit_scale, fit_shift, fit_exponent;
     double fit_x0, fit_x1;
+    int marker;           /**< 0: the marker of `style`; k > 0: the marker of style k - 1 (so
+                               curves can share a marker and differ by colour) */
 } sf_plot_series;
 
 /** One panel of curves. Axis limits that are NaN are chosen from the data. */

@@ -34,6 +34,11 @@ static const char *style_glyph(int style)
     return glyphs[s % GLYPH_COUNT];
 }
 
+static const char *series_glyph(const sf_plot_series *se)
+{
+    return style_glyph(se->marker > 0 ? se->marker - 1 : se->style);
+}
+
 static int fit_points(const sf_plot_series *s, int k, double *x, double *y)
 {
     double a = s->fit_x0, b = s->fit_x1;
@@ -214,7 +219,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         }
         plschr(0.0, 1.1 * ts);
         if (m > 0)
-            plstring(m, xs, ys, style_glyph(se->style));
+            plstring(m, xs, ys, series_glyph(se));
         plschr(0.0, ts);
         free(xs);
         free(ys);
@@ -265,7 +270,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             ss[j] = 1.1 * ts;
             snum[j] = 1;
             text[j] = se->label;
-            sym[j] = style_glyph(se->style);
+            sym[j] = series_glyph(se);
             j++;
         }
         PLFLT lwid, lhei;

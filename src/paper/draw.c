@@ -531,8 +531,12 @@ static int fig7(const paper_data *d, const char *out, const sf_paper_draw_option
         if (cv->n > 0)
             fit_curve(cv, why, sizeof why);
         note_curve(cv, why, info->notes, sizeof info->notes);
-        if (cv->n > 0)
-            s[ns++] = to_series(cv, true);
+        if (cv->n > 0) {
+            s[ns] = to_series(cv, true);
+            /* Every triangle curve keeps the triangle marker; colours tell the sizes apart. */
+            s[ns].marker = i == 0 ? 1 : 2;
+            ns++;
+        }
     }
     if (ns == 0) {
         free(c);

@@ -236,7 +236,7 @@ static void curves_reject_bad_pages(void **state)
 {
     (void)state;
     double x[1] = {1}, y[1] = {1};
-    sf_plot_series s = {"a", 1, x, y, NULL, 0, false, false, 0, 0, 0, 0, 0};
+    sf_plot_series s = {"a", 1, x, y, NULL, 0, false, false, 0, 0, 0, 0, 0, 0};
     sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL};
     char msg[256] = "";
     sf_page page = {SF_PLOT_PNG, 50, 600, 1, 1, NULL, 0};
