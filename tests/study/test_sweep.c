@@ -317,7 +317,14 @@ static void test_kill_and_resume(void **state)
     int ws;
     assert_int_equal(waitpid(pid, &ws, 0), pid);
     assert_true(WIFSIGNALED(ws));
-    /* Reap nothing else: the workers were children of the killed sweep. */
+    /* Reap nothing else: the workers were children of the killed sweep. They die with it, but
+     * their run locks are only released once the kernel has torn them down, which can come
+     * after waitpid returns for their parent: wait (bounded) until the group is gone, or a
+     * resumed sweep would rightly leave a still-locked run to its dying owner. */
+    for (int tries = 0; tries < 500 && kill(-pid, 0) == 0; tries++) {
+        struct timespec ts = {0, 10 * 1000 * 1000};
+        nanosleep(&ts, NULL);
+    }
     assert_true(complete < sf_study_run_count(st));
 
     sf_sweep_progress p;
@@ -326,6 +333,7 @@ static void test_kill_and_resume(void **state)
     o.run_user = &fast;
     assert_int_equal(sf_sweep(st, killed, &o, &p, msg, sizeof msg), SF_OK);
     assert_true(p.skipped >= 4);
+    assert_int_equal(p.busy, 0);
     assert_int_equal(p.skipped + p.ran, p.total);
     assert_int_equal(sf_sweep(st, whole, &o, &p, msg, sizeof msg), SF_OK);
     assert_int_equal(p.ran, p.total);
