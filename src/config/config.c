@@ -10,6 +10,7 @@
 #include "siloflow/fields.h"
 #include "siloflow/profiles.h"
 #include "config_load.h"
+#include "siloflow/text.h"
 
 static const int shape_sides[] = {0, 3, 4, 5, 6, -1};
 static const char *const shape_label[] = {"disk",    "triangle", "square",
@@ -374,51 +375,15 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
 
 /* ---- printing ---------------------------------------------------------------------------- */
 
-typedef struct strbuf {
-    char *s;
-    size_t used, cap;
-    bool failed;
-} strbuf;
-
-static void sb_add(strbuf *b, const char *fmt, ...)
-{
-    if (b->failed)
-        return;
-    for (;;) {
-        va_list ap;
-        va_start(ap, fmt);
-        int n = vsnprintf(b->s ? b->s + b->used : NULL, b->s ? b->cap - b->used : 0, fmt, ap);
-        va_end(ap);
-        if (n < 0) {
-            b->failed = true;
-            return;
-        }
-        if (b->s && b->used + (size_t)n < b->cap) {
-            b->used += (size_t)n;
-            return;
-        }
-        size_t cap = b->cap ? b->cap * 2 : 4096;
-        while (cap < b->used + (size_t)n + 1)
-            cap *= 2;
-        char *s = realloc(b->s, cap);
-        if (!s) {
-            b->failed = true;
-            return;
-        }
-        b->s = s;
-        b->cap = cap;
-    }
-}
-
 char *sf_config_to_ini(const sf_config *c)
 {
     if (!c)
         return NULL;
-    strbuf b = {NULL, 0, 0, false};
-    sb_add(&b, "; siloflow configuration, every key resolved (defaults included).\n");
-    sb_add(&b, "; Run it again with: siloflow run THIS_FILE.ini --out DIR\n");
+    sf_text b = {0};
+    sf_text_printf(&b, "; siloflow configuration, every key resolved (defaults included).\n");
+    sf_text_printf(&b, "; Run it again with: siloflow run THIS_FILE.ini --out DIR\n");
     for (int s = 0; sf_config_sections[s]; s++) {
-        sb_add(&b, "\n[%s]\n", sf_config_sections[s]);
+        sf_text_printf(&b, "\n[%s]\n", sf_config_sections[s]);
         for (int i = 0; i < sf_config_nkeys; i++) {
             const sf_config_key *k = &sf_config_keys[i].key;
             if (strcmp(k->section, sf_config_sections[s]) != 0)
@@ -426,13 +391,13 @@ char *sf_config_to_ini(const sf_config *c)
             char allowed[200], value[64];
             sf_config_allowed(i, allowed, sizeof allowed);
             sf_config_value_string(c, i, value, sizeof value);
-            sb_add(&b, "; %s%s%s; %s", k->help, k->unit[0] ? ", " : "", k->unit, allowed);
+            sf_text_printf(&b, "; %s%s%s; %s", k->help, k->unit[0] ? ", " : "", k->unit, allowed);
             if (c->is_set[i])
-                sb_add(&b, "; from %s", c->where[i]);
-            sb_add(&b, "\n%s = %s\n", k->name, value);
+                sf_text_printf(&b, "; from %s", c->where[i]);
+            sf_text_printf(&b, "\n%s = %s\n", k->name, value);
         }
     }
-    if (b.failed) {
+    if (b.oom) {
         free(b.s);
         return NULL;
     }

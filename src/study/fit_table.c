@@ -19,49 +19,6 @@ sf_fit_table_options sf_default_fit_table_options(void)
     return o;
 }
 
-typedef struct strbuf {
-    char *s;
-    size_t n, cap;
-    int oom;
-} strbuf;
-
-static void sb_printf(strbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void sb_printf(strbuf *b, const char *fmt, ...)
-{
-    for (;;) {
-        va_list ap;
-        va_start(ap, fmt);
-        int w = vsnprintf(b->s ? b->s + b->n : NULL, b->s ? b->cap - b->n : 0, fmt, ap);
-        va_end(ap);
-        if (w < 0) {
-            b->oom = 1;
-            return;
-        }
-        if (b->s && b->n + (size_t)w < b->cap) {
-            b->n += (size_t)w;
-            return;
-        }
-        size_t cap = b->cap ? b->cap * 2 : 4096;
-        while (cap < b->n + (size_t)w + 1)
-            cap *= 2;
-        char *s = realloc(b->s, cap);
-        if (!s) {
-            b->oom = 1;
-            return;
-        }
-        b->s = s;
-        b->cap = cap;
-    }
-}
-
-static void sb_num(strbuf *b, double x)
-{
-    if (isfinite(x))
-        sb_printf(b, ",%.10g", x);
-    else
-        sb_printf(b, ",");
-}
-
 /* Splits a CSV line in place (no quoting: table.csv never needs it). */
 static int split(char *line, char **cols, int max)
 {
@@ -104,7 +61,7 @@ typedef struct row {
     int usable;
 } row;
 
-static void fit_series(strbuf *out, const char *key, const row *rows, int n, int first,
+static void fit_series(sf_text *out, const char *key, const row *rows, int n, int first,
                        const sf_fit_table_options *o)
 {
     double *D = malloc((size_t)n * sizeof *D), *Q = malloc((size_t)n * sizeof *Q),
@@ -117,7 +74,7 @@ static void fit_series(strbuf *out, const char *key, const row *rows, int n, int
         return;
     }
     int m = 0, in_series = 0;
-    strbuf ap = {0};
+    sf_text ap = {0};
     for (int i = first; i < n; i++) {
         if (strcmp(rows[i].key, key) != 0)
             continue;
@@ -127,25 +84,25 @@ static void fit_series(strbuf *out, const char *key, const row *rows, int n, int
         D[m] = rows[i].D;
         Q[m] = rows[i].Q;
         sQ[m] = rows[i].sQ;
-        sb_printf(&ap, "%s%.10g", m ? ";" : "", rows[i].D);
+        sf_text_printf(&ap, "%s%.10g", m ? ";" : "", rows[i].D);
         m++;
     }
     for (int model = 0; model < 2; model++) {
         sf_beverloo_result r;
         char msg[512] = "";
         int rc = sf_beverloo_fit(D, Q, sQ, (size_t)m, (sf_beverloo_model)model, &r, msg, sizeof msg);
-        sb_printf(out, "%s,%s,%d,%s", key, sf_beverloo_model_name((sf_beverloo_model)model), m,
+        sf_text_printf(out, "%s,%s,%d,%s", key, sf_beverloo_model_name((sf_beverloo_model)model), m,
                   ap.s ? ap.s : "");
         if (rc == SF_OK) {
-            sb_num(out, r.C);
-            sb_num(out, r.C_stderr);
-            sb_num(out, r.k);
-            sb_num(out, r.k_stderr);
-            sb_num(out, r.exponent);
-            sb_num(out, r.exponent_stderr);
-            sb_num(out, r.correlation);
-            sb_num(out, r.chi2_dof);
-            sb_printf(out, ",%d,\n", r.dof);
+            sf_study_csv_number(out, r.C);
+            sf_study_csv_number(out, r.C_stderr);
+            sf_study_csv_number(out, r.k);
+            sf_study_csv_number(out, r.k_stderr);
+            sf_study_csv_number(out, r.exponent);
+            sf_study_csv_number(out, r.exponent_stderr);
+            sf_study_csv_number(out, r.correlation);
+            sf_study_csv_number(out, r.chi2_dof);
+            sf_text_printf(out, ",%d,\n", r.dof);
         } else {
             if (m < (model ? 4 : 3)) {
                 char more[200];
@@ -159,7 +116,7 @@ static void fit_series(strbuf *out, const char *key, const row *rows, int n, int
             for (char *c = msg; *c; c++)
                 if (*c == ',' || *c == '\n')
                     *c = ';';
-            sb_printf(out, ",,,,,,,,,,%s\n", msg);
+            sf_text_printf(out, ",,,,,,,,,,%s\n", msg);
         }
     }
     free(ap.s);
@@ -228,10 +185,10 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
         key_cols[nk++] = find(head, nh, "friction");
     }
 
-    strbuf out = {0};
+    sf_text out = {0};
     for (int i = 0; i < nk; i++)
-        sb_printf(&out, "%s%s", i ? "," : "", head[key_cols[i]]);
-    sb_printf(&out, ",model,points,apertures,C,C_stderr,k,k_stderr,exponent,exponent_stderr,"
+        sf_text_printf(&out, "%s%s", i ? "," : "", head[key_cols[i]]);
+    sf_text_printf(&out, ",model,points,apertures,C,C_stderr,k,k_stderr,exponent,exponent_stderr,"
                     "correlation,chi2_dof,dof,error\n");
 
     row *rows = NULL;
@@ -257,9 +214,9 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
             rows = r;
         }
         row *r = &rows[nr++];
-        strbuf k = {0};
+        sf_text k = {0};
         for (int i = 0; i < nk; i++)
-            sb_printf(&k, "%s%s", i ? "," : "", cols[key_cols[i]]);
+            sf_text_printf(&k, "%s%s", i ? "," : "", cols[key_cols[i]]);
         r->key = k.s ? k.s : strdup("");
         r->D = num(cols[c_ap]);
         r->Q = num(cols[c_q]);

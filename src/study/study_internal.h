@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "siloflow/study.h"
+#include "siloflow/text.h"
 
 /* Value index of an axis in a condition (the last axis varies fastest). */
 int sf_study_value_index(const sf_study *st, int condition, int axis);
@@ -25,6 +26,9 @@ void sf_study_shape_label(const sf_config *c, char *buf, size_t len);
 /* FNV-1a of the configuration's INI text without comments and blank lines: two runs have the
  * same hash exactly when every key (seed included) has the same value. */
 uint64_t sf_study_config_hash(const char *ini_text);
+
+/* Appends ",x" (10 significant digits), or "," where x is not finite, as table cells. */
+void sf_study_csv_number(sf_text *b, double x);
 
 /* Text of a whole file (malloc'ed, NUL-terminated) or NULL. */
 char *sf_study_read_text(const char *path, size_t *len);

@@ -101,47 +101,13 @@ static void free_table(table *t)
         free(t->extra[i]);
 }
 
-typedef struct strbuf {
-    char *s;
-    size_t n, cap;
-    int oom;
-} strbuf;
-
-static void sb_printf(strbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void sb_printf(strbuf *b, const char *fmt, ...)
-{
-    for (;;) {
-        va_list ap;
-        va_start(ap, fmt);
-        int w = vsnprintf(b->s ? b->s + b->n : NULL, b->s ? b->cap - b->n : 0, fmt, ap);
-        va_end(ap);
-        if (w < 0) {
-            b->oom = 1;
-            return;
-        }
-        if (b->s && b->n + (size_t)w < b->cap) {
-            b->n += (size_t)w;
-            return;
-        }
-        size_t cap = b->cap ? b->cap * 2 : 4096;
-        while (cap < b->n + (size_t)w + 1)
-            cap *= 2;
-        char *s = realloc(b->s, cap);
-        if (!s) {
-            b->oom = 1;
-            return;
-        }
-        b->s = s;
-        b->cap = cap;
-    }
-}
-
-static void sb_number(strbuf *b, double x)
+/* ",x" with 10 significant digits, or "," for a value that is not finite. */
+void sf_study_csv_number(sf_text *b, double x)
 {
     if (isfinite(x))
-        sb_printf(b, ",%.10g", x);
+        sf_text_printf(b, ",%.10g", x);
     else
-        sb_printf(b, ",");
+        sf_text_printf(b, ",");
 }
 
 /* Reads one run folder into t (complete or failed runs; anything else is ignored). */
@@ -222,13 +188,13 @@ static int read_run(table *t, const char *run_dir, const char *name)
     sf_study_key_text(&cfg, "silo.aperture", v, sizeof v);
     rec->cols[3] = strdup(v);
     /* Every key's value, as "key=value\n" lines, for the extra columns. */
-    strbuf all = {0};
+    sf_text all = {0};
     for (int i = 0; i < sf_config_key_count(); i++) {
         const sf_config_key *k = sf_config_key_at(i);
         char dotted[80];
         snprintf(dotted, sizeof dotted, "%s.%s", k->section, k->name);
         sf_study_key_text(&cfg, dotted, v, sizeof v);
-        sb_printf(&all, "%s=%s\n", dotted, v);
+        sf_text_printf(&all, "%s=%s\n", dotted, v);
     }
     rec->key = all.s; /* replaced by the grouping key later */
     if (all.oom || !rec->cols[0] || !rec->cols[1] || !rec->cols[2] || !rec->cols[3])
@@ -292,9 +258,9 @@ static int finish_keys(table *t)
         }
         free(all);
         r->ncols = 4 + t->nextra;
-        strbuf k = {0};
+        sf_text k = {0};
         for (int c = 0; c < 4 + t->nextra; c++)
-            sb_printf(&k, "%s\x1f", r->cols[c]);
+            sf_text_printf(&k, "%s\x1f", r->cols[c]);
         r->key = k.s;
         if (k.oom)
             return SF_ERR_NOMEM;
@@ -305,14 +271,14 @@ static int finish_keys(table *t)
 static char *render(table *t, int *rows)
 {
     qsort(t->r, (size_t)t->n, sizeof *t->r, cmp_rec);
-    strbuf b = {0};
-    sb_printf(&b, "shape,size_match,friction,aperture");
+    sf_text b = {0};
+    sf_text_printf(&b, "shape,size_match,friction,aperture");
     for (int e = 0; e < t->nextra; e++)
-        sb_printf(&b, ",%s", t->extra[e]);
-    sb_printf(&b, ",runs,clogged,failed,averaged");
+        sf_text_printf(&b, ",%s", t->extra[e]);
+    sf_text_printf(&b, ",runs,clogged,failed,averaged");
     for (int q = 0; q < NQ; q++)
-        sb_printf(&b, ",%s,%s_stderr", quantity_keys[q], quantity_keys[q]);
-    sb_printf(&b, "\n");
+        sf_text_printf(&b, ",%s,%s_stderr", quantity_keys[q], quantity_keys[q]);
+    sf_text_printf(&b, "\n");
     int *use = malloc(((size_t)t->n + 1) * sizeof *use);
     if (!use) {
         free(b.s);
@@ -366,13 +332,13 @@ static char *render(table *t, int *rows)
             se[q] = cnt >= 2 ? sqrt(ss / (cnt - 1) / cnt) : NAN;
         }
         for (int c = 0; c < 4 + t->nextra; c++)
-            sb_printf(&b, "%s%s", c ? "," : "", t->r[i].cols[c]);
-        sb_printf(&b, ",%d,%d,%d,%d", runs, clogged, failed, avg);
+            sf_text_printf(&b, "%s%s", c ? "," : "", t->r[i].cols[c]);
+        sf_text_printf(&b, ",%d,%d,%d,%d", runs, clogged, failed, avg);
         for (int q = 0; q < NQ; q++) {
-            sb_number(&b, mean[q]);
-            sb_number(&b, se[q]);
+            sf_study_csv_number(&b, mean[q]);
+            sf_study_csv_number(&b, se[q]);
         }
-        sb_printf(&b, "\n");
+        sf_text_printf(&b, "\n");
         nrows++;
         i = j;
     }
