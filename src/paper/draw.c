@@ -278,7 +278,7 @@ static void provenance(const paper_data *d, const used_rows *u, const int *runs,
                          seeds[i]);
     }
     if (distinct > 3)
-        paper_append(info->seeds, sizeof info->seeds, ", ... (%d distinct)", distinct);
+        paper_append(info->seeds, sizeof info->seeds, ", ...");
     info->seed_count = distinct;
     info->seed_min = seeds[0];
     info->seed_max = seeds[n - 1];
