@@ -133,6 +133,13 @@ char *sf_config_to_ini(const sf_config *c);
 const char *sf_grain_shape_name(int shape);
 int sf_grain_shape_sides(int shape);
 
+/**
+ * The name among `candidates` closest to `name` (edit distance, case-insensitive, a swap of two
+ * neighbours counting as one typo), or NULL when none is within a few typos of it. Used for
+ * "did you mean" hints on keys, sections, commands and options.
+ */
+const char *sf_config_nearest(const char *name, const char *const *candidates, int count);
+
 #ifdef __cplusplus
 }
 #endif

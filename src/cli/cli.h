@@ -22,7 +22,5 @@ typedef struct sf_command {
 int sf_cmd_run(int argc, char **argv);
 void sf_cmd_run_help(FILE *out);
 
-/* The nearest of `names` (count of them) to `word`, or NULL. */
-const char *sf_cli_nearest(const char *word, const char *const *names, int count);
 
 #endif

@@ -169,7 +169,7 @@ int sf_cmd_paper(int argc, char **argv)
         } else {
             static const char *const names[] = {"--out",       "--jobs",  "--quick", "--format",
                                                 "--draw-only", "--quiet", "--help"};
-            const char *near = a[0] == '-' ? sf_cli_nearest(a, names, 7) : NULL;
+            const char *near = a[0] == '-' ? sf_config_nearest(a, names, 7) : NULL;
             fprintf(stderr, "siloflow paper: unknown %s '%s'%s%s%s\n",
                     a[0] == '-' ? "option" : "argument", a, near ? " (did you mean '" : "",
                     near ? near : "", near ? "'?)" : "");

@@ -147,7 +147,7 @@ int sf_cmd_plot(int argc, char **argv)
         } else if (a[0] == '-') {
             static const char *const names[] = {"--study", "--out", "--format", "--report",
                                                 "--help"};
-            const char *near = sf_cli_nearest(a, names, 5);
+            const char *near = sf_config_nearest(a, names, 5);
             fprintf(stderr, "siloflow plot: unknown option '%s'%s%s%s\n", a,
                     near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
             return SF_EXIT_USAGE;
@@ -162,7 +162,7 @@ int sf_cmd_plot(int argc, char **argv)
                 for (int k = 1; k <= SF_PAPER_ITEM_COUNT; k++)
                     names[k - 1] = sf_paper_item_name(k);
                 names[SF_PAPER_ITEM_COUNT] = "all";
-                const char *near = sf_cli_nearest(a, names, SF_PAPER_ITEM_COUNT + 1);
+                const char *near = sf_config_nearest(a, names, SF_PAPER_ITEM_COUNT + 1);
                 fprintf(stderr,
                         "siloflow plot: unknown item '%s'%s%s%s (allowed: fig1 ... fig8, "
                         "table1, all)\n",

@@ -215,7 +215,7 @@ int sf_cmd_run(int argc, char **argv)
         int n = 0;
         while (options[n])
             n++;
-        const char *near = sf_cli_nearest(a, options, n);
+        const char *near = sf_config_nearest(a, options, n);
         if (near) {
             fprintf(stderr, "siloflow run: unknown option '%s' (did you mean '%s'?)\n", a, near);
             fprintf(stderr, "Run 'siloflow run --help' for usage.\n");

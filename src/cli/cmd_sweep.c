@@ -202,7 +202,7 @@ int sf_cmd_sweep(int argc, char **argv)
             static const char *const opts[] = {"--out",   "--jobs",      "--task", "--tasks",
                                                "--slurm", "--submit",    "--list", "--quiet",
                                                "--help",  "--partition", "--time"};
-            const char *near = sf_cli_nearest(a, opts, (int)(sizeof opts / sizeof opts[0]));
+            const char *near = sf_config_nearest(a, opts, (int)(sizeof opts / sizeof opts[0]));
             fprintf(stderr, "siloflow sweep: unknown option '%s'%s%s%s\n", a,
                     near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
             return SF_EXIT_USAGE;

@@ -56,7 +56,7 @@ static int unknown_command(const char *name)
     const char *names[16];
     for (int i = 0; i < command_count && i < 16; i++)
         names[i] = commands[i].name;
-    const char *near = sf_cli_nearest(name, names, command_count);
+    const char *near = sf_config_nearest(name, names, command_count);
     fprintf(stderr, "siloflow: unknown command '%s'%s%s%s\n", name, near ? " (did you mean '" : "",
             near ? near : "", near ? "'?)" : "");
     fprintf(stderr, "Run 'siloflow --help' for the list of commands.\n");

@@ -29,7 +29,5 @@ void sf_config_allowed(int i, char *buf, size_t len);
 /* Shortest decimal text that reads back to exactly x. */
 void sf_config_format_double(double x, char *buf, size_t len);
 
-/* The valid name closest to `name` among `candidates`, or NULL if none is close. */
-const char *sf_config_nearest(const char *name, const char *const *candidates, int count);
 
 #endif
