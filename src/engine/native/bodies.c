@@ -15,6 +15,36 @@ static int grow(void **p, size_t elem, int cap)
     return SF_OK;
 }
 
+int nv_grow_ints(int **p, int *cap, int need)
+{
+    if (need <= *cap)
+        return SF_OK;
+    int c = *cap ? *cap : 1024;
+    while (c < need)
+        c *= 2;
+    int *q = realloc(*p, sizeof *q * (size_t)c);
+    if (!q)
+        return SF_ERR_NOMEM;
+    *p = q;
+    *cap = c;
+    return SF_OK;
+}
+
+int nv_grow_doubles(double **p, int *cap, int need)
+{
+    if (need <= *cap)
+        return SF_OK;
+    int c = *cap ? *cap : 4096;
+    while (c < need)
+        c *= 2;
+    double *q = realloc(*p, sizeof *q * (size_t)c);
+    if (!q)
+        return SF_ERR_NOMEM;
+    *p = q;
+    *cap = c;
+    return SF_OK;
+}
+
 int nv_grow_bodies(nv_world *w, int need)
 {
     if (need <= w->cap)

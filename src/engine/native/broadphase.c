@@ -12,36 +12,6 @@
 
 #include "native.h"
 
-static int grow_int(int **p, int *cap, int need)
-{
-    if (need <= *cap)
-        return SF_OK;
-    int c = *cap ? *cap : 1024;
-    while (c < need)
-        c *= 2;
-    int *q = realloc(*p, sizeof *q * (size_t)c);
-    if (!q)
-        return SF_ERR_NOMEM;
-    *p = q;
-    *cap = c;
-    return SF_OK;
-}
-
-static int grow_dbl(double **p, int *cap, int need)
-{
-    if (need <= *cap)
-        return SF_OK;
-    int c = *cap ? *cap : 4096;
-    while (c < need)
-        c *= 2;
-    double *q = realloc(*p, sizeof *q * (size_t)c);
-    if (!q)
-        return SF_ERR_NOMEM;
-    *p = q;
-    *cap = c;
-    return SF_OK;
-}
-
 static inline int cell_of(double x, double lo, double inv_c, int n)
 {
     /* Truncation is floor here because negative values are clamped first. */
@@ -90,7 +60,7 @@ int nv_find_pairs(nv_world *w)
         c = ext > 2.0 * c ? 2.0 * c : (ext > c ? ext : c);
     }
     const double half = 0.5 * c;
-    if (grow_int(&g->big, &g->cap_big, n) != SF_OK || grow_int(&g->small, &g->cap_small, n) != SF_OK)
+    if (nv_grow_ints(&g->big, &g->cap_big, n) != SF_OK || nv_grow_ints(&g->small, &g->cap_small, n) != SF_OK)
         return SF_ERR_NOMEM;
     int nbig = 0, nsmall = 0;
     double lox = INFINITY, loy = INFINITY, hix = -INFINITY, hiy = -INFINITY;
@@ -123,10 +93,10 @@ int nv_find_pairs(nv_world *w)
     }
     /* (Coordinates beyond double range leave one cell: slow, but only on the way to an error.) */
     const int ncell = nx * ny;
-    if (grow_int(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
-        grow_int(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||
-        grow_int(&g->entries, &g->cap_entries, nsmall) != SF_OK ||
-        grow_int(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK)
+    if (nv_grow_ints(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
+        nv_grow_ints(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||
+        nv_grow_ints(&g->entries, &g->cap_entries, nsmall) != SF_OK ||
+        nv_grow_ints(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK)
         return SF_ERR_NOMEM;
     int *start = g->cell_start, *fill = g->fill, *e = g->entries, *home = g->cell_of_small;
     for (int k = 0; k <= ncell; ++k)
@@ -141,7 +111,7 @@ int nv_find_pairs(nv_world *w)
         fill[k] = start[k];
     }
     /* Boxes copied in cell order, so that the pair loops below read memory in sequence. */
-    if (grow_dbl(&g->sbox, &g->cap_sbox, 4 * nsmall) != SF_OK)
+    if (nv_grow_doubles(&g->sbox, &g->cap_sbox, 4 * nsmall) != SF_OK)
         return SF_ERR_NOMEM;
     double *sb = g->sbox;
     for (int s = 0; s < nsmall; ++s) {

@@ -8,21 +8,6 @@
 
 #include "native.h"
 
-static int grow_ints(int **p, int *cap, int need)
-{
-    if (need <= *cap)
-        return SF_OK;
-    int c = *cap ? *cap : 1024;
-    while (c < need)
-        c *= 2;
-    int *q = realloc(*p, sizeof *q * (size_t)c);
-    if (!q)
-        return SF_ERR_NOMEM;
-    *p = q;
-    *cap = c;
-    return SF_OK;
-}
-
 int nv_begin_contacts(nv_world *w)
 {
     nv_flush_removals(w);
@@ -35,8 +20,8 @@ int nv_begin_contacts(nv_world *w)
     w->contacts = tmp;
     w->cap_contacts = tcap;
     w->ncontacts = 0;
-    if (grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
-        grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
+    if (nv_grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
+        nv_grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
         return SF_ERR_NOMEM;
     for (int i = 0; i < w->n; ++i)
         w->prev_head[i] = -1;

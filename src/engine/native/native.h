@@ -139,6 +139,10 @@ int nv_backend_find_body(const void *impl, sf_body_id id, sf_body_view *out);
 int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle, sf_vec2 v,
                               double omega);
 int nv_grow_bodies(nv_world *w, int need);
+/* Grow a scratch array to at least `need` elements, doubling; *cap is updated. Returns SF_OK or
+ * SF_ERR_NOMEM, leaving the old array in place on failure. */
+int nv_grow_ints(int **p, int *cap, int need);
+int nv_grow_doubles(double **p, int *cap, int need);
 int nv_find_index(const nv_world *w, sf_body_id id);
 void nv_update_world_vertices(nv_world *w, int i);
 void nv_body_shape(const nv_world *w, int i, nv_shape *s);
