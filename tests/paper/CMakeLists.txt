@@ -20,7 +20,7 @@ target_link_libraries(paper_check_outputs PRIVATE sf_figures)
 add_test(NAME paper_quick
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_quick.sh $<TARGET_FILE:siloflow>
                  $<TARGET_FILE:paper_check_outputs>)
-set_tests_properties(paper_quick PROPERTIES LABELS "slow;paper" TIMEOUT 1800 ENVIRONMENT "${SF_LSAN}")
+set_tests_properties(paper_quick PROPERTIES LABELS "paper" TIMEOUT 1800 ENVIRONMENT "${SF_LSAN}")
 
 # siloflow run --movie, and its clear refusal without ffmpeg.
 add_test(NAME paper_movie COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/movie.sh $<TARGET_FILE:siloflow>)
