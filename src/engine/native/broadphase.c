@@ -29,6 +29,26 @@ static inline int overlap(const double *p, const double *q)
     return (p[0] <= q[2]) & (q[0] <= p[2]) & (p[1] <= q[3]) & (q[1] <= p[3]);
 }
 
+/*
+ * Binned grains are stored in cell order as SB doubles each: the box, then the centre and a
+ * reach radius R (below), so that the pair loops read memory in sequence.
+ */
+enum { SB = 8 };
+
+/*
+ * The bounding-circle test of nv_collide_pair, done here on data in cell order so that most
+ * rejected candidates never touch the bodies' scattered state. R_i = r_i + skin + spec / 2 +
+ * dt (|vx_i| + |vy_i| + |w_i| r_i), so R_a + R_b bounds nv_collide_pair's reach for two moving
+ * grains (the L1 norm of a difference is at most the sum of the norms); the small relative slack
+ * covers rounding, so a pair rejected here is one nv_collide_pair would reject too.
+ */
+static inline int circles_apart(const double *p, const double *q)
+{
+    const double dx = q[4] - p[4], dy = q[5] - p[5];
+    const double r = (p[6] + q[6]) * (1.0 + 1e-9);
+    return dx * dx + dy * dy > r * r;
+}
+
 static inline int pair(nv_world *w, int i, int j)
 {
     return i < j ? nv_collide_pair(w, i, j) : nv_collide_pair(w, j, i);
@@ -111,14 +131,22 @@ int nv_find_pairs(nv_world *w)
         fill[k] = start[k];
     }
     /* Boxes copied in cell order, so that the pair loops below read memory in sequence. */
-    if (nv_grow_doubles(&g->sbox, &g->cap_sbox, 4 * nsmall) != SF_OK)
+    if (nv_grow_doubles(&g->sbox, &g->cap_sbox, SB * nsmall) != SF_OK)
         return SF_ERR_NOMEM;
     double *sb = g->sbox;
+    const double skin_spec = w->def.polygon_radius + 0.5 * w->def.speculative_distance;
     for (int s = 0; s < nsmall; ++s) {
         const int p = fill[home[s]]++, i = g->small[s];
         e[p] = i;
+        double *o = sb + SB * p;
         for (int k = 0; k < 4; ++k)
-            sb[4 * p + k] = box[4 * i + k];
+            o[k] = box[4 * i + k];
+        const nv_state *st = &w->state[i];
+        o[4] = w->px[i];
+        o[5] = w->py[i];
+        o[6] = w->radius[i] + skin_spec +
+               w->dt * (fabs(st->vx) + fabs(st->vy) + fabs(st->w) * w->radius[i]);
+        o[7] = 0.0;
     }
 
     /* Grains against grains: own cell, then the forward half of the neighbours. */
@@ -130,7 +158,8 @@ int nv_find_pairs(nv_world *w)
                 continue;
             for (int p = s0; p < s1; ++p)
                 for (int q = p + 1; q < s1; ++q)
-                    if (overlap(sb + 4 * p, sb + 4 * q)) {
+                    if (overlap(sb + SB * p, sb + SB * q) &&
+                        !circles_apart(sb + SB * p, sb + SB * q)) {
                         const int rc = nv_collide_pair(w, e[p], e[q]);
                         if (rc != SF_OK)
                             return rc;
@@ -142,7 +171,8 @@ int nv_find_pairs(nv_world *w)
                 const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
                 for (int p = s0; p < s1; ++p)
                     for (int q = t0; q < t1; ++q)
-                        if (overlap(sb + 4 * p, sb + 4 * q)) {
+                        if (overlap(sb + SB * p, sb + SB * q) &&
+                            !circles_apart(sb + SB * p, sb + SB * q)) {
                             const int rc = pair(w, e[p], e[q]);
                             if (rc != SF_OK)
                                 return rc;
@@ -163,7 +193,7 @@ int nv_find_pairs(nv_world *w)
             for (int x = x0; x <= x1; ++x) {
                 const int kk = y * nx + x;
                 for (int q = start[kk]; q < start[kk + 1]; ++q) {
-                    if (overlap(bi, sb + 4 * q)) {
+                    if (overlap(bi, sb + SB * q)) {
                         const int rc = pair(w, i, e[q]);
                         if (rc != SF_OK)
                             return rc;

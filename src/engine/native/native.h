@@ -75,7 +75,7 @@ typedef struct nv_grid {
     int *fill;       /* per-cell fill cursor */
     int *big, *small; /* bodies too large for a cell, and the others */
     int *cell_of_small;
-    double *sbox; /* boxes of the binned grains in cell order */
+    double *sbox; /* boxes, centres and reach radii of the binned grains in cell order */
     int cap_sbox;
 } nv_grid;
 
