@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
+#include "body_state.h"
 #include "siloflow/overlap.h"
 
 #define SF_FIELDS_MAX_CELLS (1L << 24)
@@ -253,12 +254,6 @@ static bool is_grain(const sf_body_view *b)
            (b->type == SF_SHAPE_DISK || b->type == SF_SHAPE_POLYGON);
 }
 
-static bool finite_state(const sf_body_view *b)
-{
-    return isfinite(b->position.x) && isfinite(b->position.y) && isfinite(b->angle) &&
-           isfinite(b->velocity.x) && isfinite(b->velocity.y) && isfinite(b->angular_velocity);
-}
-
 static void add_grain(sf_fields *f, const sf_body_view *b)
 {
     const sf_fields_grid *g = &f->grid;
@@ -281,7 +276,7 @@ int sf_fields_sample_bodies(sf_fields *f, const sf_body_view *bodies, int n)
     if (f == NULL || (bodies == NULL && n > 0) || n < 0)
         return SF_ERR_INVALID;
     for (int k = 0; k < n; ++k)
-        if (is_grain(&bodies[k]) && !finite_state(&bodies[k]))
+        if (is_grain(&bodies[k]) && !sf_body_state_finite(&bodies[k]))
             return SF_ERR_NONFINITE;
     for (int k = 0; k < n; ++k)
         if (is_grain(&bodies[k]))
@@ -300,7 +295,7 @@ int sf_fields_sample(sf_fields *f, const sf_world *world)
         int st = sf_world_get_body(world, k, &b);
         if (st != SF_OK)
             return st;
-        if (is_grain(&b) && !finite_state(&b))
+        if (is_grain(&b) && !sf_body_state_finite(&b))
             return SF_ERR_NONFINITE;
     }
     for (int k = 0; k < n; ++k) {

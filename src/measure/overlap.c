@@ -3,9 +3,19 @@
 #include <math.h>
 #include <string.h>
 
+/* Where the edge p-q (coordinates pu, qu on the axis) crosses the line coord = c; the point gets
+ * exactly c on that axis, so that pieces of one polygon in neighbouring cells share their cut
+ * edges bit for bit. */
+static sf_vec2 axis_crossing(sf_vec2 p, sf_vec2 q, double pu, double qu, int axis, double c)
+{
+    const double t = (c - pu) / (qu - pu);
+    if (axis == 0)
+        return (sf_vec2){c, p.y + t * (q.y - p.y)};
+    return (sf_vec2){p.x + t * (q.x - p.x), c};
+}
+
 /* One Sutherland-Hodgman pass against the half-plane s * (coord - c) >= 0, where coord is x
- * (axis 0) or y (axis 1). The crossing point gets exactly c on the clipping axis so that pieces
- * of one polygon in neighbouring cells share their cut edges bit for bit. */
+ * (axis 0) or y (axis 1). */
 static int clip_half(const sf_vec2 *in, int n, int axis, double c, double s, sf_vec2 *out)
 {
     int m = 0;
@@ -19,15 +29,7 @@ static int clip_half(const sf_vec2 *in, int n, int axis, double c, double s, sf_
         if (pin)
             out[m++] = p;
         if (pin != qin) {
-            double t = (c - pu) / (qu - pu);
-            sf_vec2 x;
-            if (axis == 0) {
-                x.x = c;
-                x.y = p.y + t * (q.y - p.y);
-            } else {
-                x.x = p.x + t * (q.x - p.x);
-                x.y = c;
-            }
+            const sf_vec2 x = axis_crossing(p, q, pu, qu, axis, c);
             out[m++] = x;
         }
     }
@@ -215,15 +217,7 @@ static void split(const sf_vec2 *in, int n, int axis, double c, sf_vec2 *lo, int
         if (pu >= c)
             hi[b++] = p;
         if ((pu < c && qu > c) || (pu > c && qu < c)) {
-            double t = (c - pu) / (qu - pu);
-            sf_vec2 x;
-            if (axis == 0) {
-                x.x = c;
-                x.y = p.y + t * (q.y - p.y);
-            } else {
-                x.x = p.x + t * (q.x - p.x);
-                x.y = c;
-            }
+            const sf_vec2 x = axis_crossing(p, q, pu, qu, axis, c);
             lo[a++] = x;
             hi[b++] = x;
         }

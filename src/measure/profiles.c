@@ -9,6 +9,7 @@
 
 #include "siloflow/fields.h"
 #include "siloflow/nlfit.h"
+#include "body_state.h"
 #include "siloflow/overlap.h"
 
 struct sf_profiles {
@@ -186,10 +187,7 @@ int sf_profiles_sample_bodies(sf_profiles *p, const sf_body_view *bodies, int n)
     if (p == NULL || n < 0 || (bodies == NULL && n > 0))
         return SF_ERR_INVALID;
     for (int k = 0; k < n; ++k)
-        if (!bodies[k].is_static &&
-            (!isfinite(bodies[k].position.x) || !isfinite(bodies[k].position.y) ||
-             !isfinite(bodies[k].velocity.x) || !isfinite(bodies[k].velocity.y) ||
-             !isfinite(bodies[k].angle)))
+        if (!bodies[k].is_static && !sf_body_state_finite(&bodies[k]))
             return SF_ERR_NONFINITE;
     for (int k = 0; k < n; ++k)
         add_grain(p, &bodies[k]);
@@ -207,9 +205,7 @@ int sf_profiles_sample(sf_profiles *p, const sf_world *world)
         int st = sf_world_get_body(world, k, &b);
         if (st != SF_OK)
             return st;
-        if (!b.is_static && (!isfinite(b.position.x) || !isfinite(b.position.y) ||
-                             !isfinite(b.velocity.x) || !isfinite(b.velocity.y) ||
-                             !isfinite(b.angle)))
+        if (!b.is_static && !sf_body_state_finite(&b))
             return SF_ERR_NONFINITE;
     }
     for (int k = 0; k < n; ++k) {
