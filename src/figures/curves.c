@@ -123,23 +123,12 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
         *ymax = *ymin + 1;
 }
 
-/* Margins in normalised device units for a given number of character heights. */
-static void char_ndc(double *cx, double *cy)
-{
-    PLFLT xmin, xmax, ymin, ymax, def, ht;
-    plgspa(&xmin, &xmax, &ymin, &ymax);
-    plgchr(&def, &ht);
-    double w = xmax - xmin, h = ymax - ymin;
-    *cx = w > 0 ? ht / w : 0.02;
-    *cy = h > 0 ? ht / h : 0.02;
-}
-
 static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
 {
     const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
-    char_ndc(&cx, &cy);
+    sf_page_char_ndc(&cx, &cy);
     /* Characters scale with the page: keep the margins within half of a small cell. */
     if (9.5 * cx > 0.5 * (x1 - x0))
         cx = 0.5 * (x1 - x0) / 9.5;

@@ -262,16 +262,6 @@ static void set_colormap(bool diverging)
     }
 }
 
-static void char_ndc(double *cx, double *cy)
-{
-    PLFLT xmin, xmax, ymin, ymax, def, ht;
-    plgspa(&xmin, &xmax, &ymin, &ymax);
-    plgchr(&def, &ht);
-    double w = xmax - xmin, h = ymax - ymin;
-    *cx = w > 0 ? ht / w : 0.02;
-    *cy = h > 0 ? ht / h : 0.02;
-}
-
 static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
 {
     const sf_field_grid *g = p->grid;
@@ -304,7 +294,7 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
 
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
-    char_ndc(&cx, &cy);
+    sf_page_char_ndc(&cx, &cy);
     /* PLplot's characters scale with the page, so narrow cells could leave no room at all:
      * keep the margins within half the cell. */
     if (16.0 * cx > 0.5 * (x1 - x0))

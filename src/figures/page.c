@@ -137,3 +137,13 @@ void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0
     *y1 = top - r * rh;
     *y0 = top - (r + 1) * rh;
 }
+
+void sf_page_char_ndc(double *cx, double *cy)
+{
+    PLFLT xmin, xmax, ymin, ymax, def, ht;
+    plgspa(&xmin, &xmax, &ymin, &ymax);
+    plgchr(&def, &ht);
+    double w = xmax - xmin, h = ymax - ymin;
+    *cx = w > 0 ? ht / w : 0.02;
+    *cy = h > 0 ? ht / h : 0.02;
+}

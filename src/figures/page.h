@@ -16,5 +16,8 @@ int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_le
 int sf_page_close(const char *path, char *msg, size_t msg_len);
 /* Normalised device coordinates of panel k of the page grid: [x0, x1] x [y0, y1]. */
 void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1);
+/* The current character height in normalised device units of the whole page, horizontally and
+ * vertically (for margins counted in characters). */
+void sf_page_char_ndc(double *cx, double *cy);
 
 #endif
