@@ -74,7 +74,8 @@ static int grow_verts(nv_world *w, int need)
         cap *= 2;
     if (grow((void **)&w->local, sizeof *w->local, cap) != SF_OK ||
         grow((void **)&w->world_v, sizeof *w->world_v, cap) != SF_OK ||
-        grow((void **)&w->world_n, sizeof *w->world_n, cap) != SF_OK)
+        grow((void **)&w->world_n, sizeof *w->world_n, cap) != SF_OK ||
+        grow((void **)&w->local_n, sizeof *w->local_n, cap) != SF_OK)
         return SF_ERR_NOMEM;
     w->cap_verts = cap;
     return SF_OK;
@@ -106,28 +107,16 @@ void nv_update_world_vertices(nv_world *w, int i)
     if (w->type[i] == SF_SHAPE_SEGMENT) {
         v[0] = w->p1[i];
         v[1] = w->p2[i];
-    } else {
-        for (int k = 0; k < cnt; ++k)
-            v[k] = (sf_vec2){x + c * l[k].x - s * l[k].y, y + s * l[k].x + c * l[k].y};
+        nv_polygon_normals(v, cnt, w->world_n + off);
+        return;
     }
-    nv_polygon_normals(v, cnt, w->world_n + off);
-}
-
-void nv_body_shape(const nv_world *w, int i, nv_shape *s)
-{
-    s->center = (sf_vec2){w->px[i], w->py[i]};
-    if (w->type[i] == SF_SHAPE_DISK) {
-        s->kind = NV_CIRCLE;
-        s->radius = w->radius[i];
-        s->count = 0;
-        s->v = s->n = NULL;
-    } else {
-        s->kind = NV_POLY;
-        /* Only moving polygons are rounded: walls keep their exact faces. */
-        s->radius = w->is_static[i] ? 0.0 : w->def.polygon_radius;
-        s->count = w->vert_count[i];
-        s->v = w->world_v + w->vert_off[i];
-        s->n = w->world_n + w->vert_off[i];
+    /* The edge normals turn with the body: rotating the unit normals found once when the body
+     * was added spares a square root and two divisions per edge and step. */
+    const sf_vec2 *ln = w->local_n + off;
+    sf_vec2 *n = w->world_n + off;
+    for (int k = 0; k < cnt; ++k) {
+        v[k] = (sf_vec2){x + c * l[k].x - s * l[k].y, y + s * l[k].x + c * l[k].y};
+        n[k] = (sf_vec2){c * ln[k].x - s * ln[k].y, s * ln[k].x + c * ln[k].y};
     }
 }
 
@@ -175,6 +164,7 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
     } else {
         for (int k = 0; k < nv; ++k)
             w->local[w->nverts + k] = vb->vertices[k];
+        nv_polygon_normals(w->local + w->nverts, nv, w->local_n + w->nverts);
     }
     w->nverts += nv;
     nv_state *st = &w->state[i];
@@ -214,6 +204,7 @@ int nv_backend_remove_body(void *impl, sf_body_id id)
         memmove(w->local + off, w->local + off + removed, (size_t)rest * sizeof *w->local);
         memmove(w->world_v + off, w->world_v + off + removed, (size_t)rest * sizeof *w->world_v);
         memmove(w->world_n + off, w->world_n + off + removed, (size_t)rest * sizeof *w->world_n);
+        memmove(w->local_n + off, w->local_n + off + removed, (size_t)rest * sizeof *w->local_n);
         w->nverts -= removed;
         for (int i = k; i < w->n - 1; ++i)
             w->vert_off[i] -= removed;

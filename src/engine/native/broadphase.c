@@ -49,6 +49,12 @@ static inline int circles_apart(const double *p, const double *q)
     return dx * dx + dy * dy > r * r;
 }
 
+/* Both tests in one branch: which pairs pass is close to random in a dense pile. */
+static inline int near(const double *p, const double *q)
+{
+    return overlap(p, q) & !circles_apart(p, q);
+}
+
 static inline int pair(nv_world *w, int i, int j)
 {
     return i < j ? nv_collide_pair(w, i, j) : nv_collide_pair(w, j, i);
@@ -158,8 +164,7 @@ int nv_find_pairs(nv_world *w)
                 continue;
             for (int p = s0; p < s1; ++p)
                 for (int q = p + 1; q < s1; ++q)
-                    if (overlap(sb + SB * p, sb + SB * q) &&
-                        !circles_apart(sb + SB * p, sb + SB * q)) {
+                    if (near(sb + SB * p, sb + SB * q)) {
                         const int rc = nv_collide_pair(w, e[p], e[q]);
                         if (rc != SF_OK)
                             return rc;
@@ -171,8 +176,7 @@ int nv_find_pairs(nv_world *w)
                 const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
                 for (int p = s0; p < s1; ++p)
                     for (int q = t0; q < t1; ++q)
-                        if (overlap(sb + SB * p, sb + SB * q) &&
-                            !circles_apart(sb + SB * p, sb + SB * q)) {
+                        if (near(sb + SB * p, sb + SB * q)) {
                             const int rc = pair(w, e[p], e[q]);
                             if (rc != SF_OK)
                                 return rc;

@@ -85,6 +85,29 @@ static void polygon_circle(const nv_shape *p, const nv_shape *c, double keep, nv
     m->id[0] = id;
 }
 
+/* Least projection n . v over the vertices; unrolled for the common small counts (the order of
+ * the comparisons is the same in every case). */
+static inline __attribute__((always_inline)) double min_proj_n(sf_vec2 n, const sf_vec2 *v, int count)
+{
+    double s = INFINITY;
+    for (int j = 0; j < count; ++j) {
+        const double sj = n.x * v[j].x + n.y * v[j].y;
+        s = sj < s ? sj : s;
+    }
+    return s;
+}
+
+static inline double min_proj(sf_vec2 n, const sf_vec2 *v, int count)
+{
+    switch (count) {
+    case 3: return min_proj_n(n, v, 3);
+    case 4: return min_proj_n(n, v, 4);
+    case 5: return min_proj_n(n, v, 5);
+    case 6: return min_proj_n(n, v, 6);
+    default: return min_proj_n(n, v, count);
+    }
+}
+
 /*
  * Largest separation of q from p over p's edge normals. Stops early once it exceeds `limit`,
  * because the pair is then known to be apart.
@@ -95,12 +118,9 @@ static double max_separation(const nv_shape *p, const nv_shape *q, double limit,
     int best_i = 0;
     /* Selects instead of branches: which face wins is close to random across pairs. */
     for (int i = 0; i < p->count; ++i) {
-        const sf_vec2 n = p->n[i], v = p->v[i];
-        double s = INFINITY;
-        for (int j = 0; j < q->count; ++j) {
-            const double sj = n.x * (q->v[j].x - v.x) + n.y * (q->v[j].y - v.y);
-            s = sj < s ? sj : s;
-        }
+        /* The deepest vertex along -n is found on n . x alone; the face's offset comes off once. */
+        const sf_vec2 n = p->n[i];
+        const double s = min_proj(n, q->v, q->count) - (n.x * p->v[i].x + n.y * p->v[i].y);
         best_i = s > best ? i : best_i;
         best = s > best ? s : best;
         if (best > limit)
@@ -126,8 +146,8 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
      * roles from step to step and lose their warm start.
      */
     const sf_vec2 ea0 = sub(a->v[1], a->v[0]);
-    const double tol = 5e-4 * sqrt(dot(ea0, ea0));
-    const int flip = sb > sa + tol;
+    const double gain = sb - sa; /* flip when gain > 5e-4 |ea0|, compared in squares */
+    const int flip = gain > 0.0 && gain * gain > 2.5e-7 * dot(ea0, ea0);
     const nv_shape *ref = flip ? b : a, *inc = flip ? a : b;
     const int e = flip ? eb : ea;
     const sf_vec2 n = ref->n[e];

@@ -51,13 +51,15 @@ typedef struct nv_contact {
  * other), and an empty lane reads a zero body and writes the sink.
  */
 typedef struct nv_wide {
-    int ra[2], rb[2], wa[2], wb[2];
+    nv_state *ra[2], *rb[2], *wa[2], *wb[2];
+    double ma[2], mb[2], ia[2], ib[2]; /* inverse masses (1/kg) and inertias (1/(kg m^2)) */
     double wall[2];            /* 1 when one body is static: the wall spring applies */
     double nx[2], ny[2], mu[2];
     double rna[2], rnb[2], rta[2], rtb[2]; /* cross(anchor, normal), cross(anchor, tangent), m */
     double sep0[2];            /* separation at the start of the step, m */
     double nmass[2], tmass[2]; /* effective masses, kg */
     double ln[2], lt[2];       /* impulses accumulated in the current substep, N s */
+    int next_free;             /* 1: the next wide shares no moving body with this one */
 } nv_wide;
 
 /* Per point data used once per step, indexed by 2 * wide + lane. */
@@ -100,9 +102,10 @@ typedef struct nv_world {
     double *margin;     /* speculative reach of a body this step, m */
     double *box;        /* 4 per body: min x, min y, max x, max y */
 
-    /* vertex pool: local vertices about the centroid, and world vertices and normals */
+    /* vertex pool: local vertices about the centroid and their edge normals, and world vertices
+     * and normals */
     int nverts, cap_verts;
-    sf_vec2 *local, *world_v, *world_n;
+    sf_vec2 *local, *local_n, *world_v, *world_n;
 
     /* contacts of the last step, and the previous step's during collide */
     int ncontacts, cap_contacts;
@@ -145,7 +148,6 @@ int nv_grow_ints(int **p, int *cap, int need);
 int nv_grow_doubles(double **p, int *cap, int need);
 int nv_find_index(const nv_world *w, sf_body_id id);
 void nv_update_world_vertices(nv_world *w, int i);
-void nv_body_shape(const nv_world *w, int i, nv_shape *s);
 
 void nv_flush_removals(nv_world *w);
 
@@ -161,5 +163,24 @@ int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out);
 /* solver.c */
 int nv_solve(nv_world *w, double dt);
 void nv_finish_contacts(nv_world *w);
+
+/* Body i as the narrow phase sees it (inline: called twice for every candidate pair). */
+static inline void nv_body_shape(const nv_world *w, int i, nv_shape *s)
+{
+    s->center = (sf_vec2){w->px[i], w->py[i]};
+    if (w->type[i] == SF_SHAPE_DISK) {
+        s->kind = NV_CIRCLE;
+        s->radius = w->radius[i];
+        s->count = 0;
+        s->v = s->n = NULL;
+    } else {
+        s->kind = NV_POLY;
+        /* Only moving polygons are rounded: walls keep their exact faces. */
+        s->radius = w->is_static[i] ? 0.0 : w->def.polygon_radius;
+        s->count = w->vert_count[i];
+        s->v = w->world_v + w->vert_off[i];
+        s->n = w->world_n + w->vert_off[i];
+    }
+}
 
 #endif

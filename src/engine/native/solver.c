@@ -153,12 +153,12 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
     const nv_point *p = &ct->p[k];
     nv_wide *s = &w->wide[q];
     const double nx = ct->nx, ny = ct->ny, tx = ny, ty = -nx;
-    const int sink = w->n;
+    nv_state *sink = &w->state[w->n];
     const int fa = w->is_static[ct->a], fb = w->is_static[ct->b];
-    s->ra[l] = ct->a;
-    s->rb[l] = ct->b;
-    s->wa[l] = fa ? sink : ct->a;
-    s->wb[l] = fb ? sink : ct->b;
+    s->ra[l] = &w->state[ct->a];
+    s->rb[l] = &w->state[ct->b];
+    s->wa[l] = fa ? sink : &w->state[ct->a];
+    s->wb[l] = fb ? sink : &w->state[ct->b];
     s->wall[l] = (fa || fb) ? 1.0 : 0.0;
     s->nx[l] = nx;
     s->ny[l] = ny;
@@ -171,6 +171,10 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
     s->rtb[l] = rtb;
     s->sep0[l] = p->sep0;
     const double ma = A->inv_mass, mb = B->inv_mass, ia = A->inv_inertia, ib = B->inv_inertia;
+    s->ma[l] = ma;
+    s->mb[l] = mb;
+    s->ia[l] = ia;
+    s->ib[l] = ib;
     const double kn = ma + mb + ia * rna * rna + ib * rnb * rnb;
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
     s->nmass[l] = kn > 0.0 ? 1.0 / kn : 0.0;
@@ -189,9 +193,9 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
 static void empty_lane(nv_world *w, int q, int l)
 {
     nv_wide *s = &w->wide[q];
-    const int sink = w->n, zero = w->n + 1;
-    s->ra[l] = s->rb[l] = zero;
-    s->wa[l] = s->wb[l] = sink;
+    s->ra[l] = s->rb[l] = &w->state[w->n + 1];
+    s->wa[l] = s->wb[l] = &w->state[w->n];
+    s->ma[l] = s->mb[l] = s->ia[l] = s->ib[l] = 0.0;
     s->wall[l] = 0.0;
     s->nx[l] = 1.0;
     s->ny[l] = 0.0;
@@ -219,6 +223,7 @@ static int prepare(nv_world *w)
     for (int k = 0; k < NV_COLORS; ++k) {
         const int pairable = k < NV_COLORS - 1;
         for (int pt = 0; pt < 2; ++pt) {
+            const int q0 = q;
             int lane = 0;
             for (int o = start[k]; o < start[k + 1]; ++o) {
                 nv_contact *ct = &w->contacts[order[o]];
@@ -238,137 +243,199 @@ static int prepare(nv_world *w)
                 empty_lane(w, q, 1);
                 q++;
             }
+            /* The wides of one colour and point share no moving body: pair them up. */
+            for (int r = q0; r < q; ++r)
+                w->wide[r].next_free = 0;
+            if (pairable)
+                for (int r = q0; r + 1 < q; r += 2)
+                    w->wide[r].next_free = 1;
         }
     }
     w->nwide = q;
     return SF_OK;
 }
 
-typedef struct lanes {
-    nv_state *ra0, *ra1, *rb0, *rb1; /* read */
-    nv_state *wa0, *wa1, *wb0, *wb1; /* write */
-} lanes;
+/* Velocities of one side (a or b) of a wide constraint, lanes 0 and 1. */
+typedef struct side {
+    v2 vx, vy, w;
+} side;
 
-static inline lanes lanes_of(nv_state *st, const nv_wide *s)
+static inline void gather(const nv_wide *s, side *a, side *b)
 {
-    return (lanes){&st[s->ra[0]], &st[s->ra[1]], &st[s->rb[0]], &st[s->rb[1]],
-                   &st[s->wa[0]], &st[s->wa[1]], &st[s->wb[0]], &st[s->wb[1]]};
+    a->vx = mk(s->ra[0]->vx, s->ra[1]->vx);
+    a->vy = mk(s->ra[0]->vy, s->ra[1]->vy);
+    a->w = mk(s->ra[0]->w, s->ra[1]->w);
+    b->vx = mk(s->rb[0]->vx, s->rb[1]->vx);
+    b->vy = mk(s->rb[0]->vy, s->rb[1]->vy);
+    b->w = mk(s->rb[0]->w, s->rb[1]->w);
+}
+
+static inline void scatter(const nv_wide *s, const side *a, const side *b)
+{
+    s->wa[0]->vx = lo(a->vx), s->wa[0]->vy = lo(a->vy), s->wa[0]->w = lo(a->w);
+    s->wa[1]->vx = hi(a->vx), s->wa[1]->vy = hi(a->vy), s->wa[1]->w = hi(a->w);
+    s->wb[0]->vx = lo(b->vx), s->wb[0]->vy = lo(b->vy), s->wb[0]->w = lo(b->w);
+    s->wb[1]->vx = hi(b->vx), s->wb[1]->vy = hi(b->vy), s->wb[1]->w = hi(b->w);
+}
+
+/* Applies impulse (Px, Py) with angular parts (la, lb) to the two sides. */
+static inline void apply(const nv_wide *s, side *a, side *b, v2 Px, v2 Py, v2 la, v2 lb)
+{
+    const v2 ma = ld(s->ma), mb = ld(s->mb);
+    a->vx = sub(a->vx, mul(ma, Px));
+    a->vy = sub(a->vy, mul(ma, Py));
+    a->w = sub(a->w, mul(ld(s->ia), la));
+    b->vx = add(b->vx, mul(mb, Px));
+    b->vy = add(b->vy, mul(mb, Py));
+    b->w = add(b->w, mul(ld(s->ib), lb));
+}
+
+/* Applies impulse magnitude imp along (dx, dy) with lever arms ra, rb, in the order of a point
+ * update: (m imp) d. */
+static inline void apply_along(const nv_wide *s, side *a, side *b, v2 imp, v2 dx, v2 dy, v2 ra,
+                               v2 rb)
+{
+    const v2 ia = mul(ld(s->ma), imp), ib = mul(ld(s->mb), imp);
+    const v2 ja = mul(ld(s->ia), imp), jb = mul(ld(s->ib), imp);
+    a->vx = sub(a->vx, mul(ia, dx));
+    a->vy = sub(a->vy, mul(ia, dy));
+    a->w = sub(a->w, mul(ja, ra));
+    b->vx = add(b->vx, mul(ib, dx));
+    b->vy = add(b->vy, mul(ib, dy));
+    b->w = add(b->w, mul(jb, rb));
+}
+
+static inline void warm_one(nv_wide *s, side *a, side *b)
+{
+    const v2 ln = ld(s->ln), lt = ld(s->lt), nx = ld(s->nx), ny = ld(s->ny);
+    const v2 Px = add(mul(ln, nx), mul(lt, ny)), Py = sub(mul(ln, ny), mul(lt, nx));
+    apply(s, a, b, Px, Py, add(mul(ln, ld(s->rna)), mul(lt, ld(s->rta))),
+          add(mul(ln, ld(s->rnb)), mul(lt, ld(s->rtb))));
 }
 
 /*
  * Applies the impulses carried over from the previous substep (or step). Those impulses are the
  * whole impulse the previous substep delivered, so they are also summed here into the step's
  * totals (with_totals), the last substep's being added after the loop.
+ *
+ * Two wide constraints that share no moving body (next_free) are loaded, solved and stored side
+ * by side, so that their dependency chains overlap; the result is that of one after the other.
  */
 static void warm_start(nv_world *w, int with_totals)
 {
-    nv_state *st = w->state;
     for (int q = 0; q < w->nwide; ++q) {
-        const nv_wide *s = &w->wide[q];
-        const lanes L = lanes_of(st, s);
-        const v2 ln = ld(s->ln), lt = ld(s->lt), nx = ld(s->nx), ny = ld(s->ny);
-        const v2 Px = add(mul(ln, nx), mul(lt, ny)), Py = sub(mul(ln, ny), mul(lt, nx));
-        const v2 ma = mk(L.ra0->inv_mass, L.ra1->inv_mass), mb = mk(L.rb0->inv_mass, L.rb1->inv_mass);
-        const v2 ia = mk(L.ra0->inv_inertia, L.ra1->inv_inertia);
-        const v2 ib = mk(L.rb0->inv_inertia, L.rb1->inv_inertia);
-        const v2 vax = sub(mk(L.ra0->vx, L.ra1->vx), mul(ma, Px));
-        const v2 vay = sub(mk(L.ra0->vy, L.ra1->vy), mul(ma, Py));
-        const v2 wa = sub(mk(L.ra0->w, L.ra1->w),
-                          mul(ia, add(mul(ln, ld(s->rna)), mul(lt, ld(s->rta)))));
-        const v2 vbx = add(mk(L.rb0->vx, L.rb1->vx), mul(mb, Px));
-        const v2 vby = add(mk(L.rb0->vy, L.rb1->vy), mul(mb, Py));
-        const v2 wb = add(mk(L.rb0->w, L.rb1->w),
-                          mul(ib, add(mul(ln, ld(s->rnb)), mul(lt, ld(s->rtb)))));
-        L.wa0->vx = lo(vax), L.wa0->vy = lo(vay), L.wa0->w = lo(wa);
-        L.wa1->vx = hi(vax), L.wa1->vy = hi(vay), L.wa1->w = hi(wa);
-        L.wb0->vx = lo(vbx), L.wb0->vy = lo(vby), L.wb0->w = lo(wb);
-        L.wb1->vx = hi(vbx), L.wb1->vy = hi(vby), L.wb1->w = hi(wb);
-        if (with_totals) {
-            nv_extra *x = &w->extra[2 * q];
-            x[0].total_normal += s->ln[0];
-            x[0].total_tangent += s->lt[0];
-            x[1].total_normal += s->ln[1];
-            x[1].total_tangent += s->lt[1];
+        nv_wide *s = &w->wide[q];
+        side a0, b0;
+        if (s->next_free) {
+            nv_wide *t = s + 1;
+            side a1, b1;
+            gather(s, &a0, &b0);
+            gather(t, &a1, &b1);
+            warm_one(s, &a0, &b0);
+            warm_one(t, &a1, &b1);
+            scatter(s, &a0, &b0);
+            scatter(t, &a1, &b1);
+        } else {
+            gather(s, &a0, &b0);
+            warm_one(s, &a0, &b0);
+            scatter(s, &a0, &b0);
         }
+        const int last = q + s->next_free;
+        if (with_totals) {
+            for (int r = q; r <= last; ++r) {
+                nv_extra *x = &w->extra[2 * r];
+                x[0].total_normal += w->wide[r].ln[0];
+                x[0].total_tangent += w->wide[r].lt[0];
+                x[1].total_normal += w->wide[r].ln[1];
+                x[1].total_tangent += w->wide[r].lt[1];
+            }
+        }
+        q = last;
     }
 }
 
-/*
- * One Gauss-Seidel pass over all constraints in their fixed order: the normal constraint of each
- * point (soft when biased and overlapping, speculative when apart), then Coulomb friction.
- */
+typedef struct solve_params {
+    v2 ih, neg_push;
+    v2 br_d, ms_d, is_d, br_f, ms_f, is_f;
+    int use_bias;
+} solve_params;
+
+/* The normal constraint of both lanes (soft when biased and overlapping, speculative when
+ * apart), then Coulomb friction. */
+static inline void solve_one(nv_wide *s, side *a, side *b, const solve_params *P)
+{
+    const v2 zero = splat(0.0), one = splat(1.0);
+    const v2 nx = ld(s->nx), ny = ld(s->ny), rna = ld(s->rna), rnb = ld(s->rnb);
+    const v2 ddx = sub(mk(s->rb[0]->dpx, s->rb[1]->dpx), mk(s->ra[0]->dpx, s->ra[1]->dpx));
+    const v2 ddy = sub(mk(s->rb[0]->dpy, s->rb[1]->dpy), mk(s->ra[0]->dpy, s->ra[1]->dpy));
+    const v2 dqa = mk(s->ra[0]->dq, s->ra[1]->dq), dqb = mk(s->rb[0]->dq, s->rb[1]->dq);
+    const v2 sep = sub(add(add(add(ld(s->sep0), mul(nx, ddx)), mul(ny, ddy)), mul(dqb, rnb)),
+                       mul(dqa, rna));
+    const v2 apart = gt(sep, zero);
+    v2 bias, mscale, iscale;
+    if (P->use_bias) {
+        const v2 wall = gt(ld(s->wall), zero);
+        const v2 push = vmax(mul(sel(wall, P->br_f, P->br_d), sep), P->neg_push);
+        bias = sel(apart, mul(sep, P->ih), push);
+        mscale = sel(apart, one, sel(wall, P->ms_f, P->ms_d));
+        iscale = sel(apart, zero, sel(wall, P->is_f, P->is_d));
+    } else {
+        bias = sel(apart, mul(sep, P->ih), zero);
+        mscale = one;
+        iscale = zero;
+    }
+    const v2 vn = sub(add(add(mul(sub(b->vx, a->vx), nx), mul(sub(b->vy, a->vy), ny)),
+                          mul(b->w, rnb)),
+                      mul(a->w, rna));
+    const v2 ln0 = ld(s->ln);
+    v2 imp = sub(mul(sub(zero, mul(ld(s->nmass), mscale)), add(vn, bias)), mul(iscale, ln0));
+    const v2 ln = vmax(add(ln0, imp), zero);
+    imp = sub(ln, ln0);
+    put(s->ln, ln);
+    apply_along(s, a, b, imp, nx, ny, rna, rnb);
+
+    const v2 tx = ny, ty = sub(zero, nx), rta = ld(s->rta), rtb = ld(s->rtb);
+    const v2 vt = sub(add(add(mul(sub(b->vx, a->vx), tx), mul(sub(b->vy, a->vy), ty)),
+                          mul(b->w, rtb)),
+                      mul(a->w, rta));
+    const v2 lim = mul(ld(s->mu), ln), lt0 = ld(s->lt);
+    const v2 lt = vmin(vmax(sub(lt0, mul(ld(s->tmass), vt)), sub(zero, lim)), lim);
+    const v2 it = sub(lt, lt0);
+    put(s->lt, lt);
+    apply_along(s, a, b, it, tx, ty, rta, rtb);
+}
+
+/* One Gauss-Seidel pass over all constraints in their fixed order (pairs as in warm_start). */
 static void solve(nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
 {
-    nv_state *st = w->state;
-    const v2 zero = splat(0.0), one = splat(1.0), ih = splat(inv_h);
-    const v2 neg_push = splat(-w->def.max_push_speed);
-    const v2 br_d = splat(dyn.bias_rate), ms_d = splat(dyn.mass_scale), is_d = splat(dyn.impulse_scale);
-    const v2 br_f = splat(fix.bias_rate), ms_f = splat(fix.mass_scale), is_f = splat(fix.impulse_scale);
+    const solve_params P = {splat(inv_h), splat(-w->def.max_push_speed),
+                            splat(dyn.bias_rate), splat(dyn.mass_scale), splat(dyn.impulse_scale),
+                            splat(fix.bias_rate), splat(fix.mass_scale), splat(fix.impulse_scale),
+                            use_bias};
     for (int q = 0; q < w->nwide; ++q) {
         nv_wide *s = &w->wide[q];
-        const lanes L = lanes_of(st, s);
-        const v2 nx = ld(s->nx), ny = ld(s->ny), rna = ld(s->rna), rnb = ld(s->rnb);
-        const v2 ma = mk(L.ra0->inv_mass, L.ra1->inv_mass), mb = mk(L.rb0->inv_mass, L.rb1->inv_mass);
-        const v2 ia = mk(L.ra0->inv_inertia, L.ra1->inv_inertia);
-        const v2 ib = mk(L.rb0->inv_inertia, L.rb1->inv_inertia);
-        v2 vax = mk(L.ra0->vx, L.ra1->vx), vay = mk(L.ra0->vy, L.ra1->vy), wa = mk(L.ra0->w, L.ra1->w);
-        v2 vbx = mk(L.rb0->vx, L.rb1->vx), vby = mk(L.rb0->vy, L.rb1->vy), wb = mk(L.rb0->w, L.rb1->w);
-        const v2 ddx = sub(mk(L.rb0->dpx, L.rb1->dpx), mk(L.ra0->dpx, L.ra1->dpx));
-        const v2 ddy = sub(mk(L.rb0->dpy, L.rb1->dpy), mk(L.ra0->dpy, L.ra1->dpy));
-        const v2 dqa = mk(L.ra0->dq, L.ra1->dq), dqb = mk(L.rb0->dq, L.rb1->dq);
-        const v2 sep = sub(add(add(add(ld(s->sep0), mul(nx, ddx)), mul(ny, ddy)), mul(dqb, rnb)),
-                           mul(dqa, rna));
-        const v2 apart = gt(sep, zero);
-        v2 bias, mscale, iscale;
-        if (use_bias) {
-            const v2 wall = gt(ld(s->wall), zero);
-            const v2 push = vmax(mul(sel(wall, br_f, br_d), sep), neg_push);
-            bias = sel(apart, mul(sep, ih), push);
-            mscale = sel(apart, one, sel(wall, ms_f, ms_d));
-            iscale = sel(apart, zero, sel(wall, is_f, is_d));
+        side a0, b0;
+        if (s->next_free) {
+            nv_wide *t = s + 1;
+            side a1, b1;
+            gather(s, &a0, &b0);
+            gather(t, &a1, &b1);
+            solve_one(s, &a0, &b0, &P);
+            solve_one(t, &a1, &b1, &P);
+            scatter(s, &a0, &b0);
+            scatter(t, &a1, &b1);
+            ++q;
         } else {
-            bias = sel(apart, mul(sep, ih), zero);
-            mscale = one;
-            iscale = zero;
+            gather(s, &a0, &b0);
+            solve_one(s, &a0, &b0, &P);
+            scatter(s, &a0, &b0);
         }
-        const v2 vn = sub(add(add(mul(sub(vbx, vax), nx), mul(sub(vby, vay), ny)), mul(wb, rnb)),
-                          mul(wa, rna));
-        const v2 ln0 = ld(s->ln);
-        v2 imp = sub(mul(sub(zero, mul(ld(s->nmass), mscale)), add(vn, bias)), mul(iscale, ln0));
-        const v2 ln = vmax(add(ln0, imp), zero);
-        imp = sub(ln, ln0);
-        put(s->ln, ln);
-        vax = sub(vax, mul(mul(ma, imp), nx));
-        vay = sub(vay, mul(mul(ma, imp), ny));
-        wa = sub(wa, mul(mul(ia, imp), rna));
-        vbx = add(vbx, mul(mul(mb, imp), nx));
-        vby = add(vby, mul(mul(mb, imp), ny));
-        wb = add(wb, mul(mul(ib, imp), rnb));
-
-        const v2 tx = ny, ty = sub(zero, nx), rta = ld(s->rta), rtb = ld(s->rtb);
-        const v2 vt = sub(add(add(mul(sub(vbx, vax), tx), mul(sub(vby, vay), ty)), mul(wb, rtb)),
-                          mul(wa, rta));
-        const v2 lim = mul(ld(s->mu), ln), lt0 = ld(s->lt);
-        const v2 lt = vmin(vmax(sub(lt0, mul(ld(s->tmass), vt)), sub(zero, lim)), lim);
-        const v2 it = sub(lt, lt0);
-        put(s->lt, lt);
-        vax = sub(vax, mul(mul(ma, it), tx));
-        vay = sub(vay, mul(mul(ma, it), ty));
-        wa = sub(wa, mul(mul(ia, it), rta));
-        vbx = add(vbx, mul(mul(mb, it), tx));
-        vby = add(vby, mul(mul(mb, it), ty));
-        wb = add(wb, mul(mul(ib, it), rtb));
-        L.wa0->vx = lo(vax), L.wa0->vy = lo(vay), L.wa0->w = lo(wa);
-        L.wa1->vx = hi(vax), L.wa1->vy = hi(vay), L.wa1->w = hi(wa);
-        L.wb0->vx = lo(vbx), L.wb0->vy = lo(vby), L.wb0->w = lo(wb);
-        L.wb1->vx = hi(vbx), L.wb1->vy = hi(vby), L.wb1->w = hi(wb);
     }
 }
 
 /* Aim for -e times the approach speed where the bodies met faster than the threshold. */
 static void restitution(nv_world *w)
 {
-    nv_state *st = w->state;
     const double threshold = w->def.restitution_threshold;
     for (int q = 0; q < w->nwide; ++q) {
         nv_wide *s = &w->wide[q];
@@ -377,8 +444,8 @@ static void restitution(nv_world *w)
             const double e = x->restitution;
             if (e == 0.0 || x->approach > -threshold || x->total_normal == 0.0)
                 continue;
-            const nv_state *A = &st[s->ra[l]], *B = &st[s->rb[l]];
-            nv_state *WA = &st[s->wa[l]], *WB = &st[s->wb[l]];
+            const nv_state *A = s->ra[l], *B = s->rb[l];
+            nv_state *WA = s->wa[l], *WB = s->wb[l];
             const double nx = s->nx[l], ny = s->ny[l], rna = s->rna[l], rnb = s->rnb[l];
             const double vn = (B->vx - A->vx) * nx + (B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
             double imp = -s->nmass[l] * (vn + e * x->approach);

@@ -2,6 +2,7 @@
  * The native engine's step pipeline and its back-end table:
  * body bounds -> broad phase and manifolds (once per step) -> soft-step solve -> checks.
  */
+#define _GNU_SOURCE /* sincos */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,7 +38,7 @@ static void native_destroy(void *impl)
     void *arrays[] = {w->id, w->type, w->is_static, w->px, w->py, w->angle, w->mass,
                       w->inertia, w->area, w->radius, w->friction, w->restitution, w->user,
                       w->half_extents, w->p1, w->p2, w->vert_off, w->vert_count, w->state,
-                      w->cos_a, w->sin_a, w->margin, w->box, w->local, w->world_v, w->world_n,
+                      w->cos_a, w->sin_a, w->margin, w->box, w->local, w->local_n, w->world_v, w->world_n,
                       w->contacts, w->prev, w->wide, w->extra, w->remap, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->grid.cell_start,
                       w->grid.entries, w->grid.fill, w->grid.big, w->grid.small,
                       w->grid.cell_of_small, w->grid.sbox};
@@ -77,8 +78,7 @@ static void prepare_bodies(nv_world *w, double dt)
         const nv_state *s = &w->state[i];
         double r = w->radius[i];
         if (w->type[i] == SF_SHAPE_POLYGON) {
-            w->cos_a[i] = cos(w->angle[i]);
-            w->sin_a[i] = sin(w->angle[i]);
+            sincos(w->angle[i], &w->sin_a[i], &w->cos_a[i]);
             nv_update_world_vertices(w, i);
             r += skin;
         }
