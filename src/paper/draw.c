@@ -34,6 +34,7 @@ typedef struct curve {
     double scale; /* kg/s per unit of dimensionless rate */
     double dq[MAX_POINTS], de[MAX_POINTS]; /* dimensionless rate and its error, NAN if absent */
     int rows, clogged_rows; /* conditions found, and those where every run clogged */
+    int runs[MAX_POINTS], clogged[MAX_POINTS]; /* runs behind each point, and how many clogged */
 } curve;
 
 /* Rows used by an item (indices into data.rows), for the provenance. */
@@ -90,6 +91,8 @@ static void gather(const paper_data *d, const char *shape, const char *match, do
             c->e[k] = c->e[k - 1];
             c->dq[k] = c->dq[k - 1];
             c->de[k] = c->de[k - 1];
+            c->runs[k] = c->runs[k - 1];
+            c->clogged[k] = c->clogged[k - 1];
             k--;
         }
         c->x[k] = r->aperture;
@@ -97,6 +100,8 @@ static void gather(const paper_data *d, const char *shape, const char *match, do
         c->e[k] = e;
         c->dq[k] = r->rate_dimless;
         c->de[k] = r->rate_dimless_stderr;
+        c->runs[k] = r->runs;
+        c->clogged[k] = r->clogged;
         if (isfinite(r->rate_scale) && !isfinite(c->scale))
             c->scale = r->rate_scale;
     }
@@ -625,9 +630,16 @@ static int table1(const paper_data *d, const char *out, sf_paper_item_info *info
     static const char *const cols[] = {"shape",   "C",       "C_stderr", "k",
                                        "k_stderr", "chi2_dof", "points",  "C_paper",
                                        "k_paper", "C_ratio", "k_ratio", "note"};
-    sf_table *t = NULL;
+    /* Beside the fitted C and k (strongly correlated over a narrow range of D), the measured
+     * rate at each aperture against the published curve shows where the two actually differ. */
+    static const char *const by_cols[] = {"shape",   "aperture",         "runs",    "clogged",
+                                          "Q_dimless", "Q_dimless_stderr", "Q_paper", "Q_ratio"};
+    sf_table *t = NULL, *by = NULL;
     int rc = sf_table_create(12, cols, &t);
+    if (rc == SF_OK)
+        rc = sf_table_create(8, by_cols, &by);
     if (rc != SF_OK) {
+        sf_table_free(t);
         set_msg(msg, len, "table1: out of memory");
         return rc;
     }
@@ -672,6 +684,26 @@ static int table1(const paper_data *d, const char *out, sf_paper_item_info *info
         rc = sf_table_add_row(t, row);
         if (rc != SF_OK)
             break;
+        for (int j = 0; j < cv.n && rc == SF_OK; j++) {
+            if (!isfinite(cv.dq[j]))
+                continue;
+            char g[7][32];
+            const double D = cv.x[j];
+            const double qp = isfinite(pub[i].C) && isfinite(pub[i].k) && D > pub[i].k
+                                  ? pub[i].C * pow(D - pub[i].k, 1.5)
+                                  : NAN;
+            fmt_num(g[0], 32, D, "%g");
+            snprintf(g[1], 32, "%d", cv.runs[j]);
+            snprintf(g[2], 32, "%d", cv.clogged[j]);
+            fmt_num(g[3], 32, cv.dq[j], "%.4f");
+            fmt_num(g[4], 32, cv.de[j], "%.4f");
+            fmt_num(g[5], 32, qp, "%.4f");
+            fmt_num(g[6], 32, cv.dq[j] / qp, "%.3f");
+            const char *brow[8] = {pub[i].shape, g[0], g[1], g[2], g[3], g[4], g[5], g[6]};
+            rc = sf_table_add_row(by, brow);
+        }
+        if (rc != SF_OK)
+            break;
     }
     if (rc == SF_OK && any == 0) {
         set_msg(msg, len, "table1: no same-area condition at friction 0.5 in the study folders");
@@ -684,7 +716,15 @@ static int table1(const paper_data *d, const char *out, sf_paper_item_info *info
         if (rc == SF_OK)
             paper_append(info->files, sizeof info->files, "table1.csv");
     }
+    if (rc == SF_OK) {
+        char path[1200];
+        snprintf(path, sizeof path, "%s/table1_apertures.csv", out);
+        rc = sf_table_write(by, path, msg, len);
+        if (rc == SF_OK)
+            paper_append(info->files, sizeof info->files, " table1_apertures.csv");
+    }
     sf_table_free(t);
+    sf_table_free(by);
     return rc;
 }
 

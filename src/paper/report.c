@@ -191,6 +191,58 @@ static void table1_block(text *md, text *h, const char *out_dir)
     sf_table_free(t);
 }
 
+/* The measured rate at each aperture against the published curve, from table1_apertures.csv. */
+static void apertures_block(text *md, text *h, const char *out_dir)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/table1_apertures.csv", out_dir);
+    sf_table *t = NULL;
+    char err[256];
+    if (sf_table_read(path, &t, err, sizeof err) != SF_OK)
+        return; /* drawn by an older version, or Table I failed (said above) */
+    static const char *const head[] = {"Shape", "D / d", "runs", "clogged", "Q̃", "± Q̃",
+                                       "Q̃ paper fit", "Q̃ / paper"};
+    static const char *const col[] = {"aperture",         "runs",    "clogged", "Q_dimless",
+                                      "Q_dimless_stderr", "Q_paper", "Q_ratio"};
+    const char *intro = "The dimensionless rate Q̃ = Q / (ρ √g d^(3/2)) at each aperture (mean and "
+                        "standard error over the runs that did not clog) against the paper's "
+                        "curve C (D/d − k)^(3/2) with its published C and k. C and k are strongly "
+                        "correlated over this narrow range of D, so this is the closer comparison.";
+    const char *title = "Flow rate at each aperture against the published fit";
+    put(md, "### %s\n\n%s\n\n|", title, intro);
+    put(h, "<h3 id=\"table1-apertures\">%s</h3>\n<p>", title);
+    put_html(h, intro);
+    put(h, "</p>\n<table>\n<tr>");
+    for (int i = 0; i < 8; i++) {
+        put(md, " %s |", head[i]);
+        put(h, "<th>%s</th>", head[i]);
+    }
+    put(md, "\n|");
+    for (int i = 0; i < 8; i++)
+        put(md, "---|");
+    put(md, "\n");
+    put(h, "</tr>\n");
+    for (int r = 0; r < sf_table_rows(t); r++) {
+        const char *shape = paper_shape_label(sf_table_text_by(t, r, "shape"));
+        put(md, "| %s |", shape);
+        put(h, "<tr><td>");
+        put_html(h, shape);
+        put(h, "</td>");
+        for (int i = 0; i < 7; i++) {
+            const char *v = sf_table_text_by(t, r, col[i]);
+            put(md, " %s |", v[0] ? v : "–");
+            put(h, "<td>");
+            put_html(h, v[0] ? v : "–");
+            put(h, "</td>");
+        }
+        put(md, "\n");
+        put(h, "</tr>\n");
+    }
+    put(md, "\n[table1_apertures.csv](table1_apertures.csv)\n\n");
+    put(h, "</table>\n<p><a href=\"table1_apertures.csv\">table1_apertures.csv</a></p>\n");
+    sf_table_free(t);
+}
+
 int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
                     const sf_paper_report_meta *meta, char *msg, size_t msg_len)
 {
@@ -270,6 +322,7 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
         provenance_lines(&h, t1, true);
         put(&h, "</ul>\n<p><a href=\"table1.csv\">table1.csv</a></p>\n");
     }
+    apertures_block(&md, &h, out_dir);
 
     for (int i = 0; i < item_count; i++) {
         const sf_paper_item_info *it = &items[i];

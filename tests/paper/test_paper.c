@@ -111,6 +111,49 @@ static void check_table1(const char *dir, double tol_sigma, double tol_abs)
     sf_table_free(t);
 }
 
+/* Reads table1_apertures.csv: every unclogged synthetic point, beside the published curve.
+ * The synthetic rates carry a relative scatter of at most `noise`. */
+static void check_apertures(const char *dir, double noise)
+{
+    sf_table *t = NULL;
+    char msg[256];
+    assert_int_equal(sf_table_read(path_in(dir, "table1_apertures.csv"), &t, msg, sizeof msg),
+                     SF_OK);
+    int count = 0;
+    const sf_paper_published *pub = sf_paper_table1_published(&count);
+    /* D = 5 ... 10 for every shape but squares, which clog at D <= 6. */
+    assert_int_equal(sf_table_rows(t), 4 * 6 + 4);
+    int seen[5] = {0};
+    for (int r = 0; r < sf_table_rows(t); r++) {
+        const char *shape = sf_table_text_by(t, r, "shape");
+        int s = -1;
+        for (int i = 0; i < 5; i++)
+            if (strcmp(shape, synth_shapes[i]) == 0)
+                s = i;
+        assert_true(s >= 0);
+        seen[s]++;
+        const double D = sf_table_num_by(t, r, "aperture");
+        assert_true(D >= 5 && D <= 10 && !(s == 2 && D <= 6));
+        assert_int_equal((int)sf_table_num_by(t, r, "runs"), 3);
+        assert_int_equal((int)sf_table_num_by(t, r, "clogged"), 0);
+        const double q = sf_table_num_by(t, r, "Q_dimless");
+        const double truth = synth_C[s] * pow(D - synth_k[s], 1.5);
+        if (fabs(q - truth) > (noise + 1e-4) * truth)
+            fail_msg("%s D = %g: Q = %g, true %g", shape, D, q, truth);
+        if (isfinite(pub[s].C)) {
+            const double qp = pub[s].C * pow(D - pub[s].k, 1.5);
+            assert_true(fabs(sf_table_num_by(t, r, "Q_paper") - qp) < 1e-3);
+            assert_true(fabs(sf_table_num_by(t, r, "Q_ratio") - q / qp) < 2e-3);
+        } else {
+            assert_string_equal(sf_table_text_by(t, r, "Q_paper"), "");
+            assert_string_equal(sf_table_text_by(t, r, "Q_ratio"), "");
+        }
+    }
+    for (int i = 0; i < 5; i++)
+        assert_int_equal(seen[i], i == 2 ? 4 : 6);
+    sf_table_free(t);
+}
+
 static void table1_recovers_known_parameters(void **state)
 {
     (void)state;
@@ -125,12 +168,14 @@ static void table1_recovers_known_parameters(void **state)
     /* Nearly exact rates (0.01 % scatter): the fit lands on the truth within its errors, which
      * are themselves tiny. */
     check_table1(exact, 4.0, 0.0);
+    check_apertures(exact, 1e-4);
 
     assert_int_equal(synth_study(noisy, 0.02, msg, sizeof msg), 0);
     dirs[0] = noisy;
     assert_int_equal(sf_paper_draw(SF_PAPER_TABLE1, dirs, 1, noisy, NULL, &info, msg, sizeof msg),
                      SF_OK);
     check_table1(noisy, 4.0, 0.0);
+    check_apertures(noisy, 0.02);
 }
 
 static void assert_png(const char *path)
