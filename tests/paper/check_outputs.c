@@ -67,6 +67,32 @@ int main(int argc, char **argv)
         }
         sf_table_free(t);
     }
+    snprintf(path, sizeof path, "%s/table1_apertures.csv", argv[1]);
+    t = NULL;
+    if (sf_table_read(path, &t, msg, sizeof msg) != SF_OK) {
+        printf("FAIL %s\n", msg);
+        bad++;
+    } else {
+        static const char *const cols[] = {"shape", "aperture", "runs", "Q_dimless",
+                                           "Q_dimless_stderr", "Q_paper", "Q_ratio"};
+        for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+            if (sf_table_find(t, cols[c]) < 0) {
+                printf("FAIL table1_apertures.csv has no column %s\n", cols[c]);
+                bad++;
+            }
+        /* At least one aperture with a rate for disks, which never all clog at these sizes. */
+        int disks = 0;
+        for (int r = 0; r < sf_table_rows(t); r++)
+            disks += strcmp(sf_table_text_by(t, r, "shape"), "disk") == 0 &&
+                     sf_table_num_by(t, r, "Q_dimless") > 0;
+        if (disks == 0) {
+            printf("FAIL table1_apertures.csv has no disk rate\n");
+            bad++;
+        } else {
+            printf("ok   table1_apertures.csv, %d rows\n", sf_table_rows(t));
+        }
+        sf_table_free(t);
+    }
     const char *reports[2] = {"report.html", "report.md"};
     for (int i = 0; i < 2; i++) {
         snprintf(path, sizeof path, "%s/%s", argv[1], reports[i]);
