@@ -624,6 +624,18 @@ static void fmt_num(char *buf, size_t len, double v, const char *fmt)
         buf[0] = '\0';
 }
 
+/* Writes OUT/NAME and lists it among the item's files. */
+static int write_table(const sf_table *t, const char *out, const char *name,
+                       sf_paper_item_info *info, char *msg, size_t len)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/%s", out, name);
+    int rc = sf_table_write(t, path, msg, len);
+    if (rc == SF_OK)
+        paper_append(info->files, sizeof info->files, "%s%s", info->files[0] ? " " : "", name);
+    return rc;
+}
+
 static int table1(const paper_data *d, const char *out, sf_paper_item_info *info, used_rows *u,
                   char *msg, size_t len)
 {
@@ -709,20 +721,10 @@ static int table1(const paper_data *d, const char *out, sf_paper_item_info *info
         set_msg(msg, len, "table1: no same-area condition at friction 0.5 in the study folders");
         rc = SF_ERR_INVALID;
     }
-    if (rc == SF_OK) {
-        char path[1200];
-        snprintf(path, sizeof path, "%s/table1.csv", out);
-        rc = sf_table_write(t, path, msg, len);
-        if (rc == SF_OK)
-            paper_append(info->files, sizeof info->files, "table1.csv");
-    }
-    if (rc == SF_OK) {
-        char path[1200];
-        snprintf(path, sizeof path, "%s/table1_apertures.csv", out);
-        rc = sf_table_write(by, path, msg, len);
-        if (rc == SF_OK)
-            paper_append(info->files, sizeof info->files, " table1_apertures.csv");
-    }
+    if (rc == SF_OK)
+        rc = write_table(t, out, "table1.csv", info, msg, len);
+    if (rc == SF_OK)
+        rc = write_table(by, out, "table1_apertures.csv", info, msg, len);
     sf_table_free(t);
     sf_table_free(by);
     return rc;

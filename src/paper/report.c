@@ -139,6 +139,41 @@ static void provenance_lines(text *t, const sf_paper_item_info *it, bool html)
     }
 }
 
+/* A study table as Markdown and HTML: a shape column, then `ncol` columns of t under head[1..]. */
+static void table_rows(text *md, text *h, const sf_table *t, const char *const *head,
+                       const char *const *col, int ncol)
+{
+    put(md, "|");
+    put(h, "<table>\n<tr>");
+    for (int i = 0; i <= ncol; i++) {
+        put(md, " %s |", head[i]);
+        put(h, "<th>%s</th>", head[i]);
+    }
+    put(md, "\n|");
+    for (int i = 0; i <= ncol; i++)
+        put(md, "---|");
+    put(md, "\n");
+    put(h, "</tr>\n");
+    for (int r = 0; r < sf_table_rows(t); r++) {
+        const char *shape = paper_shape_label(sf_table_text_by(t, r, "shape"));
+        put(md, "| %s |", shape);
+        put(h, "<tr><td>");
+        put_html(h, shape);
+        put(h, "</td>");
+        for (int i = 0; i < ncol; i++) {
+            const char *v = sf_table_text_by(t, r, col[i]);
+            put(md, " %s |", v[0] ? v : "–");
+            put(h, "<td>");
+            put_html(h, v[0] ? v : "–");
+            put(h, "</td>");
+        }
+        put(md, "\n");
+        put(h, "</tr>\n");
+    }
+    put(md, "\n");
+    put(h, "</table>\n");
+}
+
 /* Table I from table1.csv, as Markdown or HTML rows. */
 static void table1_block(text *md, text *h, const char *out_dir)
 {
@@ -159,35 +194,7 @@ static void table1_block(text *md, text *h, const char *out_dir)
     static const char *const col[] = {"C",       "C_stderr", "k",       "k_stderr",
                                       "chi2_dof", "C_paper", "k_paper", "C_ratio",
                                       "k_ratio", "note"};
-    put(md, "|");
-    put(h, "<table>\n<tr>");
-    for (int i = 0; i < 11; i++) {
-        put(md, " %s |", head[i]);
-        put(h, "<th>%s</th>", head[i]);
-    }
-    put(md, "\n|");
-    for (int i = 0; i < 11; i++)
-        put(md, "---|");
-    put(md, "\n");
-    put(h, "</tr>\n");
-    for (int r = 0; r < sf_table_rows(t); r++) {
-        const char *shape = paper_shape_label(sf_table_text_by(t, r, "shape"));
-        put(md, "| %s |", shape);
-        put(h, "<tr><td>");
-        put_html(h, shape);
-        put(h, "</td>");
-        for (int i = 0; i < 10; i++) {
-            const char *v = sf_table_text_by(t, r, col[i]);
-            put(md, " %s |", v[0] ? v : "–");
-            put(h, "<td>");
-            put_html(h, v[0] ? v : "–");
-            put(h, "</td>");
-        }
-        put(md, "\n");
-        put(h, "</tr>\n");
-    }
-    put(md, "\n");
-    put(h, "</table>\n");
+    table_rows(md, h, t, head, col, 10);
     sf_table_free(t);
 }
 
@@ -209,37 +216,13 @@ static void apertures_block(text *md, text *h, const char *out_dir)
                         "curve C (D/d − k)^(3/2) with its published C and k. C and k are strongly "
                         "correlated over this narrow range of D, so this is the closer comparison.";
     const char *title = "Flow rate at each aperture against the published fit";
-    put(md, "### %s\n\n%s\n\n|", title, intro);
+    put(md, "### %s\n\n%s\n\n", title, intro);
     put(h, "<h3 id=\"table1-apertures\">%s</h3>\n<p>", title);
     put_html(h, intro);
-    put(h, "</p>\n<table>\n<tr>");
-    for (int i = 0; i < 8; i++) {
-        put(md, " %s |", head[i]);
-        put(h, "<th>%s</th>", head[i]);
-    }
-    put(md, "\n|");
-    for (int i = 0; i < 8; i++)
-        put(md, "---|");
-    put(md, "\n");
-    put(h, "</tr>\n");
-    for (int r = 0; r < sf_table_rows(t); r++) {
-        const char *shape = paper_shape_label(sf_table_text_by(t, r, "shape"));
-        put(md, "| %s |", shape);
-        put(h, "<tr><td>");
-        put_html(h, shape);
-        put(h, "</td>");
-        for (int i = 0; i < 7; i++) {
-            const char *v = sf_table_text_by(t, r, col[i]);
-            put(md, " %s |", v[0] ? v : "–");
-            put(h, "<td>");
-            put_html(h, v[0] ? v : "–");
-            put(h, "</td>");
-        }
-        put(md, "\n");
-        put(h, "</tr>\n");
-    }
-    put(md, "\n[table1_apertures.csv](table1_apertures.csv)\n\n");
-    put(h, "</table>\n<p><a href=\"table1_apertures.csv\">table1_apertures.csv</a></p>\n");
+    put(h, "</p>\n");
+    table_rows(md, h, t, head, col, 7);
+    put(md, "[table1_apertures.csv](table1_apertures.csv)\n\n");
+    put(h, "<p><a href=\"table1_apertures.csv\">table1_apertures.csv</a></p>\n");
     sf_table_free(t);
 }
 
