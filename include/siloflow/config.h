@@ -32,16 +32,6 @@ extern "C" {
 /** Longest "where" label kept per key ("file:line" or "--set ..."), bytes with the NUL. */
 #define SF_CONFIG_WHERE_LEN 128
 
-/** Grain shapes by name. */
-typedef enum sf_grain_shape {
-    SF_GRAIN_DISK = 0,
-    SF_GRAIN_TRIANGLE = 1,
-    SF_GRAIN_SQUARE = 2,
-    SF_GRAIN_PENTAGON = 3,
-    SF_GRAIN_HEXAGON = 4,
-    SF_GRAIN_POLYGON = 5 /**< regular polygon with grains.sides sides */
-} sf_grain_shape;
-
 /**
  * One discharge, as configured. Fields not in `silo` are the configuration's own; `silo` is
  * complete and checked only after sf_config_resolve().
@@ -128,10 +118,6 @@ double sf_config_value_number(const sf_config *c, int index);
  * loading it gives back the same configuration. Returns a malloc'ed string or NULL.
  */
 char *sf_config_to_ini(const sf_config *c);
-
-/** Name of a shape ("disk", ...) and the sides it implies (0 for disks, -1 for "polygon"). */
-const char *sf_grain_shape_name(int shape);
-int sf_grain_shape_sides(int shape);
 
 /**
  * The name among `candidates` closest to `name` (edit distance, case-insensitive, a swap of two

@@ -19,14 +19,53 @@
 extern "C" {
 #endif
 
-/** How a polygon is matched in size to the reference disk of diameter d. */
-typedef enum sf_size_match {
-    SF_MATCH_AREA = 0,         /**< same area as the disk */
-    SF_MATCH_CIRCUMRADIUS = 1, /**< circumradius d/2 */
-    SF_MATCH_PERIMETER = 2,    /**< same perimeter as the disk (pi d) */
-    SF_MATCH_SIDE = 3,         /**< side length d */
-    SF_MATCH_INRADIUS = 4      /**< inradius (apothem) d/2 */
-} sf_size_match;
+/*
+ * The one table of grain shapes and of size-matching rules. The configuration parser, the
+ * printer (summary.json, study labels) and the validation read their names from here; a new
+ * shape is one line here and its geometry in src/silo/grain.c (plus the engine's contact code
+ * for a new body type).
+ *
+ * X(ENUM, name, sides): sides 0 = disk, n >= 3 = regular n-gon, -1 = a regular polygon whose
+ * side count comes from grains.sides.
+ */
+#define SF_GRAIN_SHAPES(X)                                                                         \
+    X(DISK, "disk", 0)                                                                             \
+    X(TRIANGLE, "triangle", 3)                                                                     \
+    X(SQUARE, "square", 4)                                                                         \
+    X(PENTAGON, "pentagon", 5)                                                                     \
+    X(HEXAGON, "hexagon", 6)                                                                       \
+    X(HEPTAGON, "heptagon", 7)                                                                     \
+    X(OCTAGON, "octagon", 8)                                                                       \
+    X(POLYGON, "polygon", -1)
+
+/* X(ENUM, name, description) in the order of sf_size_match. */
+#define SF_SIZE_MATCHES(X)                                                                         \
+    X(AREA, "area", "same area as the disk")                                                       \
+    X(CIRCUMRADIUS, "circumradius", "circumradius d/2")                                            \
+    X(PERIMETER, "perimeter", "same perimeter as the disk (pi d)")                                 \
+    X(SIDE, "side", "side length d")                                                               \
+    X(INRADIUS, "inradius", "inradius (apothem) d/2")
+
+#define SF_X_SHAPE_ENUM(e, name, sides) SF_GRAIN_##e,
+/** A shape of the table above, in table order ([grains.shape]). */
+typedef enum sf_grain_shape { SF_GRAIN_SHAPES(SF_X_SHAPE_ENUM) SF_GRAIN_SHAPE_COUNT } sf_grain_shape;
+#undef SF_X_SHAPE_ENUM
+
+#define SF_X_MATCH_ENUM(e, name, text) SF_MATCH_##e,
+/** How a polygon is matched in size to the reference disk of diameter d ([grains.size_match]). */
+typedef enum sf_size_match { SF_SIZE_MATCHES(SF_X_MATCH_ENUM) SF_MATCH_COUNT } sf_size_match;
+#undef SF_X_MATCH_ENUM
+
+/** Shape names in table order, NULL-terminated (the allowed values of grains.shape). */
+extern const char *const sf_grain_shape_names[];
+/** Size-matching names in table order, NULL-terminated (the allowed values of
+ * grains.size_match). */
+extern const char *const sf_size_match_names[];
+
+/** The shape's name ("unknown" outside the table). */
+const char *sf_grain_shape_name(int shape);
+/** Its side count: 0 for a disk, n for an n-gon, -1 for polygon (grains.sides) or unknown. */
+int sf_grain_shape_sides(int shape);
 
 /** "area", "circumradius", "perimeter", "side", "inradius" ("unknown" otherwise). */
 const char *sf_size_match_name(sf_size_match m);
@@ -58,7 +97,7 @@ int sf_grain_geometry_make(int sides, sf_size_match match, double d, sf_grain_ge
  */
 int sf_grain_polygon_vertices(const sf_grain_geometry *g, double angle, sf_vec2 *out);
 
-/** "disk", "triangle", "square", "pentagon", "hexagon", "heptagon", "octagon", else "polygon". */
+/** The table's name of the shape with this many sides (0 = "disk"), else "polygon". */
 const char *sf_grain_kind_name(int sides);
 
 /** Marks walls, base and gate in sf_body_view.user_data; grains carry their index. */

@@ -12,27 +12,13 @@
 #include "config_load.h"
 #include "siloflow/text.h"
 
-static const int shape_sides[] = {0, 3, 4, 5, 6, -1};
-static const char *const shape_label[] = {"disk",    "triangle", "square",
-                                          "pentagon", "hexagon",  "polygon"};
-
-const char *sf_grain_shape_name(int shape)
-{
-    return shape >= 0 && shape <= SF_GRAIN_POLYGON ? shape_label[shape] : "unknown";
-}
-
-int sf_grain_shape_sides(int shape)
-{
-    return shape >= 0 && shape <= SF_GRAIN_POLYGON ? shape_sides[shape] : -1;
-}
-
 void sf_config_default(sf_config *c)
 {
     memset(c, 0, sizeof *c);
     c->silo = sf_default_silo_def();
     c->shape = SF_GRAIN_POLYGON;
     for (int s = SF_GRAIN_DISK; s < SF_GRAIN_POLYGON; s++)
-        if (shape_sides[s] == c->silo.sides)
+        if (sf_grain_shape_sides(s) == c->silo.sides)
             c->shape = s;
     c->sides = c->shape == SF_GRAIN_POLYGON ? c->silo.sides : 0;
     c->engine = (int)c->silo.engine;

@@ -8,10 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const shape_names[] = {"disk",    "triangle", "square", "pentagon",
-                                          "hexagon", "polygon",  NULL};
-static const char *const match_names[] = {"area", "circumradius", "perimeter", "side",
-                                          "inradius", NULL};
 static const char *const engine_names[] = {"native", "box2d", NULL};
 
 const char *const sf_config_sections[] = {"silo",   "grains",   "walls",  "run",    "engine",
@@ -37,10 +33,10 @@ const sf_key_entry sf_config_keys[] = {
         "outlet width D, centred in the flat base; less than silo.width"),
 
     INT("grains", "count", 1, 10000000, silo.grain_count, "number of grains, not reinjected"),
-    ENUM("grains", "shape", shape_names, shape, "grain shape; polygon takes grains.sides"),
+    ENUM("grains", "shape", sf_grain_shape_names, shape, "grain shape; polygon takes grains.sides"),
     INT("grains", "sides", 0, SF_MAX_POLYGON_VERTICES, sides,
         "sides of a regular polygon (3..64) for shape = polygon; 0 = implied by the shape"),
-    ENUM("grains", "size_match", match_names, size_match,
+    ENUM("grains", "size_match", sf_size_match_names, size_match,
          "measure a polygon shares with the disk of diameter d (side: side = d)"),
     NUM("grains", "density", "kg/m^2", 0, INF, true, false, silo.density, "material density rho"),
     NUM("grains", "friction", "", 0, 100, false, false, silo.friction,

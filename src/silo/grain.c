@@ -1,35 +1,43 @@
-/* Grain geometry: disks and regular polygons sized to match a reference disk. */
+/*
+ * Everything the silo layer knows about a grain's shape: the table of names, the geometry sized
+ * to match the reference disk, the engine body, the bounding box at an angle, and the exact
+ * tests placement and the restart protocols use. A new shape goes here (and in the engine).
+ */
 #include <math.h>
 #include <string.h>
 
-#include "siloflow/silo.h"
+#include "silo_internal.h"
+
+#define SF_X_NAME(e, name, rest) name,
+#define SF_X_SIDES(e, name, sides) sides,
+const char *const sf_grain_shape_names[] = {SF_GRAIN_SHAPES(SF_X_NAME) NULL};
+static const int shape_sides[] = {SF_GRAIN_SHAPES(SF_X_SIDES)};
+const char *const sf_size_match_names[] = {SF_SIZE_MATCHES(SF_X_NAME) NULL};
+#undef SF_X_NAME
+#undef SF_X_SIDES
+
+const char *sf_grain_shape_name(int shape)
+{
+    return shape >= 0 && shape < SF_GRAIN_SHAPE_COUNT ? sf_grain_shape_names[shape] : "unknown";
+}
+
+int sf_grain_shape_sides(int shape)
+{
+    return shape >= 0 && shape < SF_GRAIN_SHAPE_COUNT ? shape_sides[shape] : -1;
+}
 
 const char *sf_size_match_name(sf_size_match m)
 {
-    switch (m) {
-    case SF_MATCH_AREA:
-        return "area";
-    case SF_MATCH_CIRCUMRADIUS:
-        return "circumradius";
-    case SF_MATCH_PERIMETER:
-        return "perimeter";
-    case SF_MATCH_SIDE:
-        return "side";
-    case SF_MATCH_INRADIUS:
-        return "inradius";
-    }
-    return "unknown";
+    return (int)m >= 0 && m < SF_MATCH_COUNT ? sf_size_match_names[m] : "unknown";
 }
 
 int sf_size_match_parse(const char *name, sf_size_match *out)
 {
-    static const sf_size_match all[] = {SF_MATCH_AREA, SF_MATCH_CIRCUMRADIUS, SF_MATCH_PERIMETER,
-                                        SF_MATCH_SIDE, SF_MATCH_INRADIUS};
     if (!name || !out)
         return SF_ERR_INVALID;
-    for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i) {
-        if (strcmp(name, sf_size_match_name(all[i])) == 0) {
-            *out = all[i];
+    for (int i = 0; i < SF_MATCH_COUNT; ++i) {
+        if (strcmp(name, sf_size_match_names[i]) == 0) {
+            *out = (sf_size_match)i;
             return SF_OK;
         }
     }
@@ -43,24 +51,10 @@ int sf_size_match_parse(const char *name, sf_size_match *out)
 
 const char *sf_grain_kind_name(int sides)
 {
-    switch (sides) {
-    case 0:
-        return "disk";
-    case 3:
-        return "triangle";
-    case 4:
-        return "square";
-    case 5:
-        return "pentagon";
-    case 6:
-        return "hexagon";
-    case 7:
-        return "heptagon";
-    case 8:
-        return "octagon";
-    default:
-        return "polygon";
-    }
+    for (int i = 0; i < SF_GRAIN_SHAPE_COUNT; ++i)
+        if (shape_sides[i] == sides)
+            return sf_grain_shape_names[i];
+    return "polygon";
 }
 
 int sf_grain_geometry_make(int sides, sf_size_match match, double d, sf_grain_geometry *out)
@@ -121,4 +115,73 @@ int sf_grain_polygon_vertices(const sf_grain_geometry *g, double angle, sf_vec2 
         out[k] = (sf_vec2){g->circumradius * cos(a), g->circumradius * sin(a)};
     }
     return n;
+}
+
+double sf_grain_skin(const sf_grain_geometry *g, const sf_silo_def *def)
+{
+    if (g->sides == 0)
+        return 0.0;
+    /* Box2D 2.4.1 rounds every polygon by b2_polygonRadius = 0.01 m. */
+    return def->engine == SF_ENGINE_BOX2D ? 0.01 : def->world.polygon_radius;
+}
+
+void sf_grain_body_shape(const sf_grain_geometry *g, sf_body_def *b, sf_vec2 *local)
+{
+    sf_grain_polygon_vertices(g, 0.0, local);
+    b->type = g->sides > 0 ? SF_SHAPE_POLYGON : SF_SHAPE_DISK;
+    b->radius = g->circumradius;
+    b->vertex_count = g->sides;
+    b->vertices = g->sides > 0 ? local : NULL;
+}
+
+/* The local outline turned by angle and moved to c. */
+static void transform(const sf_vec2 *local, int n, sf_vec2 c, double angle, sf_vec2 *out)
+{
+    const double cs = cos(angle), sn = sin(angle);
+    for (int k = 0; k < n; ++k)
+        out[k] = (sf_vec2){c.x + cs * local[k].x - sn * local[k].y,
+                           c.y + sn * local[k].x + cs * local[k].y};
+}
+
+int sf_grain_outline(const sf_grain_geometry *g, sf_vec2 c, double angle, sf_vec2 *out)
+{
+    if (g->sides == 0)
+        return 0;
+    sf_vec2 local[SF_MAX_POLYGON_VERTICES];
+    sf_grain_polygon_vertices(g, 0.0, local);
+    transform(local, g->sides, c, angle, out);
+    return g->sides;
+}
+
+void sf_grain_bounds(const sf_grain_geometry *g, double angle, sf_vec2 *lo, sf_vec2 *hi)
+{
+    const double R = g->circumradius;
+    *lo = (sf_vec2){-R, -R};
+    *hi = (sf_vec2){R, R};
+    if (g->sides == 0)
+        return;
+    sf_vec2 v[SF_MAX_POLYGON_VERTICES];
+    sf_grain_outline(g, (sf_vec2){0.0, 0.0}, angle, v);
+    *lo = (sf_vec2){INFINITY, INFINITY};
+    *hi = (sf_vec2){-INFINITY, -INFINITY};
+    for (int k = 0; k < g->sides; ++k) {
+        lo->x = fmin(lo->x, v[k].x);
+        hi->x = fmax(hi->x, v[k].x);
+        lo->y = fmin(lo->y, v[k].y);
+        hi->y = fmax(hi->y, v[k].y);
+    }
+}
+
+bool sf_grains_closer(const sf_grain_geometry *g, sf_vec2 pa, double aa, sf_vec2 pb, double ab,
+                      double gap)
+{
+    const double R = g->circumradius;
+    if (!sf_disks_closer(pa, R, pb, R, gap))
+        return false; /* circumscribed disks apart: shapes apart */
+    if (g->sides == 0)
+        return true;
+    sf_vec2 va[SF_MAX_POLYGON_VERTICES], vb[SF_MAX_POLYGON_VERTICES];
+    sf_grain_outline(g, pa, aa, va);
+    sf_grain_outline(g, pb, ab, vb);
+    return sf_polygons_closer(va, g->sides, vb, g->sides, gap);
 }

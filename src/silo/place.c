@@ -115,19 +115,11 @@ bool sf_disk_polygon_closer(sf_vec2 c, double r, const sf_vec2 *p, int n, double
 
 /* ---- placement ---- */
 
-static void transform(const sf_vec2 *local, int n, sf_vec2 c, double angle, sf_vec2 *out)
-{
-    const double cs = cos(angle), sn = sin(angle);
-    for (int k = 0; k < n; ++k)
-        out[k] = (sf_vec2){c.x + cs * local[k].x - sn * local[k].y,
-                           c.y + sn * local[k].x + cs * local[k].y};
-}
-
 int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char *msg,
                     size_t msg_len)
 {
     const sf_grain_geometry *g = spec->geom;
-    const int n = spec->count, sides = g->sides;
+    const int n = spec->count;
     const double R = g->circumradius, gap = spec->gap, wgap = spec->wall_gap;
     const double cell = 2.0 * R + gap;
     const double x0 = spec->x_min, x1 = spec->x_max, y0 = spec->y_min, y1 = spec->y_max;
@@ -144,9 +136,6 @@ int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char
     for (int i = 0; i < nx * ny; ++i)
         head[i] = -1;
 
-    sf_vec2 local[SF_MAX_POLYGON_VERTICES], mine[SF_MAX_POLYGON_VERTICES],
-        other[SF_MAX_POLYGON_VERTICES];
-    sf_grain_polygon_vertices(g, 0.0, local);
     sf_rng rng;
     sf_rng_seed(&rng, spec->seed);
 
@@ -157,25 +146,13 @@ int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char
             const double a = 2.0 * M_PI * sf_rng_uniform(&rng);
             const double ux = sf_rng_uniform(&rng), uy = sf_rng_uniform(&rng);
             /* The shape's own extent at this angle keeps it inside the box exactly. */
-            double ex_lo = -R, ex_hi = R, ey_lo = -R, ey_hi = R;
-            if (sides > 0) {
-                transform(local, sides, (sf_vec2){0.0, 0.0}, a, mine);
-                ex_lo = ey_lo = INFINITY;
-                ex_hi = ey_hi = -INFINITY;
-                for (int k = 0; k < sides; ++k) {
-                    ex_lo = fmin(ex_lo, mine[k].x);
-                    ex_hi = fmax(ex_hi, mine[k].x);
-                    ey_lo = fmin(ey_lo, mine[k].y);
-                    ey_hi = fmax(ey_hi, mine[k].y);
-                }
-            }
-            const double cx_lo = x0 + wgap - ex_lo, cx_hi = x1 - wgap - ex_hi;
-            const double cy_lo = y0 + wgap - ey_lo, cy_hi = y1 - ey_hi;
+            sf_vec2 lo, hi;
+            sf_grain_bounds(g, a, &lo, &hi);
+            const double cx_lo = x0 + wgap - lo.x, cx_hi = x1 - wgap - hi.x;
+            const double cy_lo = y0 + wgap - lo.y, cy_hi = y1 - hi.y;
             if (!(cx_hi > cx_lo) || !(cy_hi > cy_lo))
                 continue;
             const sf_vec2 c = {cx_lo + ux * (cx_hi - cx_lo), cy_lo + uy * (cy_hi - cy_lo)};
-            if (sides > 0)
-                transform(local, sides, c, a, mine);
             int ix = (int)floor((c.x - x0) / cell), iy = (int)floor((c.y - y0) / cell);
             ix = ix < 0 ? 0 : (ix >= nx ? nx - 1 : ix);
             iy = iy < 0 ? 0 : (iy >= ny ? ny - 1 : iy);
@@ -186,16 +163,8 @@ int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char
                 for (int jx = ix - 1; jx <= ix + 1 && !clash; ++jx) {
                     if (jx < 0 || jx >= nx)
                         continue;
-                    for (int j = head[jy * nx + jx]; j >= 0 && !clash; j = next[j]) {
-                        if (!sf_disks_closer(c, R, pos[j], R, gap))
-                            continue; /* circumscribed disks apart: shapes apart */
-                        if (sides == 0) {
-                            clash = true;
-                            break;
-                        }
-                        transform(local, sides, pos[j], angle[j], other);
-                        clash = sf_polygons_closer(mine, sides, other, sides, gap);
-                    }
+                    for (int j = head[jy * nx + jx]; j >= 0 && !clash; j = next[j])
+                        clash = sf_grains_closer(g, c, a, pos[j], angle[j], gap);
                 }
             }
             if (clash)
@@ -214,7 +183,7 @@ int sf_place_grains(const sf_place_spec *spec, sf_vec2 *pos, double *angle, char
                          "d) without overlap in the silo.width x silo.height = %g x %g column "
                          "after %ld random attempts (%d placed, covering %.3g of it); lower "
                          "grains.count or raise silo.height",
-                         i + 1, n, sf_grain_kind_name(sides), 2.0 * R / u, (x1 - x0) / u,
+                         i + 1, n, sf_grain_kind_name(g->sides), 2.0 * R / u, (x1 - x0) / u,
                          (y1 - y0) / u, spec->max_attempts, i,
                          i * g->area / ((x1 - x0) * (y1 - y0)));
             }

@@ -104,12 +104,6 @@ static int add_box(sf_silo *s, double xa, double xb, double ya, double yb, sf_bo
     return sf_world_add_body(s->world, &b, id);
 }
 
-/* Skin the engine puts around polygons (Box2D 2.4.1: b2_polygonRadius = 0.01 m). */
-static double polygon_skin(const sf_silo_def *def)
-{
-    return def->engine == SF_ENGINE_BOX2D ? 0.01 : def->world.polygon_radius;
-}
-
 static int build(sf_silo *s, char *msg, size_t len)
 {
     const sf_silo_def *def = &s->def;
@@ -146,7 +140,7 @@ static int build(sf_silo *s, char *msg, size_t len)
         put_msg(msg, len, "out of memory");
         return SF_ERR_NOMEM;
     }
-    const double skin = def->sides > 0 ? polygon_skin(def) : 0.0;
+    const double skin = sf_grain_skin(&s->geom, def);
     const sf_place_spec spec = {.geom = &s->geom,
                                 .count = n,
                                 .x_min = -hw,
@@ -161,12 +155,8 @@ static int build(sf_silo *s, char *msg, size_t len)
     rc = sf_place_grains(&spec, pos, ang, s->error, sizeof s->error);
     if (rc == SF_OK) {
         sf_vec2 local[SF_MAX_POLYGON_VERTICES];
-        sf_grain_polygon_vertices(&s->geom, 0.0, local);
         sf_body_def b = sf_default_body_def();
-        b.type = def->sides > 0 ? SF_SHAPE_POLYGON : SF_SHAPE_DISK;
-        b.radius = s->geom.circumradius;
-        b.vertex_count = def->sides;
-        b.vertices = def->sides > 0 ? local : NULL;
+        sf_grain_body_shape(&s->geom, &b, local);
         b.density = def->density;
         b.friction = def->friction;
         b.restitution = def->restitution;

@@ -105,9 +105,15 @@ int sf_silo_def_check(const sf_silo_def *def, char *msg, size_t len)
     REQUIRE(def->d > 0.0, "silo.d = %g; allowed > 0 (the reference disk diameter, m)", def->d);
     REQUIRE(def->sides == 0 || (def->sides >= 3 && def->sides <= SF_MAX_POLYGON_VERTICES),
             "grains.sides = %d; allowed 0 (disk) or 3..%d", def->sides, SF_MAX_POLYGON_VERTICES);
-    REQUIRE(def->size_match >= SF_MATCH_AREA && def->size_match <= SF_MATCH_INRADIUS,
-            "grains.size_match = %d; allowed area, circumradius, perimeter, side, inradius",
-            (int)def->size_match);
+    if (!((int)def->size_match >= 0 && def->size_match < SF_MATCH_COUNT)) {
+        char allowed[200] = "";
+        size_t used = 0;
+        for (int i = 0; sf_size_match_names[i] && used < sizeof allowed; ++i)
+            used += (size_t)snprintf(allowed + used, sizeof allowed - used, "%s%s", i ? ", " : "",
+                                     sf_size_match_names[i]);
+        return fail(msg, len, SF_ERR_INVALID, "grains.size_match = %d; allowed %s",
+                    (int)def->size_match, allowed);
+    }
     sf_grain_geometry g;
     sf_grain_geometry_make(def->sides, def->size_match, def->d, &g);
     const double cdiam = 2.0 * g.circumradius / def->d; /* in d */

@@ -37,4 +37,20 @@ bool sf_disks_closer(sf_vec2 a, double ra, sf_vec2 b, double rb, double gap);
 bool sf_polygons_closer(const sf_vec2 *a, int na, const sf_vec2 *b, int nb, double gap);
 bool sf_disk_polygon_closer(sf_vec2 c, double r, const sf_vec2 *p, int n, double gap);
 
+/* ---- the grain's shape (grain.c) ---- */
+
+/* Skin the engine puts around the grain (0 for disks; Box2D rounds polygons by 0.01 m). */
+double sf_grain_skin(const sf_grain_geometry *g, const sf_silo_def *def);
+/* Fills the shape fields of an engine body (type, radius, vertices); local holds
+ * SF_MAX_POLYGON_VERTICES points and must outlive b. */
+void sf_grain_body_shape(const sf_grain_geometry *g, sf_body_def *b, sf_vec2 *local);
+/* The outline in world coordinates, centre c, turned by angle; the number of points (0 for a
+ * disk). */
+int sf_grain_outline(const sf_grain_geometry *g, sf_vec2 c, double angle, sf_vec2 *out);
+/* The bounding box of the grain turned by angle, as offsets from its centre. */
+void sf_grain_bounds(const sf_grain_geometry *g, double angle, sf_vec2 *lo, sf_vec2 *hi);
+/* True when two grains of this geometry are closer than gap (exact for gap 0). */
+bool sf_grains_closer(const sf_grain_geometry *g, sf_vec2 pa, double aa, sf_vec2 pb, double ab,
+                      double gap);
+
 #endif

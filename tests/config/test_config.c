@@ -179,7 +179,7 @@ static void test_wrong_types(void **state)
     assert_contains(msg, "not a boolean");
     assert_int_equal(load(&c, "[grains]\nshape = triangel\n"), SF_ERR_INVALID);
     assert_contains(msg, "did you mean \"triangle\"?");
-    assert_contains(msg, "one of disk, triangle, square, pentagon, hexagon, polygon");
+    assert_contains(msg, "one of disk, triangle, square, pentagon, hexagon, heptagon, octagon, polygon");
     assert_int_equal(load(&c, "[run]\nseed = -1\n"), SF_ERR_INVALID);
     assert_contains(msg, "not a non-negative integer");
     assert_int_equal(load(&c, "[run]\nseed = 18446744073709551616\n"), SF_ERR_INVALID);

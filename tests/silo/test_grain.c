@@ -58,6 +58,8 @@ static void test_polygons_match_the_disk(void **state)
                 case SF_MATCH_INRADIUS:
                     assert_close(g.inradius, d / 2.0, tol);
                     break;
+                case SF_MATCH_COUNT:
+                    fail();
                 }
             }
         }
@@ -169,6 +171,28 @@ static void test_names(void **state)
     assert_string_equal(sf_grain_kind_name(3), "triangle");
     assert_string_equal(sf_grain_kind_name(6), "hexagon");
     assert_string_equal(sf_grain_kind_name(12), "polygon");
+    /* The shape table: every named shape with a fixed side count is the kind of that count,
+     * and its geometry can be made. */
+    int named = 0;
+    for (int k = 0; sf_grain_shape_names[k]; ++k, ++named) {
+        assert_string_equal(sf_grain_shape_name(k), sf_grain_shape_names[k]);
+        const int n = sf_grain_shape_sides(k);
+        if (n < 0) {
+            assert_string_equal(sf_grain_shape_names[k], "polygon");
+            continue;
+        }
+        assert_string_equal(sf_grain_kind_name(n), sf_grain_shape_names[k]);
+        sf_grain_geometry g;
+        assert_int_equal(sf_grain_geometry_make(n, SF_MATCH_AREA, 1.0, &g), SF_OK);
+        assert_int_equal(g.sides, n);
+    }
+    assert_int_equal(named, SF_GRAIN_SHAPE_COUNT);
+    assert_string_equal(sf_grain_shape_name(SF_GRAIN_SHAPE_COUNT), "unknown");
+    assert_string_equal(sf_grain_kind_name(7), "heptagon");
+    int matches = 0;
+    while (sf_size_match_names[matches])
+        matches++;
+    assert_int_equal(matches, SF_MATCH_COUNT);
     assert_string_equal(sf_end_reason_name(SF_END_CLOGGED), "clogged");
     assert_string_equal(sf_end_reason_name(SF_END_COMPLETED), "completed");
     assert_string_equal(sf_end_reason_name(SF_END_TIME_LIMIT), "time_limit");

@@ -288,6 +288,13 @@ static void test_polygons(void **state)
             sf_silo *s = make(&def);
             run_to_end(s);
             assert_int_equal(sf_silo_escaped_count(s), 0);
+            /* The outlet opened and the polygons left through it until the run completed. */
+            assert_true(sf_silo_open_time(s) >= 0.0);
+            assert_int_equal(sf_silo_end_reason(s), SF_END_COMPLETED);
+            assert_true(sf_silo_exit_count(s) >= sf_silo_target_exits(s));
+            const sf_exit_event *ev = sf_silo_exits(s);
+            for (int i = 0; i < sf_silo_exit_count(s); ++i)
+                assert_true(ev[i].x >= -4.0 && ev[i].x <= 4.0 && ev[i].t >= 0.0);
             print_message("%s %s: %s, %d exits\n", sf_engine_name(def.engine),
                           sf_grain_kind_name(def.sides), sf_end_reason_name(sf_silo_end_reason(s)),
                           sf_silo_exit_count(s));
