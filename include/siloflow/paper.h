@@ -32,9 +32,23 @@ const char *sf_paper_study_ini(const char *name, bool quick);
 
 /* ---- items ---------------------------------------------------------------------------------- */
 
-/** Figures 1 to 8 are items 1 to 8; Table I is item 9. */
-#define SF_PAPER_TABLE1 9
+/** The paper's items: Figures 1 to 8 carry their figure number, Table I comes last. */
+typedef enum sf_paper_item_id {
+    SF_PAPER_FIG1 = 1, /**< snapshots of disks, triangles, squares */
+    SF_PAPER_FIG2,     /**< mass rate against D, every shape, Beverloo fits */
+    SF_PAPER_FIG3,     /**< mass rate against D per shape, one curve per friction */
+    SF_PAPER_FIG4,     /**< packing fraction maps */
+    SF_PAPER_FIG5,     /**< velocity maps */
+    SF_PAPER_FIG6,     /**< kinetic energy maps */
+    SF_PAPER_FIG7,     /**< disks and triangles of four sizes */
+    SF_PAPER_FIG8,     /**< particle rates by circumradius and by perimeter */
+    SF_PAPER_TABLE1    /**< the Beverloo parameters per shape */
+} sf_paper_item_id;
 #define SF_PAPER_ITEM_COUNT 9
+
+/** The i-th item (0 <= i < SF_PAPER_ITEM_COUNT) in the order they are drawn: Table I first (the
+ * figures' fits are its rows), then the figures; 0 when out of range. */
+int sf_paper_item_at(int i);
 
 /** "fig1" ... "fig8", "table1"; NULL when out of range. */
 const char *sf_paper_item_name(int item);

@@ -244,11 +244,10 @@ int sf_cmd_paper(int argc, char **argv)
     }
 
     /* Draw: Table I first, because the report reads it back. */
-    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
     sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
     int failed = 0;
     for (int oi = 0; oi < SF_PAPER_ITEM_COUNT; oi++) {
-        int k = order[oi];
+        int k = sf_paper_item_at(oi);
         const char *const *studies = sf_paper_item_studies(k);
         char bufs[8][PATH_MAX];
         const char *dirs[8];

@@ -191,9 +191,8 @@ int sf_cmd_plot(int argc, char **argv)
     sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
     int ninfo = 0, failed = 0;
     /* Table I first: the report reads it back. */
-    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
     for (int oi = 0; oi < SF_PAPER_ITEM_COUNT; oi++) {
-        int k = order[oi];
+        int k = sf_paper_item_at(oi);
         if (!want[k])
             continue;
         sf_paper_item_info info;

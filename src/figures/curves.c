@@ -6,6 +6,7 @@
 #include <stdlib.h>
 
 #include "figures/page.h"
+#include "siloflow/beverloo.h"
 #include "siloflow/engine.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
@@ -49,10 +50,10 @@ static int fit_points(const sf_plot_series *s, int k, double *x, double *y)
     int n = 0;
     for (int i = 0; i < k; i++) {
         double xi = a + (b - a) * i / (k - 1);
-        double u = xi - s->fit_shift;
-        if (u < 0)
+        if (xi < s->fit_shift)
             continue;
-        double yi = s->fit_scale * pow(u, s->fit_exponent);
+        /* The analysis layer's law, scaled to the panel's unit. */
+        double yi = sf_beverloo_eval(s->fit_scale, s->fit_shift, s->fit_exponent, xi);
         if (!isfinite(yi))
             continue;
         x[n] = xi;

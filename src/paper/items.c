@@ -1,15 +1,21 @@
-/* The paper's studies and items: names, captions, the studies each reads, Table I. */
+/* The paper's studies and items. Each item is a descriptor: its name, the studies it reads,
+ * its caption, the conditions it selects and the family that draws it (curves.c, fields.c,
+ * snapshots.c, tables.c). */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "paper/item.h"
 #include "paper/paper_studies.h"
 #include "siloflow/engine.h"
-#include "siloflow/paper.h"
 
 static const char *const study_names[] = {"fig1", "fig2", "fig3", "fig7", "fig8"};
 #define STUDY_COUNT ((int)(sizeof study_names / sizeof study_names[0]))
 
-int sf_paper_study_count(void) { return STUDY_COUNT; }
+int sf_paper_study_count(void)
+{
+    return STUDY_COUNT;
+}
 
 const char *sf_paper_study_name(int i)
 {
@@ -27,25 +33,7 @@ const char *sf_paper_study_ini(const char *name, bool quick)
     return NULL;
 }
 
-static const char *const item_names[SF_PAPER_ITEM_COUNT + 1] = {
-    NULL, "fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "fig7", "fig8", "table1"};
-
-const char *sf_paper_item_name(int item)
-{
-    return (item >= 1 && item <= SF_PAPER_ITEM_COUNT) ? item_names[item] : NULL;
-}
-
-int sf_paper_item_parse(const char *name, int *item)
-{
-    if (!name || !item)
-        return SF_ERR_INVALID;
-    for (int i = 1; i <= SF_PAPER_ITEM_COUNT; i++)
-        if (strcmp(name, item_names[i]) == 0) {
-            *item = i;
-            return SF_OK;
-        }
-    return SF_ERR_INVALID;
-}
+/* ---- what each item selects ----------------------------------------------------------------- */
 
 /* Figure 1 prefers a flowing run; the fig2 study has more of them than fig1's one each. */
 static const char *const fig1_s[] = {"fig1", "fig2", NULL};
@@ -55,48 +43,180 @@ static const char *const fig7_s[] = {"fig2", "fig7", NULL};
 static const char *const fig8_s[] = {"fig2", "fig7", "fig8", NULL};
 static const char *const none_s[] = {NULL};
 
+/* The five shapes as series of a panel that fixes the size rule. */
+static const paper_series_def every_shape[] = {
+    {"disk", NULL, NULL, 0},     {"triangle", NULL, NULL, 0}, {"square", NULL, NULL, 0},
+    {"pentagon", NULL, NULL, 0}, {"hexagon", NULL, NULL, 0},
+};
+
+static const paper_panel_def same_area[] = {{NULL, NULL, PAPER_MATCH}};
+
+static const paper_curves_def fig2_def = {
+    .page = {SF_PLOT_PNG, 1000, 750, 1, 1, "Same area (mass), μ = 0.5", 0},
+    .rate = PAPER_RATE_MASS,
+    .fit = true,
+    .panel_count = 1,
+    .panels = same_area,
+    .series_count = PAPER_SHAPE_COUNT,
+    .series = every_shape,
+    .empty = "no flowing condition with size_match = area, friction = 0.5 in the study folders",
+};
+
+static const paper_panel_def each_shape_same_area[] = {
+    {"disks", "disk", PAPER_MATCH},       {"triangles", "triangle", PAPER_MATCH},
+    {"squares", "square", PAPER_MATCH},   {"pentagons", "pentagon", PAPER_MATCH},
+    {"hexagons", "hexagon", PAPER_MATCH},
+};
+
+static const paper_curves_def fig3_def = {
+    .page = {SF_PLOT_PNG, 1650, 1050, 3, 2, "Same area (mass): friction coefficient μ", 0.6},
+    .rate = PAPER_RATE_MASS,
+    .by_friction = true,
+    .shared_axes = true,
+    .panel_count = 5,
+    .panels = each_shape_same_area,
+    .empty = "every same-area run clogged",
+};
+
+/* Disks and triangles under the four size rules; every triangle keeps the triangle marker. */
+static const paper_series_def disks_and_triangles[] = {
+    {"disk", "area", "disks", 1},
+    {"triangle", "circumradius", "triangles, same circumradius", 2},
+    {"triangle", "perimeter", "triangles, same perimeter", 2},
+    {"triangle", "area", "triangles, same area", 2},
+    {"triangle", "side", "triangles, side = d", 2},
+};
+
+static const paper_panel_def one_panel[] = {{NULL, NULL, NULL}};
+
+static const paper_curves_def fig7_def = {
+    .page = {SF_PLOT_PNG, 1000, 750, 1, 1, "Disks and triangles of four sizes, μ = 0.5", 0},
+    .rate = PAPER_RATE_MASS,
+    .fit = true,
+    .panel_count = 1,
+    .panels = one_panel,
+    .series_count = 5,
+    .series = disks_and_triangles,
+    .empty = "no flowing disk or triangle condition at friction 0.5",
+};
+
+static const paper_panel_def by_radius_and_perimeter[] = {
+    {"(a) same circumradius", NULL, "circumradius"},
+    {"(b) same perimeter", NULL, "perimeter"},
+};
+
+static const paper_curves_def fig8_def = {
+    .page = {SF_PLOT_PNG, 1600, 700, 2, 1, "Particle flow rate, μ = 0.5", 0},
+    .rate = PAPER_RATE_PARTICLE,
+    .shared_axes = true,
+    .panel_count = 2,
+    .panels = by_radius_and_perimeter,
+    .series_count = PAPER_SHAPE_COUNT,
+    .series = every_shape,
+    .empty = "no flowing circumradius or perimeter condition at friction 0.5",
+};
+
+static const paper_fields_def fig4_def = {
+    "Packing fraction, same area, μ = 0.5", 1, {SF_FIELD_PHI}, {"φ"}, {false}};
+static const paper_fields_def fig5_def = {"Mean velocity, same area, μ = 0.5",
+                                          2,
+                                          {SF_FIELD_VX, SF_FIELD_VY},
+                                          {"vx (m/s)", "vy (m/s)"},
+                                          {true, true}};
+static const paper_fields_def fig6_def = {"Mean kinetic energy per grain, same area, μ = 0.5",
+                                          2,
+                                          {SF_FIELD_KT, SF_FIELD_KR},
+                                          {"kt (J)", "kr (J)"},
+                                          {false, false}};
+
+static const paper_snapshots_def fig1_def = {3, {"disk", "triangle", "square"}, 900};
+
+/* ---- the items ------------------------------------------------------------------------------ */
+
+static const paper_item items[SF_PAPER_ITEM_COUNT] = {
+    {SF_PAPER_FIG1, "fig1", fig1_s,
+     "Snapshots of disks, triangles and squares of the same area during a discharge through "
+     "D = 10 d (mu = 0.5); only the lower part of each silo is shown, grains coloured by speed.",
+     paper_draw_snapshots, false, NULL, NULL, &fig1_def},
+    {SF_PAPER_FIG2, "fig2", fig2_s,
+     "Mass flow rate Q against aperture D for every shape, same area (mass), mu = 0.5. Error "
+     "bars: standard error over the runs that did not clog. Lines: fits of "
+     "Q = C rho sqrt(g) (D - k d)^(3/2) (Table I).",
+     paper_draw_curves, true, &fig2_def, NULL, NULL},
+    {SF_PAPER_FIG3, "fig3", fig3_s,
+     "Mass flow rate against D for friction coefficients mu = 0.1 to 2.0, one panel per shape, "
+     "same area.",
+     paper_draw_curves, true, &fig3_def, NULL, NULL},
+    {SF_PAPER_FIG4, "fig4", fig2_s,
+     "Mean packing fraction during the discharge, disks (a) and triangles (b), D = 10 d, "
+     "mu = 0.5, same area; 1 d x 1 d cells, exact grain/cell overlaps.",
+     paper_draw_fields, false, NULL, &fig4_def, NULL},
+    {SF_PAPER_FIG5, "fig5", fig2_s,
+     "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, (d) vy triangles; "
+     "D = 10 d, mu = 0.5, same area; m/s.",
+     paper_draw_fields, false, NULL, &fig5_def, NULL},
+    {SF_PAPER_FIG6, "fig6", fig2_s,
+     "Mean kinetic energy per grain: translational (a) disks, (b) triangles; rotational "
+     "(c) disks, (d) triangles; D = 10 d, mu = 0.5, same area; J.",
+     paper_draw_fields, false, NULL, &fig6_def, NULL},
+    {SF_PAPER_FIG7, "fig7", fig7_s,
+     "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
+     "perimeter or area, or with side = d; mu = 0.5.",
+     paper_draw_curves, true, &fig7_def, NULL, NULL},
+    {SF_PAPER_FIG8, "fig8", fig8_s,
+     "Particle flow rate against D for every shape with (a) the same circumradius and (b) the "
+     "same perimeter as the disk; mu = 0.5.",
+     paper_draw_curves, true, &fig8_def, NULL, NULL},
+    {SF_PAPER_TABLE1, "table1", fig2_s,
+     "Beverloo fit parameters C and k per shape (same area, mu = 0.5) beside the published "
+     "values (squares: not fitted in the paper).",
+     paper_draw_table1, true, NULL, NULL, NULL},
+};
+
+const paper_item *paper_item_find(int id)
+{
+    for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++)
+        if ((int)items[i].id == id)
+            return &items[i];
+    return NULL;
+}
+
+int sf_paper_item_at(int i)
+{
+    static const sf_paper_item_id order[SF_PAPER_ITEM_COUNT] = {
+        SF_PAPER_TABLE1, SF_PAPER_FIG1, SF_PAPER_FIG2, SF_PAPER_FIG3, SF_PAPER_FIG4,
+        SF_PAPER_FIG5,   SF_PAPER_FIG6, SF_PAPER_FIG7, SF_PAPER_FIG8};
+    return (i >= 0 && i < SF_PAPER_ITEM_COUNT) ? (int)order[i] : 0;
+}
+
+const char *sf_paper_item_name(int item)
+{
+    const paper_item *it = paper_item_find(item);
+    return it ? it->name : NULL;
+}
+
+int sf_paper_item_parse(const char *name, int *item)
+{
+    if (!name || !item)
+        return SF_ERR_INVALID;
+    for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++)
+        if (strcmp(name, items[i].name) == 0) {
+            *item = (int)items[i].id;
+            return SF_OK;
+        }
+    return SF_ERR_INVALID;
+}
+
 const char *const *sf_paper_item_studies(int item)
 {
-    switch (item) {
-    case 1: return fig1_s;
-    case 2: return fig2_s;
-    case 3: return fig3_s;
-    case 4:
-    case 5:
-    case 6: return fig2_s;
-    case 7: return fig7_s;
-    case 8: return fig8_s;
-    case SF_PAPER_TABLE1: return fig2_s;
-    }
-    return none_s;
+    const paper_item *it = paper_item_find(item);
+    return it ? it->studies : none_s;
 }
 
 const char *sf_paper_item_caption(int item)
 {
-    switch (item) {
-    case 1: return "Snapshots of disks, triangles and squares of the same area during a "
-                   "discharge through D = 10 d (mu = 0.5); only the lower part of each silo is "
-                   "shown, grains coloured by speed.";
-    case 2: return "Mass flow rate Q against aperture D for every shape, same area (mass), "
-                   "mu = 0.5. Error bars: standard error over the runs that did not clog. Lines: "
-                   "fits of Q = C rho sqrt(g) (D - k d)^(3/2) (Table I).";
-    case 3: return "Mass flow rate against D for friction coefficients mu = 0.1 to 2.0, one "
-                   "panel per shape, same area.";
-    case 4: return "Mean packing fraction during the discharge, disks (a) and triangles (b), "
-                   "D = 10 d, mu = 0.5, same area; 1 d x 1 d cells, exact grain/cell overlaps.";
-    case 5: return "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, "
-                   "(d) vy triangles; D = 10 d, mu = 0.5, same area; m/s.";
-    case 6: return "Mean kinetic energy per grain: translational (a) disks, (b) triangles; "
-                   "rotational (c) disks, (d) triangles; D = 10 d, mu = 0.5, same area; J.";
-    case 7: return "Mass flow rate against D for disks and for triangles matching the disk's "
-                   "circumradius, perimeter or area, or with side = d; mu = 0.5.";
-    case 8: return "Particle flow rate against D for every shape with (a) the same "
-                   "circumradius and (b) the same perimeter as the disk; mu = 0.5.";
-    case SF_PAPER_TABLE1:
-        return "Beverloo fit parameters C and k per shape (same area, mu = 0.5) beside the "
-               "published values (squares: not fitted in the paper).";
-    }
-    return "";
+    const paper_item *it = paper_item_find(item);
+    return it ? it->caption : "";
 }
 
 static const sf_paper_published table1[] = {
@@ -115,4 +235,43 @@ sf_paper_draw_options sf_paper_default_draw_options(void)
 {
     sf_paper_draw_options o = {.png = true, .pdf = true, .svg = false};
     return o;
+}
+
+int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const char *out_dir,
+                  const sf_paper_draw_options *opts, sf_paper_item_info *info_out, char *msg,
+                  size_t msg_len)
+{
+    const paper_item *it = paper_item_find(item);
+    if (!it || !out_dir) {
+        paper_set_msg(msg, msg_len, "paper: item %d (allowed %d..%d) and an output folder", item,
+                      SF_PAPER_FIG1, SF_PAPER_ITEM_COUNT);
+        return SF_ERR_INVALID;
+    }
+    sf_paper_draw_options o = opts ? *opts : sf_paper_default_draw_options();
+    if (!o.png && !o.pdf && !o.svg)
+        o.png = true;
+    sf_paper_item_info info;
+    memset(&info, 0, sizeof info);
+    info.item = item;
+    info.run_wall_time = NAN;
+    paper_data d;
+    int rc = paper_data_load(study_dirs, dir_count, &d, msg, msg_len);
+    if (rc != SF_OK) {
+        if (info_out)
+            *info_out = info;
+        return rc;
+    }
+    paper_used *u = calloc(1, sizeof *u);
+    if (!u) {
+        paper_data_free(&d);
+        return SF_ERR_NOMEM;
+    }
+    rc = it->draw(it, &d, out_dir, &o, &info, u, msg, msg_len);
+    if (it->rows_provenance)
+        paper_provenance(&d, u, NULL, 0, &info);
+    free(u);
+    paper_data_free(&d);
+    if (info_out)
+        *info_out = info;
+    return rc;
 }

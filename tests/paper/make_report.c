@@ -23,10 +23,9 @@ int main(int argc, char **argv)
     }
     const char *dirs[1] = {study};
     sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
-    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
     for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++)
-        if (sf_paper_draw(order[i], dirs, 1, argv[1], NULL, &infos[i], msg, sizeof msg) != SF_OK) {
-            fprintf(stderr, "%s: %s\n", sf_paper_item_name(order[i]), msg);
+        if (sf_paper_draw(sf_paper_item_at(i), dirs, 1, argv[1], NULL, &infos[i], msg, sizeof msg) != SF_OK) {
+            fprintf(stderr, "%s: %s\n", sf_paper_item_name(sf_paper_item_at(i)), msg);
             return 1;
         }
     sf_paper_report_meta meta = {"test", false, 1, NAN, NULL};

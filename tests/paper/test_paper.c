@@ -200,16 +200,15 @@ static void every_item_draws_with_its_provenance(void **state)
     const char *dirs[1] = {study};
     sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
     sf_paper_draw_options o = {true, true, true};
-    static const int order[SF_PAPER_ITEM_COUNT] = {SF_PAPER_TABLE1, 1, 2, 3, 4, 5, 6, 7, 8};
     for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++) {
-        int rc = sf_paper_draw(order[i], dirs, 1, out, &o, &infos[i], msg, sizeof msg);
+        int rc = sf_paper_draw(sf_paper_item_at(i), dirs, 1, out, &o, &infos[i], msg, sizeof msg);
         if (rc != SF_OK)
-            fail_msg("%s: %s", sf_paper_item_name(order[i]), msg);
-        if (order[i] != SF_PAPER_TABLE1) {
+            fail_msg("%s: %s", sf_paper_item_name(sf_paper_item_at(i)), msg);
+        if (sf_paper_item_at(i) != SF_PAPER_TABLE1) {
             char name[32];
-            snprintf(name, sizeof name, "%s.png", sf_paper_item_name(order[i]));
+            snprintf(name, sizeof name, "%s.png", sf_paper_item_name(sf_paper_item_at(i)));
             assert_png(path_in(out, name));
-            snprintf(name, sizeof name, "%s.pdf", sf_paper_item_name(order[i]));
+            snprintf(name, sizeof name, "%s.pdf", sf_paper_item_name(sf_paper_item_at(i)));
             assert_non_null(strstr(infos[i].files, name));
         }
     }

@@ -1,0 +1,221 @@
+/* The field items (Figures 4 to 6): maps of disks and triangles averaged over the unclogged
+ * runs of the paper's condition, one colour range per quantity shared by the two shapes. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "paper/item.h"
+#include "siloflow/engine.h"
+
+/* The two shapes compared. */
+static const char *const pair_shapes[2] = {"disk", "triangle"};
+
+/* Page layout: pixels per panel column, page height, text size (four panels, or fewer). */
+static const int PANEL_WIDTH = 430;
+static const int HEIGHT_FOUR = 720, HEIGHT_FEW = 760;
+static const double TEXT_FOUR = 0.7, TEXT_FEW = 0.9;
+
+static bool field_run(const paper_run *run, const char *shape)
+{
+    char p[1100];
+    snprintf(p, sizeof p, "%s/fields.csv", run->dir);
+    return strcmp(run->shape, shape) == 0 &&
+           paper_same_match(shape, run->size_match, PAPER_MATCH) &&
+           paper_near(run->friction, PAPER_FRICTION) && run->complete && !run->clogged &&
+           paper_file_exists(p);
+}
+
+/* Runs behind the field maps of one shape: the paper's condition, not clogged, with fields.csv,
+ * at the aperture closest to PAPER_APERTURE that has any. */
+static int field_runs(const paper_data *d, const char *shape, double *aperture, int *sel, int cap)
+{
+    double best = NAN;
+    for (int r = 0; r < d->run_count; r++) {
+        const paper_run *run = &d->runs[r];
+        if (!field_run(run, shape))
+            continue;
+        if (!isfinite(best) || fabs(run->aperture - PAPER_APERTURE) < fabs(best - PAPER_APERTURE))
+            best = run->aperture;
+    }
+    int n = 0;
+    if (!isfinite(best))
+        return 0;
+    for (int r = 0; r < d->run_count && n < cap; r++)
+        if (paper_near(d->runs[r].aperture, best) && field_run(&d->runs[r], shape))
+            sel[n++] = r;
+    *aperture = best;
+    return n;
+}
+
+typedef struct fields_job {
+    sf_page page;
+    sf_field_panel panels[4];
+    int panel_count;
+} fields_job;
+
+static int draw_page(const char *path, sf_plot_format fmt, void *user, char *msg, size_t len)
+{
+    fields_job *j = user;
+    sf_page p = j->page;
+    p.format = fmt;
+    return sf_plot_fields(path, &p, j->panels, j->panel_count, msg, len);
+}
+
+/* The colour range of the cells shown (the lowest PAPER_SHOWN_HEIGHT), so the dilated zone above
+ * the outlet stands out rather than the empty top of the silo. */
+static void shown_range(const sf_field_grid *const *gs, int ng, bool diverging, bool from_zero,
+                        double ymax_shown, double *lo_out, double *hi_out)
+{
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (int gi = 0; gi < ng; gi++)
+        for (int jy = 0; jy < gs[gi]->ny; jy++) {
+            if (gs[gi]->y0 + jy * gs[gi]->cell > ymax_shown)
+                break;
+            for (int ix = 0; ix < gs[gi]->nx; ix++) {
+                double v = gs[gi]->values[(long)jy * gs[gi]->nx + ix];
+                if (isfinite(v)) {
+                    lo = fmin(lo, v);
+                    hi = fmax(hi, v);
+                }
+            }
+        }
+    if (!(hi > lo))
+        sf_field_range(gs, ng, diverging, &lo, &hi);
+    else if (diverging) {
+        hi = fmax(fabs(lo), fabs(hi));
+        lo = -hi;
+    } else if (from_zero) {
+        lo = 0; /* energies: from rest */
+    }
+    *lo_out = lo;
+    *hi_out = hi;
+}
+
+/* Averages one quantity over the runs sel of a shape. */
+static int average(const paper_data *d, const int *sel, int n, sf_field_kind kind,
+                   sf_field_grid *grid, char *msg, size_t len)
+{
+    const char **paths = malloc((size_t)n * sizeof *paths);
+    char(*buf)[1100] = malloc((size_t)n * sizeof *buf);
+    if (!paths || !buf) {
+        free(paths);
+        free(buf);
+        return SF_ERR_NOMEM;
+    }
+    for (int i = 0; i < n; i++) {
+        snprintf(buf[i], sizeof buf[i], "%s/fields.csv", d->runs[sel[i]].dir);
+        paths[i] = buf[i];
+    }
+    int rc = sf_field_average(paths, n, kind, grid, msg, len);
+    free(paths);
+    free(buf);
+    return rc;
+}
+
+int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out,
+                      const sf_paper_draw_options *o, sf_paper_item_info *info, paper_used *u,
+                      char *msg, size_t len)
+{
+    (void)u;
+    const paper_fields_def *def = it->fields;
+    int *sel[2] = {NULL, NULL};
+    int nsel[2] = {0, 0};
+    double ap[2] = {NAN, NAN};
+    int cap = d->run_count > 0 ? d->run_count : 1;
+    int rc = SF_OK;
+    sf_field_grid grids[4];
+    memset(grids, 0, sizeof grids);
+    sel[0] = malloc((size_t)cap * sizeof(int));
+    sel[1] = malloc((size_t)cap * sizeof(int));
+    int *all = malloc((size_t)2 * cap * sizeof(int));
+    if (!sel[0] || !sel[1] || !all) {
+        rc = SF_ERR_NOMEM;
+        goto done;
+    }
+    for (int s = 0; s < 2; s++) {
+        nsel[s] = field_runs(d, pair_shapes[s], &ap[s], sel[s], cap);
+        if (nsel[s] == 0)
+            paper_append(info->notes, sizeof info->notes,
+                         "%s: no complete unclogged same-area run at mu = 0.5 with fields.csv. ",
+                         paper_shape_label(pair_shapes[s]));
+        else if (!paper_near(ap[s], PAPER_APERTURE))
+            paper_append(info->notes, sizeof info->notes, "%s: fields at D = %g d (no D = 10 d). ",
+                         paper_shape_label(pair_shapes[s]), ap[s]);
+    }
+    if (nsel[0] + nsel[1] == 0) {
+        paper_set_msg(msg, len,
+                      "%s: no run with fields.csv for disks or triangles (same area, mu = 0.5)",
+                      it->name);
+        rc = SF_ERR_INVALID;
+        goto done;
+    }
+    fields_job j;
+    memset(&j, 0, sizeof j);
+    char titles[4][96];
+    const char *letters = "abcd";
+    int np = 0;
+    double width = 20;
+    for (int s = 0; s < 2; s++)
+        if (nsel[s] > 0)
+            width = d->runs[sel[s][0]].width;
+    const double ymax_shown = fmin(2.0 * width, PAPER_SHOWN_HEIGHT);
+    for (int k = 0; k < def->kind_count; k++) {
+        const sf_field_grid *gs[2];
+        int ng = 0, first = np;
+        for (int s = 0; s < 2; s++) {
+            if (nsel[s] == 0)
+                continue;
+            rc = average(d, sel[s], nsel[s], def->kinds[k], &grids[np], msg, len);
+            if (rc != SF_OK)
+                goto done;
+            gs[ng++] = &grids[np];
+            if (paper_near(ap[s], PAPER_APERTURE))
+                snprintf(titles[np], sizeof titles[np], "(%c) %s", letters[np],
+                         paper_shape_label(pair_shapes[s]));
+            else
+                snprintf(titles[np], sizeof titles[np], "(%c) %s, D = %g d", letters[np],
+                         paper_shape_label(pair_shapes[s]), ap[s]);
+            sf_field_panel *fp = &j.panels[np];
+            fp->title = titles[np];
+            fp->bar_label = def->bar[k];
+            fp->grid = &grids[np];
+            fp->diverging = def->diverging[k];
+            fp->silo_width = width;
+            fp->aperture = ap[s];
+            fp->ymin = NAN;
+            fp->ymax = ymax_shown;
+            np++;
+        }
+        /* Shared colour range for the pair, so disks and triangles compare by colour. */
+        double lo, hi;
+        shown_range(gs, ng, def->diverging[k], def->kinds[k] != SF_FIELD_PHI, ymax_shown, &lo, &hi);
+        for (int i = first; i < np; i++) {
+            j.panels[i].vmin = lo;
+            j.panels[i].vmax = hi;
+        }
+    }
+    j.panel_count = np;
+    j.page.format = SF_PLOT_PNG;
+    j.page.cols = np;
+    j.page.rows = 1;
+    j.page.width = np * PANEL_WIDTH;
+    j.page.height = np > 2 ? HEIGHT_FOUR : HEIGHT_FEW;
+    j.page.text_scale = np > 2 ? TEXT_FOUR : TEXT_FEW;
+    j.page.title = def->page_title;
+    for (int s = 0; s < 2; s++)
+        for (int i = 0; i < nsel[s]; i++)
+            all[nsel[0] * s + i] = sel[s][i];
+    info->conditions = (nsel[0] > 0) + (nsel[1] > 0);
+    paper_provenance(d, NULL, all, nsel[0] + nsel[1], info);
+    rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
+done:
+    for (int i = 0; i < 4; i++)
+        sf_field_grid_free(&grids[i]);
+    free(sel[0]);
+    free(sel[1]);
+    free(all);
+    if (rc == SF_ERR_NOMEM)
+        paper_set_msg(msg, len, "%s: out of memory", it->name);
+    return rc;
+}
