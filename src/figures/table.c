@@ -9,6 +9,7 @@
 
 #include "siloflow/engine.h"
 #include "siloflow/figures.h"
+#include "siloflow/io.h"
 
 struct sf_table {
     int ncols;
@@ -387,26 +388,13 @@ int sf_table_write(const sf_table *t, const char *path, char *msg, size_t msg_le
         set_msg(msg, msg_len, "sf_table_write: table and path are required");
         return SF_ERR_INVALID;
     }
-    size_t n = strlen(path) + 16;
-    char *tmp = malloc(n);
-    if (!tmp)
-        return SF_ERR_NOMEM;
-    snprintf(tmp, n, "%s.tmpXXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        set_msg(msg, msg_len, "%s: cannot create a temporary file beside it: %s", path,
-                strerror(errno));
-        free(tmp);
-        return SF_ERR_IO;
-    }
-    FILE *f = fdopen(fd, "wb");
-    if (!f) {
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        set_msg(msg, msg_len, "%s: cannot write", path);
-        return SF_ERR_IO;
-    }
+    /* The io layer's atomic writer: a dot file beside the destination, created with the
+     * umask applied as for any file the user creates, fsync'd and renamed into place. */
+    sf_atomic_file *af;
+    int rc = sf_atomic_open(path, &af, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    FILE *f = sf_atomic_stream(af);
     for (int i = 0; i < t->ncols; i++) {
         if (i)
             fputc(',', f);
@@ -421,15 +409,5 @@ int sf_table_write(const sf_table *t, const char *path, char *msg, size_t msg_le
         }
         fputc('\n', f);
     }
-    int bad = ferror(f);
-    if (fclose(f) != 0)
-        bad = 1;
-    if (bad || rename(tmp, path) != 0) {
-        set_msg(msg, msg_len, "%s: write failed: %s", path, strerror(errno));
-        unlink(tmp);
-        free(tmp);
-        return SF_ERR_IO;
-    }
-    free(tmp);
-    return SF_OK;
+    return sf_atomic_commit(af, msg, msg_len);
 }

@@ -84,6 +84,16 @@ static void table_reads_quotes_and_numbers(void **state)
         for (int c = 0; c < 3; c++)
             assert_string_equal(sf_table_cell(t, r, c), sf_table_cell(u, r, c));
     sf_table_free(u);
+
+    /* The file honours the umask as any file the user creates (0666 less the mask). */
+    mode_t old = umask(022);
+    const char *m = tmp("t3.csv");
+    int rc = sf_table_write(t, m, msg, sizeof msg);
+    umask(old);
+    assert_int_equal(rc, SF_OK);
+    struct stat st;
+    assert_int_equal(stat(m, &st), 0);
+    assert_int_equal(st.st_mode & 0777, 0644);
     sf_table_free(t);
 }
 

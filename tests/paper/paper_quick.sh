@@ -8,9 +8,17 @@ check=$2
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 start=$(date +%s)
+# Every output honours the umask: under 022, files 0644 and folders 0755.
+umask 022
 "$siloflow" paper --quick --out "$dir/paper" -j 2
 echo "first pass: $(( $(date +%s) - start )) s"
 "$check" "$dir/paper"
+badmode=$(find "$dir/paper" \( -type f ! -perm 0644 \) -o \( -type d ! -perm 0755 \))
+if [ -n "$badmode" ]; then
+  echo "FAIL: outputs that do not honour umask 022:"
+  ls -l $badmode
+  exit 1
+fi
 again=$("$siloflow" paper --quick --out "$dir/paper" -j 2)
 echo "$again"
 if echo "$again" | grep -E '^study' | grep -vq ' (0 run now'; then
