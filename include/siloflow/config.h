@@ -113,9 +113,14 @@ int sf_config_value_string(const sf_config *c, int index, char *buf, size_t len)
 /** Key i's value as a double (numbers, bools as 0/1, enums as their index). */
 double sf_config_value_number(const sf_config *c, int index);
 
+/** True when every key of a and b (both resolved) has the same value. */
+bool sf_config_same_values(const sf_config *a, const sf_config *b);
+
 /**
  * The configuration as INI text, every key included, with its unit and range as comments;
- * loading it gives back the same configuration. Returns a malloc'ed string or NULL.
+ * loading it gives back the same configuration. A key that follows another (walls.friction)
+ * and was not given is printed commented out, so that the loaded file still follows.
+ * Returns a malloc'ed string or NULL.
  */
 char *sf_config_to_ini(const sf_config *c);
 

@@ -288,8 +288,6 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
     c->resolved = false;
     const int i_shape = sf_config_index("grains.shape");
     const int i_sides = sf_config_index("grains.sides");
-    const int i_wf = sf_config_index("walls.friction");
-    const int i_wr = sf_config_index("walls.restitution");
     const int i_engine = sf_config_index("engine.name");
     const int i_ws = sf_config_index("flow.window_start");
     const int i_we = sf_config_index("flow.window_end");
@@ -315,10 +313,14 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
                        origin(c, i_shape), implied);
         c->silo.sides = implied;
     }
-    if (!c->is_set[i_wf])
-        c->silo.wall_friction = c->silo.friction;
-    if (!c->is_set[i_wr])
-        c->silo.wall_restitution = c->silo.restitution;
+    /* Keys that follow another take its value unless given (walls.friction, ...). */
+    for (int i = 0; i < sf_config_nkeys; i++) {
+        const sf_key_entry *e = &sf_config_keys[i];
+        if (!e->follows || c->is_set[i] || e->key.type != SF_CONFIG_DOUBLE)
+            continue;
+        const sf_key_entry *f = &sf_config_keys[sf_config_index(e->follows)];
+        memcpy((char *)c + e->offset, (const char *)c + f->offset, sizeof(double));
+    }
     c->silo.engine = (sf_engine_kind)c->engine;
     if (!sf_engine_available(c->silo.engine))
         sf_msg_add(&m, "%s: engine.name = %s: this build has no %s engine; allowed: native",
@@ -359,6 +361,20 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
     return SF_OK;
 }
 
+bool sf_config_same_values(const sf_config *a, const sf_config *b)
+{
+    if (!a || !b)
+        return false;
+    for (int i = 0; i < sf_config_nkeys; i++) {
+        char va[64], vb[64];
+        sf_config_value_string(a, i, va, sizeof va);
+        sf_config_value_string(b, i, vb, sizeof vb);
+        if (strcmp(va, vb) != 0)
+            return false;
+    }
+    return true;
+}
+
 /* ---- printing ---------------------------------------------------------------------------- */
 
 char *sf_config_to_ini(const sf_config *c)
@@ -378,9 +394,17 @@ char *sf_config_to_ini(const sf_config *c)
             sf_config_allowed(i, allowed, sizeof allowed);
             sf_config_value_string(c, i, value, sizeof value);
             sf_text_printf(&b, "; %s%s%s; %s", k->help, k->unit[0] ? ", " : "", k->unit, allowed);
-            if (c->is_set[i])
-                sf_text_printf(&b, "; from %s", c->where[i]);
-            sf_text_printf(&b, "\n%s = %s\n", k->name, value);
+            if (c->is_set[i]) {
+                sf_text_printf(&b, "; from %s\n%s = %s\n", c->where[i], k->name, value);
+            } else if (sf_config_keys[i].follows) {
+                /* Commented out, so that the saved file still follows: editing the key it
+                 * follows changes this one too, as without the file. */
+                sf_text_printf(&b, "\n; commented out, so that it keeps following %s; remove the "
+                                   "';' to give it a value of its own\n;%s = %s\n",
+                               sf_config_keys[i].follows, k->name, value);
+            } else {
+                sf_text_printf(&b, "\n%s = %s\n", k->name, value);
+            }
         }
     }
     if (b.oom) {

@@ -17,11 +17,13 @@ const char *const sf_config_sections[] = {"silo",   "grains",   "walls",  "run",
 #define OFF(field) offsetof(sf_config, field)
 /* section, name, type, unit, min, max, min_open, max_open, choices, help */
 #define NUM(s, n, u, lo, hi, lo_open, hi_open, field, h)                                          \
-    {{s, n, SF_CONFIG_DOUBLE, u, lo, hi, lo_open, hi_open, NULL, h}, OFF(field)}
-#define INT(s, n, lo, hi, field, h) {{s, n, SF_CONFIG_INT, "", lo, hi, false, false, NULL, h}, OFF(field)}
+    {{s, n, SF_CONFIG_DOUBLE, u, lo, hi, lo_open, hi_open, NULL, h}, OFF(field), NULL}
+#define INT(s, n, lo, hi, field, h)                                                               \
+    {{s, n, SF_CONFIG_INT, "", lo, hi, false, false, NULL, h}, OFF(field), NULL}
 #define ENUM(s, n, names, field, h)                                                               \
-    {{s, n, SF_CONFIG_ENUM, "", 0, 0, false, false, names, h}, OFF(field)}
-#define BOOL(s, n, field, h) {{s, n, SF_CONFIG_BOOL, "", 0, 1, false, false, NULL, h}, OFF(field)}
+    {{s, n, SF_CONFIG_ENUM, "", 0, 0, false, false, names, h}, OFF(field), NULL}
+#define BOOL(s, n, field, h)                                                                      \
+    {{s, n, SF_CONFIG_BOOL, "", 0, 1, false, false, NULL, h}, OFF(field), NULL}
 
 const sf_key_entry sf_config_keys[] = {
     NUM("silo", "d", "m", 0, 1e6, true, false, silo.d,
@@ -44,14 +46,16 @@ const sf_key_entry sf_config_keys[] = {
     NUM("grains", "restitution", "", 0, 1, false, false, silo.restitution,
         "restitution coefficient"),
 
-    NUM("walls", "friction", "", 0, 100, false, false, silo.wall_friction,
-        "walls, base and gate; follows grains.friction unless given"),
-    NUM("walls", "restitution", "", 0, 1, false, false, silo.wall_restitution,
-        "walls, base and gate; follows grains.restitution unless given"),
+    {{"walls", "friction", SF_CONFIG_DOUBLE, "", 0, 100, false, false, NULL,
+      "walls, base and gate; follows grains.friction unless given"},
+     OFF(silo.wall_friction), "grains.friction"},
+    {{"walls", "restitution", SF_CONFIG_DOUBLE, "", 0, 1, false, false, NULL,
+      "walls, base and gate; follows grains.restitution unless given"},
+     OFF(silo.wall_restitution), "grains.restitution"},
 
     {{"run", "seed", SF_CONFIG_UINT64, "", 0, 18446744073709551615.0, false, false, NULL,
       "random seed of placement and orientations (0..2^64-1)"},
-     OFF(silo.seed)},
+     OFF(silo.seed), NULL},
 
     ENUM("engine", "name", engine_names, engine, "contact engine"),
     NUM("engine", "dt", "s", 0, 1, false, false, silo.dt, "time step; 0 = 0.025 sqrt(d/g)"),

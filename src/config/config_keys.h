@@ -9,6 +9,8 @@
 typedef struct sf_key_entry {
     sf_config_key key;
     size_t offset; /* of the field in sf_config: double, int, uint64_t or bool by key.type */
+    /* "section.key" whose value this number key takes unless given, or NULL. */
+    const char *follows;
 } sf_key_entry;
 
 extern const sf_key_entry sf_config_keys[];

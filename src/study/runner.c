@@ -43,6 +43,22 @@ uint64_t sf_study_config_hash(const char *text)
     return h;
 }
 
+/* A run folder's config.ini (old) holds the configuration cfg (printed as ini): the same text,
+ * or text of another printing of the same values (a file written before keys that follow
+ * another were printed commented out pins them to the value they followed). */
+static int same_config(const char *ini, const char *old, const sf_config *cfg)
+{
+    if (sf_study_config_hash(ini) == sf_study_config_hash(old))
+        return 1;
+    sf_config prev;
+    sf_config_default(&prev);
+    char m[512];
+    if (sf_config_load_string(&prev, old, "config.ini", m, sizeof m) != SF_OK ||
+        sf_config_resolve(&prev, m, sizeof m) != SF_OK)
+        return 0;
+    return sf_config_same_values(&prev, cfg);
+}
+
 char *sf_study_read_text(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");
@@ -503,7 +519,7 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
         char path[4200];
         snprintf(path, sizeof path, "%s/config.ini", run_dir);
         char *old = sf_study_read_text(path, NULL);
-        if (ini && old && sf_study_config_hash(ini) == sf_study_config_hash(old)) {
+        if (ini && old && same_config(ini, old, &cfg)) {
             state[k] = 1;
             s.p.skipped++;
             s.p.done++;

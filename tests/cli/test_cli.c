@@ -246,6 +246,76 @@ static void test_print_config_round_trip(void **state)
     }
 }
 
+/* Replaces the first occurrence of from with to in s (of capacity cap). */
+static void replace_in(char *s, size_t cap, const char *from, const char *to)
+{
+    char *at = strstr(s, from);
+    assert_non_null(at);
+    size_t nf = strlen(from), nt = strlen(to), rest = strlen(at + nf);
+    assert_true(strlen(s) - nf + nt < cap);
+    memmove(at + nt, at + nf, rest + 1);
+    memcpy(at, to, nt);
+}
+
+/* The number after "key": in the section "sect" of a summary.json. */
+static double json_number_in(const char *json, const char *sect, const char *key)
+{
+    char pat[64];
+    snprintf(pat, sizeof pat, "\"%s\":", sect);
+    const char *s = strstr(json, pat);
+    assert_non_null(s);
+    snprintf(pat, sizeof pat, "\"%s\":", key);
+    const char *k = strstr(s, pat);
+    assert_non_null(k);
+    return strtod(k + strlen(pat), NULL);
+}
+
+/* A saved --print-config keeps a key that follows another following it: edit grains.friction
+ * in the file and the walls take the new value too; a given walls.friction stays pinned. */
+static void test_print_config_keeps_following(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"run", SMALL, "--print-config", NULL}), 0);
+    static char ini[sizeof out_text];
+    strcpy(ini, out_text);
+    replace_in(ini, sizeof ini, "\nfriction = 0.5\n", "\nfriction = 0.3\n"); /* grains.friction */
+    FILE *f = fopen(path_in("edited.ini"), "w");
+    fputs(ini, f);
+    fclose(f);
+    /* printed again: the walls follow, still as a commented-out line */
+    assert_int_equal(run((const char *[]){"run", path_in("edited.ini"), "--print-config", NULL}),
+                     0);
+    const char *walls = strstr(out_text, "[walls]");
+    assert_non_null(walls);
+    assert_non_null(strstr(walls, "\n;friction = 0.3\n"));
+    assert_null(strstr(walls, "\nfriction = "));
+    /* and run: the walls had friction 0.3 */
+    char sum[256];
+    assert_int_equal(run((const char *[]){"run", path_in("edited.ini"), "--quiet", "--out",
+                                          path_in("edited"), NULL}),
+                     0);
+    snprintf(sum, sizeof sum, "%s/summary.json", path_in("edited"));
+    slurp(sum, out_text, sizeof out_text);
+    assert_true(json_number_in(out_text, "grains", "friction") == 0.3);
+    assert_true(json_number_in(out_text, "walls", "friction") == 0.3);
+
+    /* given, it is printed as a key and stays where it was put */
+    assert_int_equal(run((const char *[]){"run", SMALL, "--set", "walls.friction=0.7",
+                                          "--print-config", NULL}),
+                     0);
+    strcpy(ini, out_text);
+    replace_in(ini, sizeof ini, "\nfriction = 0.5\n", "\nfriction = 0.3\n");
+    f = fopen(path_in("pinned.ini"), "w");
+    fputs(ini, f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"run", path_in("pinned.ini"), "--print-config", NULL}),
+                     0);
+    walls = strstr(out_text, "[walls]");
+    assert_non_null(walls);
+    assert_non_null(strstr(walls, "\nfriction = 0.7\n"));
+    assert_non_null(strstr(out_text, "\nfriction = 0.3\n"));
+}
+
 static void test_run_quiet_then_refuse_then_force(void **state)
 {
     (void)state;
@@ -357,6 +427,7 @@ int main(void)
         cmocka_unit_test(test_unknown_command_and_option),
         cmocka_unit_test(test_bad_input_leaves_no_folder),
         cmocka_unit_test(test_print_config_round_trip),
+        cmocka_unit_test(test_print_config_keeps_following),
         cmocka_unit_test(test_run_quiet_then_refuse_then_force),
         cmocka_unit_test(test_progress_on_terminal),
         cmocka_unit_test(test_clogged_is_success),

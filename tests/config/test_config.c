@@ -11,6 +11,7 @@
 
 #include <cmocka.h>
 
+#include "config/config_keys.h"
 #include "siloflow/config.h"
 
 static char msg[8192];
@@ -371,8 +372,8 @@ static void test_print_reads_back(void **state)
         sf_config_value_string(&a, i, va, sizeof va);
         sf_config_value_string(&b, i, vb, sizeof vb);
         assert_string_equal(va, vb);
-        /* every key is printed */
-        assert_true(b.is_set[i]);
+        /* every key is printed; one that follows another only when given */
+        assert_true(b.is_set[i] == (a.is_set[i] || !sf_config_keys[i].follows));
     }
     assert_memory_equal(&a.silo, &b.silo, sizeof a.silo);
     free(ini);

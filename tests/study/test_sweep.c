@@ -213,6 +213,19 @@ static void test_failure_skip_and_table(void **state)
     }
     free(table);
 
+    /* A config.ini that pins a key which follows another (as files printed before such keys
+     * were commented out) to the value it followed is the same configuration: still skipped. */
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D4_r000/config.ini", dir);
+    char *ini = read_all(path);
+    assert_non_null(ini);
+    char *follow = strstr(ini, "\n;friction = 0.5\n");
+    assert_non_null(follow);
+    memmove(follow + 1, follow + 2, strlen(follow + 2) + 1);
+    FILE *fi = fopen(path, "w");
+    fputs(ini, fi);
+    fclose(fi);
+    free(ini);
+
     /* Again: complete runs are skipped, the failed one is tried again. */
     assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
     assert_int_equal(p.skipped, 11);
