@@ -9,6 +9,7 @@
 
 #include "cli.h"
 #include "cmd_paper.h"
+#include "progress.h"
 #include "siloflow/config.h"
 #include "siloflow/figures.h"
 #include "siloflow/run.h"
@@ -17,7 +18,7 @@ void sf_cmd_run_help(FILE *out)
 {
     fprintf(out,
             "usage: siloflow run [CONFIG.ini] [--set SECTION.KEY=VALUE ...] --out DIR\n"
-            "                    [--force] [--quiet] [--movie]\n"
+            "                    [--force] [--quiet] [--progress-every S] [--movie]\n"
             "       siloflow run [CONFIG.ini] [--set SECTION.KEY=VALUE ...] --print-config\n"
             "\n"
             "Fills the silo with grains at random, lets them settle with the outlet closed,\n"
@@ -32,7 +33,9 @@ void sf_cmd_run_help(FILE *out)
             "  -o, --out DIR              output folder (created with its parents)\n"
             "  -f, --force                replace an earlier result in DIR (without it a DIR that\n"
             "                             holds a summary.json is refused)\n"
-            "  -q, --quiet                print nothing but errors\n"
+            "  -q, --quiet                print nothing but errors (no progress)\n"
+            "      --progress-every S     without a terminal, a progress line on stderr every\n"
+            "                             S seconds (default 10; a live bar on a terminal)\n"
             "      --movie                also write movie.mp4 of the discharge: 25 frames per\n"
             "                             simulated second drawn like the snapshots, encoded by\n"
             "                             the ffmpeg program (Debian package ffmpeg)\n"
@@ -64,25 +67,42 @@ static void on_signal(int sig)
     }
 }
 
-typedef struct progress_state {
-    bool shown;
-} progress_state;
-
 static void show_progress(const sf_run_progress *p, void *user)
 {
-    progress_state *ps = user;
-    char eta[32];
-    if (p->eta_seconds >= 0.0)
-        snprintf(eta, sizeof eta, "%.0f s", p->eta_seconds + 0.5);
-    else
-        snprintf(eta, sizeof eta, "--");
-    const char *phase = p->phase == SF_PHASE_SETTLE      ? "settling "
+    sf_progress *pr = user;
+    const bool done = p->phase == SF_PHASE_DONE;
+    if (!sf_progress_due(pr, done))
+        return;
+    const char *phase = p->phase == SF_PHASE_SETTLE      ? "settling"
                         : p->phase == SF_PHASE_DISCHARGE ? "discharge"
-                                                         : "done     ";
-    fprintf(stderr, "\r%s  t %8.2f s  out %6d/%-6d  rate %7.1f /s  ETA %-8s\033[K", phase,
-            p->sim_time, p->grains_out, p->target, p->rate, eta);
-    fflush(stderr);
-    ps->shown = true;
+                                                         : "done";
+    char eta[32], line[256];
+    if (pr->tty) {
+        char bar[32];
+        sf_progress_bar(p->target > 0 ? (double)p->grains_out / p->target : 0.0, 20, bar,
+                        sizeof bar);
+        if (p->eta_seconds >= 0.0)
+            snprintf(eta, sizeof eta, "%.0f s", p->eta_seconds + 0.5);
+        else
+            snprintf(eta, sizeof eta, "--");
+        snprintf(line, sizeof line, "%-9s %s  t %8.2f s  out %6d/%-6d  rate %7.1f /s  ETA %s",
+                 phase, bar, p->sim_time, p->grains_out, p->target, p->rate, eta);
+    } else {
+        char el[32];
+        sf_progress_duration(p->wall_seconds, el, sizeof el);
+        int n = snprintf(line, sizeof line, "run: %s, %d/%d out, t = %.2f s simulated", phase,
+                         p->grains_out, p->target, p->sim_time);
+        if (p->phase == SF_PHASE_DISCHARGE && n > 0 && (size_t)n < sizeof line)
+            n += snprintf(line + n, sizeof line - (size_t)n, ", %.1f grains/s", p->rate);
+        if (n > 0 && (size_t)n < sizeof line)
+            n += snprintf(line + n, sizeof line - (size_t)n, ", %s elapsed", el);
+        if (p->phase == SF_PHASE_DISCHARGE && n > 0 && (size_t)n < sizeof line) {
+            sf_progress_duration(p->eta_seconds, eta, sizeof eta);
+            snprintf(line + n, sizeof line - (size_t)n, ", %s%s left",
+                     p->eta_seconds >= 0.0 ? "about " : "", eta);
+        }
+    }
+    sf_progress_print(pr, line);
 }
 
 static void print_lines(const char *prefix, const char *text)
@@ -142,14 +162,16 @@ int sf_cmd_run(int argc, char **argv)
 {
     const char *config_path = NULL, *out_dir = NULL;
     bool quiet = false, force = false, print_config = false, movie = false;
+    double progress_every = 0.0;
     int nsets = 0;
     const char **sets = calloc((size_t)argc + 1, sizeof *sets);
     if (!sets) {
         fprintf(stderr, "siloflow run: out of memory\n");
         return SF_EXIT_FAILURE;
     }
-    static const char *const options[] = {"--set",  "--out",          "--force", "--quiet",
-                                          "--help", "--print-config", "--movie", NULL};
+    static const char *const options[] = {"--set",   "--out",          "--force",
+                                          "--quiet", "--help",         "--print-config",
+                                          "--movie", "--progress-every", NULL};
     int status = SF_EXIT_OK;
     bool only_args = false;
     for (int i = 1; i < argc; i++) {
@@ -187,6 +209,14 @@ int sf_cmd_run(int argc, char **argv)
         }
         if (strcmp(a, "--movie") == 0) {
             movie = true;
+            continue;
+        }
+        if (strcmp(a, "--progress-every") == 0 || strncmp(a, "--progress-every=", 17) == 0) {
+            const char *v = a[16] == '=' ? a + 17 : i + 1 < argc ? argv[++i] : NULL;
+            if (!sf_progress_parse_every("run", v, &progress_every)) {
+                status = SF_EXIT_USAGE;
+                goto out;
+            }
             continue;
         }
         bool is_set = strcmp(a, "-s") == 0 || strcmp(a, "--set") == 0;
@@ -295,15 +325,18 @@ int sf_cmd_run(int argc, char **argv)
     opt.out_dir = out_dir;
     opt.force = force;
     opt.cancel = &stop.requested;
-    progress_state ps = {false};
-    if (!quiet && isatty(STDERR_FILENO)) {
+    sf_progress ps;
+    sf_progress_init(&ps, quiet, progress_every);
+    if (ps.on) {
         opt.progress = show_progress;
         opt.progress_user = &ps;
+        /* Asked often enough for the log's pace; the line itself is paced by ps. */
+        if (!ps.tty && ps.every < opt.progress_interval)
+            opt.progress_interval = ps.every;
     }
     sf_run_result res;
     int rc = sf_run(&cfg, &opt, &res, msg, sizeof msg);
-    if (ps.shown)
-        fprintf(stderr, "\r\033[K");
+    sf_progress_clear(&ps);
     g_stop = NULL;
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include "cli.h"
+#include "progress.h"
 #include "cmd_study.h"
 #include "siloflow/engine.h"
 #include "siloflow/io.h"
@@ -17,7 +18,7 @@
 void sf_cmd_sweep_help(FILE *out)
 {
     fprintf(out,
-            "usage: siloflow sweep STUDY.ini --out DIR [-j N] [--quiet]\n"
+            "usage: siloflow sweep STUDY.ini --out DIR [-j N] [--quiet] [--progress-every S]\n"
             "       siloflow sweep STUDY.ini --out DIR --task I --tasks M [-j N]\n"
             "       siloflow sweep STUDY.ini --out DIR --slurm [--tasks M] [-j N] [--submit]\n"
             "                                 [--partition P] [--time T]\n"
@@ -49,7 +50,10 @@ void sf_cmd_sweep_help(FILE *out)
             "  --partition P    with --slurm: the Slurm partition\n"
             "  --time T         with --slurm: the time limit of each task (Slurm --time)\n"
             "  --list           print every run's name and seed, run nothing\n"
-            "  --quiet          no progress line\n"
+            "  --quiet          no progress (nor the closing line)\n"
+            "  --progress-every S\n"
+            "                   without a terminal, a progress line on stderr every S seconds\n"
+            "                   (default 10; a live bar on a terminal)\n"
             "  -h, --help       this help\n"
             "\n"
             "Exit status: 0 every run complete, 1 some runs failed, 2 bad study or options,\n"
@@ -64,33 +68,30 @@ static void on_signal(int sig)
     stop_flag = 1;
 }
 
-static void format_duration(double s, char *buf, size_t len)
-{
-    if (s < 0) {
-        snprintf(buf, len, "?");
-        return;
-    }
-    long t = (long)(s + 0.5);
-    if (t >= 3600)
-        snprintf(buf, len, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-    else if (t >= 60)
-        snprintf(buf, len, "%ldm%02lds", t / 60, t % 60);
-    else
-        snprintf(buf, len, "%lds", t);
-}
-
 static void progress_line(const sf_sweep_progress *p, void *user)
 {
-    (void)user;
-    char eta[32], el[32];
-    format_duration(p->eta, eta, sizeof eta);
-    format_duration(p->elapsed, el, sizeof el);
-    char busy[48] = "";
+    sf_progress *pr = user;
+    if (!sf_progress_due(pr, p->total > 0 && p->done + p->busy >= p->total && p->running == 0))
+        return;
+    char eta[32], el[32], busy[48] = "", line[320];
+    sf_progress_duration(p->eta, eta, sizeof eta);
+    sf_progress_duration(p->elapsed, el, sizeof el);
     if (p->busy)
         snprintf(busy, sizeof busy, ", %d busy in another sweep", p->busy);
-    fprintf(stderr, "\rsweep: %d/%d runs done, %d failed, %d clogged, %d running%s, %s, ETA %s\033[K",
-            p->done, p->total, p->failed, p->clogged, p->running, busy, el, eta);
-    fflush(stderr);
+    if (pr->tty) {
+        char bar[32];
+        sf_progress_bar(p->total > 0 ? (double)p->done / p->total : 0.0, 20, bar, sizeof bar);
+        snprintf(line, sizeof line,
+                 "sweep %s %d/%d runs done, %d clogged, %d failed, %d running%s, %s, ETA %s", bar,
+                 p->done, p->total, p->clogged, p->failed, p->running, busy, el, eta);
+    } else {
+        snprintf(line, sizeof line,
+                 "sweep: %d/%d runs done, %d clogged, %d failed, %d running%s, %s elapsed, %s%s "
+                 "left",
+                 p->done, p->total, p->clogged, p->failed, p->running, busy, el,
+                 p->eta > 0 ? "about " : "", eta);
+    }
+    sf_progress_print(pr, line);
 }
 
 static int parse_int(const char *opt, const char *s, int min, int *out)
@@ -154,6 +155,7 @@ int sf_cmd_sweep(int argc, char **argv)
 {
     const char *study_path = NULL, *out = NULL, *partition = NULL, *time_limit = NULL;
     int jobs = 0, task = -1, tasks = 0, quiet = 0, slurm = 0, do_submit = 0, list = 0;
+    double progress_every = 0.0;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *next = i + 1 < argc ? argv[i + 1] : NULL;
@@ -198,10 +200,15 @@ int sf_cmd_sweep(int argc, char **argv)
             list = 1;
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             quiet = 1;
+        } else if (strcmp(a, "--progress-every") == 0) {
+            if (!sf_progress_parse_every("sweep", next, &progress_every))
+                return SF_EXIT_USAGE;
+            i++;
         } else if (a[0] == '-' && a[1]) {
             static const char *const opts[] = {"--out",   "--jobs",      "--task", "--tasks",
                                                "--slurm", "--submit",    "--list", "--quiet",
-                                               "--help",  "--partition", "--time"};
+                                               "--help",  "--partition", "--time",
+                                               "--progress-every"};
             const char *near = sf_config_nearest(a, opts, (int)(sizeof opts / sizeof opts[0]));
             fprintf(stderr, "siloflow sweep: unknown option '%s'%s%s%s\n", a,
                     near ? " (did you mean '" : "", near ? near : "", near ? "'?)" : "");
@@ -336,9 +343,12 @@ int sf_cmd_sweep(int argc, char **argv)
         o.tasks = tasks;
     }
     o.stop = &stop_flag;
-    int tty = !quiet && isatty(STDERR_FILENO);
-    if (tty)
+    sf_progress pr;
+    sf_progress_init(&pr, quiet, progress_every);
+    if (pr.on) {
         o.progress = progress_line;
+        o.progress_user = &pr;
+    }
 
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
@@ -353,8 +363,8 @@ int sf_cmd_sweep(int argc, char **argv)
     rc = sf_sweep(st, out, &o, &p, msg, sizeof msg);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
-    if (tty)
-        fprintf(stderr, "\n");
+    if (pr.shown)
+        fprintf(stderr, "\n"); /* the last state of the bar stays on the screen */
 
     /* Name the failed runs with the first line of their error. */
     if (p.failed > 0) {

@@ -329,7 +329,7 @@ static void test_run_quiet_then_refuse_then_force(void **state)
     snprintf(f, sizeof f, "%s/exits.csv", dir);
     assert_true(exists(f));
 
-    /* not quiet, no terminal: the summary on stdout, no progress line on stderr */
+    /* not quiet, no terminal: the summary on stdout, progress lines on stderr */
     assert_int_equal(run((const char *[]){"run", SMALL, "--out", dir, NULL}), 2);
     assert_contains(err_text, "already holds a result");
     assert_contains(err_text, "--force");
@@ -337,7 +337,106 @@ static void test_run_quiet_then_refuse_then_force(void **state)
     assert_contains(out_text, "completed: 108 of 120 grains out");
     assert_contains(out_text, "mass flow rate");
     assert_contains(out_text, "+/-");
+    assert_contains(err_text, "run: done, 108/108 out");
+    assert_null(strstr(out_text, "run: "));
+}
+
+/* Checks that every line of text is a progress line of the documented form (docs/cli.md,
+ * "Progress"), with no terminal escapes; returns the number of lines. */
+static int check_log_lines(const char *text, const char *command)
+{
+    assert_null(strchr(text, '\r'));
+    assert_null(strchr(text, '\033'));
+    int n = 0;
+    for (const char *p = text; *p;) {
+        const char *e = strchr(p, '\n');
+        assert_non_null(e); /* whole lines */
+        char line[512];
+        snprintf(line, sizeof line, "%.*s", (int)(e - p), p);
+        int a = -1, b = -1, k = 0;
+        double t = -1.0;
+        char phase[16];
+        if (strcmp(command, "run") == 0) {
+            if (sscanf(line, "run: %15[a-z], %d/%d out, t = %lf s simulated%n", phase, &a, &b, &t,
+                       &k) != 4)
+                fail_msg("not a run progress line: '%s'", line);
+            assert_true(strcmp(phase, "settling") == 0 || strcmp(phase, "discharge") == 0 ||
+                        strcmp(phase, "done") == 0);
+            assert_true(t >= 0.0);
+            assert_non_null(strstr(line + k, " elapsed"));
+            if (strcmp(phase, "discharge") == 0) {
+                assert_non_null(strstr(line + k, " grains/s, "));
+                assert_non_null(strstr(line + k, " left"));
+            }
+        } else {
+            int c = -1, f = -1, r = -1;
+            if (sscanf(line, "sweep: %d/%d runs done, %d clogged, %d failed, %d running%n", &a, &b,
+                       &c, &f, &r, &k) != 5)
+                fail_msg("not a sweep progress line: '%s'", line);
+            assert_true(c >= 0 && f >= 0 && r >= 0);
+            assert_non_null(strstr(line + k, " elapsed, "));
+            assert_non_null(strstr(line + k, " left"));
+        }
+        assert_true(a >= 0 && a <= b);
+        n++;
+        p = e + 1;
+    }
+    return n;
+}
+
+/* Without a terminal: progress lines at the pace asked for, the last one at the end; --quiet
+ * silences them. */
+static void test_progress_without_terminal(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"run", SMALL, "--progress-every", "0.05", "--out",
+                                          path_in("log"), NULL}),
+                     0);
+    int n = check_log_lines(err_text, "run");
+    assert_true(n >= 3); /* the first, at least one in between (the run takes > 0.1 s), the end */
+    assert_contains(err_text, "run: settling, 0/108 out");
+    const char *last = strstr(err_text, "run: done, 108/108 out");
+    assert_non_null(last);
+    assert_string_equal(strchr(last, '\n'), "\n"); /* the last line */
+    assert_contains(out_text, "completed: 108 of 120 grains out");
+    /* at the default pace of 10 s a run this short prints its first and last lines only */
+    assert_int_equal(run((const char *[]){"run", SMALL, "--force", "--out", path_in("log"), NULL}),
+                     0);
+    assert_int_equal(check_log_lines(err_text, "run"), 2);
+    assert_int_equal(run((const char *[]){"run", SMALL, "--progress-every", "0", "--out",
+                                          path_in("log0"), NULL}),
+                     2);
+    assert_contains(err_text, "--progress-every needs a number of seconds > 0, got '0'");
+
+    /* a sweep of three small runs, one worker */
+    FILE *f = fopen(path_in("study.ini"), "w");
+    fputs("[silo]\nwidth = 14\nheight = 40\naperture = 6, 7, 8\n[grains]\ncount = 120\n"
+          "[output]\nsnapshot_scale = 3\n[sweep]\nrealizations = 1\n",
+          f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"sweep", path_in("study.ini"), "-j", "1",
+                                          "--progress-every", "0.05", "--out", path_in("sw"),
+                                          NULL}),
+                     0);
+    n = check_log_lines(err_text, "sweep");
+    assert_true(n >= 2);
+    assert_contains(err_text, "sweep: 0/3 runs done, 0 clogged, 0 failed, ");
+    last = strstr(err_text, "sweep: 3/3 runs done, ");
+    assert_non_null(last);
+    assert_contains(last, " 0 running, ");
+    assert_string_equal(strchr(last, '\n'), "\n");
+    assert_contains(out_text, "sweep: 3 runs: 3 ran");
+    /* again: all complete, a single line; --quiet: nothing */
+    assert_int_equal(run((const char *[]){"sweep", path_in("study.ini"), "--out", path_in("sw"),
+                                          NULL}),
+                     0);
+    assert_int_equal(check_log_lines(err_text, "sweep"), 1);
+    assert_contains(err_text, "sweep: 3/3 runs done, 0 clogged, 0 failed, 0 running, ");
+    assert_int_equal(run((const char *[]){"sweep", path_in("study.ini"), "--quiet", "--out",
+                                          path_in("sw"), NULL}),
+                     0);
     assert_string_equal(err_text, "");
+    assert_string_equal(out_text, "");
 }
 
 /* On a terminal, one progress line kept up to date with \r; the summary still on stdout. */
@@ -381,6 +480,7 @@ static void test_progress_on_terminal(void **state)
     assert_contains(tty, "out    108/108");
     assert_contains(tty, "rate ");
     assert_contains(tty, "ETA ");
+    assert_contains(tty, "done      [####################]"); /* the bar, full at the end */
     slurp(out, out_text, sizeof out_text);
     assert_contains(out_text, "completed: 108 of 120 grains out");
     /* the line is cleared before the summary, so nothing but escapes and \r is left over */
@@ -430,6 +530,7 @@ int main(void)
         cmocka_unit_test(test_print_config_keeps_following),
         cmocka_unit_test(test_run_quiet_then_refuse_then_force),
         cmocka_unit_test(test_progress_on_terminal),
+        cmocka_unit_test(test_progress_without_terminal),
         cmocka_unit_test(test_clogged_is_success),
         cmocka_unit_test(test_sigint_stops_cleanly),
     };
