@@ -9,46 +9,9 @@
 #include <string.h>
 
 #include "place.h"
+#include "protocol.h"
 
-typedef enum grain_state {
-    GRAIN_IN = 0,     /* inside the silo (or falling through the outlet, not yet counted) */
-    GRAIN_EXITED = 1, /* counted as discharged; never counted again */
-    GRAIN_ESCAPED = 2 /* left through a wall, the base or the closed gate */
-} grain_state;
-
-typedef struct grain {
-    sf_body_id id; /* -1 once removed from the world */
-    unsigned char state;
-    sf_vec2 p, v; /* centre and velocity after the previous step */
-    double omega;
-} grain;
-
-struct sf_silo {
-    sf_silo_def def;
-    sf_grain_geometry geom;
-    double dt, g, mass;
-    double x_left, x_right, half_width; /* outlet edges and inner wall abscissa, m */
-    sf_world *world;
-    sf_body_id gate;
-    bool hold_open; /* settled: wait for the caller before opening (sf_silo_hold_open) */
-    bool held;      /* the settling criterion held and the opening waits */
-    grain *grains;
-    int in_world; /* grains still in the world */
-    sf_phase phase;
-    sf_end_reason end;
-    long steps, settle_steps;
-    double time, open_time, last_exit_time, below_since;
-    bool settle_forced;
-    double ke;
-    sf_exit_event *exits;
-    int exit_count, escaped_count, target;
-    sf_exit_event *pending; /* exits found in the current step, before sorting */
-    sf_body_id *doomed;     /* bodies to remove after the current step */
-    int failed;             /* sticky engine error */
-    char error[512];
-};
-
-static int set_error(sf_silo *s, int status, const char *fmt, ...)
+int sf_silo_set_error(sf_silo *s, int status, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -56,6 +19,8 @@ static int set_error(sf_silo *s, int status, const char *fmt, ...)
     va_end(ap);
     return status;
 }
+
+#define set_error sf_silo_set_error
 
 static void put_msg(char *msg, size_t len, const char *text)
 {
@@ -205,6 +170,7 @@ int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_
         return SF_ERR_NOMEM;
     }
     s->def = *def;
+    s->protocol = sf_protocol_for(def);
     sf_grain_geometry_make(def->sides, def->size_match, def->d, &s->geom);
     s->dt = sf_silo_def_dt(def);
     s->g = sf_gravity_magnitude(def);
@@ -355,6 +321,27 @@ static int observe(sf_silo *s, double t_prev)
     return SF_OK;
 }
 
+int sf_silo_iterate(sf_silo *s)
+{
+    const double t_prev = s->time;
+    int rc = sf_world_step(s->world, s->dt);
+    if (rc != SF_OK) {
+        s->failed = rc;
+        return set_error(s, rc, "engine %s failed at step %ld (t = %.6g s, %s): %s",
+                         sf_engine_name(s->def.engine), s->steps + 1, t_prev + s->dt,
+                         sf_phase_name(s->phase), sf_world_error(s->world));
+    }
+    s->steps++;
+    if (s->phase == SF_PHASE_SETTLE)
+        s->settle_steps++;
+    /* A product, not a running sum, so that times are exact multiples of dt. */
+    s->time = (double)s->steps * s->dt;
+    rc = observe(s, t_prev);
+    if (rc != SF_OK)
+        s->failed = rc;
+    return rc;
+}
+
 int sf_silo_step(sf_silo *s)
 {
     if (s->failed)
@@ -369,59 +356,15 @@ int sf_silo_step(sf_silo *s)
         s->failed = rc;
         return rc;
     }
-    const double t_prev = s->time;
-    rc = sf_world_step(s->world, s->dt);
-    if (rc != SF_OK) {
-        s->failed = rc;
-        return set_error(s, rc, "engine %s failed at step %ld (t = %.6g s, %s): %s",
-                         sf_engine_name(s->def.engine), s->steps + 1, t_prev + s->dt,
-                         sf_phase_name(s->phase), sf_world_error(s->world));
-    }
-    s->steps++;
-    if (s->phase == SF_PHASE_SETTLE)
-        s->settle_steps++;
-    /* A product, not a running sum, so that times are exact multiples of dt. */
-    s->time = (double)s->steps * s->dt;
-    rc = observe(s, t_prev);
-    if (rc != SF_OK) {
+    if (s->protocol->act && (rc = s->protocol->act(s)) != SF_OK) {
         s->failed = rc;
         return rc;
     }
-    const sf_silo_def *def = &s->def;
-    if (s->phase == SF_PHASE_SETTLE) {
-        const double scale = s->mass * s->g * def->d;
-        const double mean_ke = s->in_world > 0 ? s->ke / s->in_world : 0.0;
-        if (mean_ke < def->settle_ke * scale) {
-            if (s->below_since < 0.0)
-                s->below_since = s->time;
-        } else {
-            s->below_since = -1.0;
-        }
-        const bool settled = s->time >= def->settle_min_time && s->below_since >= 0.0 &&
-                             s->time - s->below_since >= def->settle_hold;
-        if (settled || s->time >= def->settle_max_time) {
-            s->settle_forced = !settled;
-            if (s->hold_open) {
-                s->held = true;
-                return SF_OK;
-            }
-            rc = sf_silo_open(s);
-            if (rc != SF_OK) {
-                s->failed = rc;
-                return rc;
-            }
-        }
-        return SF_OK;
-    }
-    if (s->exit_count >= s->target)
-        s->end = SF_END_COMPLETED;
-    else if (s->time - s->last_exit_time >= def->clog_timeout)
-        s->end = SF_END_CLOGGED;
-    else if (s->time - s->open_time >= def->max_time)
-        s->end = SF_END_TIME_LIMIT;
-    if (s->end != SF_END_NONE)
-        s->phase = SF_PHASE_DONE;
-    return SF_OK;
+    if ((rc = sf_silo_iterate(s)) != SF_OK)
+        return rc;
+    if ((rc = s->protocol->test(s)) != SF_OK)
+        s->failed = rc;
+    return rc;
 }
 
 void sf_silo_hold_open(sf_silo *s, bool hold)
