@@ -59,6 +59,7 @@ function(sf_layer name)
 endfunction()
 
 # Layers, each depending only on those listed before it.
+add_subdirectory(src/base)      # sf_base: status codes, version and source revision
 add_subdirectory(src/engine)    # sf_engine: contact solvers (native, box2d)
 add_subdirectory(src/analysis)  # sf_analysis: statistics and fits on plain arrays
 add_subdirectory(src/silo)      # sf_silo: geometry, grains, protocol, exits

@@ -2,7 +2,7 @@
  * siloflow analysis: statistics and straight-line fits on plain arrays of doubles.
  *
  * Nothing here knows of silos or engines; the functions only read their inputs. Functions that
- * return int give SF_OK (0) or a negative sf_status (engine.h): SF_ERR_INVALID for too few
+ * return int give SF_OK (0) or a negative sf_status (status.h): SF_ERR_INVALID for too few
  * points or degenerate data, SF_ERR_NONFINITE for NaN or infinite input. Functions that return
  * a double give NaN when the quantity is undefined (too few values).
  */
@@ -12,11 +12,19 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/**
+ * Turns GSL's default error handler (which aborts the process) off, once per process; GSL then
+ * reports every error by its return code, which the functions here check. Every function of
+ * this layer that calls GSL does it first, and entry points above (a run, the paper, a fit)
+ * call it at their start, so the handler can never fire. Idempotent.
+ */
+void sf_gsl_handler_off(void);
 
 /** Arithmetic mean; NaN for n == 0. */
 double sf_mean(const double *x, size_t n);

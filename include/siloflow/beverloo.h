@@ -46,8 +46,9 @@ typedef struct sf_beverloo_result {
  * Fits the law to n points: aperture[i] (D/d), rate[i] (dimensionless mass flow rate, > 0) and
  * stderr[i] (> 0). Needs at least 3 points with 3 distinct apertures (4 for the free exponent).
  * The starting point comes from a weighted straight-line fit of rate^(2/3) against D, so no
- * guess is needed. Returns 0 or a negative sf_status (engine.h): SF_ERR_INVALID for bad input or
- * a fit that does not converge, with the reason in msg.
+ * guess is needed. Returns 0 or a negative sf_status (status.h): SF_ERR_INVALID for bad input,
+ * SF_ERR_NO_CONVERGENCE for a fit that does not converge or has no usable optimum, with the
+ * reason in msg.
  */
 int sf_beverloo_fit(const double *aperture, const double *rate, const double *stderr_rate, size_t n,
                     sf_beverloo_model model, sf_beverloo_result *out, char *msg, size_t msg_len);

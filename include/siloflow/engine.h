@@ -9,7 +9,7 @@
  * angles in rad (counter-clockwise), velocities in m/s, angular velocities in rad/s,
  * impulses in N s.
  *
- * Errors: functions return SF_OK (0) or a negative sf_status; sf_world_error() gives the last
+ * Errors: functions return SF_OK (0) or a negative sf_status (status.h); sf_world_error() gives the last
  * message of a world. Nothing here aborts or prints on bad input.
  *
  * No global mutable state: any number of worlds can live in one process. The same sequence of
@@ -22,24 +22,11 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "siloflow/status.h"
+
 #ifdef __cplusplus
 extern "C" {
 #endif
-
-/** Status codes: 0 is success, every error is negative. */
-typedef enum sf_status {
-    SF_OK = 0,
-    SF_ERR_INVALID = -1,     /**< an argument is out of its allowed range */
-    SF_ERR_NONFINITE = -2,   /**< a number is NaN or infinite (input or world state) */
-    SF_ERR_NOMEM = -3,       /**< an allocation failed */
-    SF_ERR_UNSUPPORTED = -4, /**< this back end cannot do what was asked */
-    SF_ERR_NOT_FOUND = -5,   /**< no body with that id */
-    SF_ERR_IO = -6,          /**< a file could not be read or written (used by upper layers) */
-    SF_ERR_INTERRUPTED = -7  /**< stopped on request (used by upper layers) */
-} sf_status;
-
-/** A short constant description of a status code. */
-const char *sf_status_str(int status);
 
 typedef struct sf_vec2 {
     double x, y;

@@ -4,7 +4,7 @@
  * Every file is written to a temporary file in the destination's folder, flushed to disk and
  * renamed over the destination, so a reader (or a killed run) sees either the old file or the
  * complete new one, never a partial file. Functions return SF_OK or a negative sf_status
- * (engine.h) with a message naming the file; nothing here prints.
+ * (status.h) with a message naming the file; nothing here prints.
  */
 #ifndef SILOFLOW_IO_H
 #define SILOFLOW_IO_H

@@ -46,9 +46,10 @@ typedef struct sf_nlfit_result {
 
 /**
  * Fits np parameters (1..SF_NLFIT_MAX_PARAMS) starting from p0 to n > np points (x[i], y[i])
- * with weights w[i] > 0 (NULL = all 1). Returns 0 or a negative sf_status (engine.h):
- * SF_ERR_INVALID for bad arguments, a model error or a fit that does not converge,
- * SF_ERR_NONFINITE for non-finite data, SF_ERR_NOMEM; msg says which.
+ * with weights w[i] > 0 (NULL = all 1). Returns 0 or a negative sf_status (status.h):
+ * SF_ERR_INVALID for bad arguments or a model undefined at the start point,
+ * SF_ERR_NO_CONVERGENCE for a fit that does not converge, leaves the model's domain or leaves its
+ * parameters undetermined, SF_ERR_NONFINITE for non-finite data, SF_ERR_NOMEM; msg says which.
  */
 int sf_nlfit(const double *x, const double *y, const double *w, size_t n, size_t np,
              sf_nlfit_model model, void *ctx, const double *p0, const sf_nlfit_options *opt,

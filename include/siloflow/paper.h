@@ -52,7 +52,7 @@ int sf_paper_item_at(int i);
 
 /** "fig1" ... "fig8", "table1"; NULL when out of range. */
 const char *sf_paper_item_name(int item);
-/** Parses an item name; SF_ERR_INVALID (engine.h) for anything else. */
+/** Parses an item name; SF_ERR_INVALID (status.h) for anything else. */
 int sf_paper_item_parse(const char *name, int *item);
 /** The names of the paper studies an item reads, NULL-terminated. */
 const char *const *sf_paper_item_studies(int item);

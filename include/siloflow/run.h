@@ -28,9 +28,6 @@
 extern "C" {
 #endif
 
-/** The program's version ("0.1.0"), as recorded in summary.json. */
-const char *sf_version(void);
-
 /** What a progress callback sees. */
 typedef struct sf_run_progress {
     sf_phase phase;

@@ -156,7 +156,7 @@ sf_sweep_options sf_default_sweep_options(void);
  * in the run's error.txt without stopping the others, then rebuilds DIR/table.csv.
  * Refuses (SF_ERR_INVALID, before running anything) when a folder already holds a complete run of
  * a different configuration. Returns SF_OK when every run is complete, SF_ERR_INTERRUPTED when
- * stopped, SF_ERR_INVALID when some runs failed (counts in *result).
+ * stopped, SF_ERR_RUNS_FAILED when some runs failed (counts in *result).
  */
 int sf_sweep(const sf_study *study, const char *dir, const sf_sweep_options *opts,
              sf_sweep_progress *result, char *msg, size_t msg_len);

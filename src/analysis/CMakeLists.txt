@@ -1,1 +1,1 @@
-sf_layer(sf_analysis PkgConfig::GSL)
+sf_layer(sf_analysis sf_base PkgConfig::GSL)

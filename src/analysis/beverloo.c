@@ -11,7 +11,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/analysis.h"
 
 const char *sf_beverloo_model_name(sf_beverloo_model model)
 {
@@ -90,6 +90,7 @@ static int start_point(const double *D, const double *Q, const double *sQ, size_
 int sf_beverloo_fit(const double *aperture, const double *rate, const double *stderr_rate, size_t n,
                     sf_beverloo_model model, sf_beverloo_result *out, char *msg, size_t msg_len)
 {
+    sf_gsl_handler_off();
     if (msg && msg_len)
         msg[0] = '\0';
     if (!aperture || !rate || !stderr_rate || !out) {
@@ -173,11 +174,17 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     for (size_t i = 0; i < n; i++)
         gsl_vector_set(wt, i, 1.0 / (stderr_rate[i] * stderr_rate[i]));
 
-    gsl_multifit_nlinear_winit(x, wt, &fdf, w);
+    if (gsl_multifit_nlinear_winit(x, wt, &fdf, w) != GSL_SUCCESS) {
+        status = SF_ERR_INVALID;
+        if (msg)
+            snprintf(msg, msg_len, "beverloo fit (%s): the solver refused the start point",
+                     sf_beverloo_model_name(model));
+        goto done;
+    }
     int info = 0;
     int rc = gsl_multifit_nlinear_driver(500, 1e-12, 1e-12, 0.0, NULL, NULL, &info, w);
     if (rc != GSL_SUCCESS) {
-        status = SF_ERR_INVALID;
+        status = SF_ERR_NO_CONVERGENCE;
         if (msg)
             snprintf(msg, msg_len, "beverloo fit (%s): solver did not converge (%s)",
                      sf_beverloo_model_name(model), gsl_strerror(rc));
@@ -185,14 +192,20 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     }
     gsl_matrix *J = gsl_multifit_nlinear_jac(w);
     if (gsl_multifit_nlinear_covar(J, 0.0, cov) != GSL_SUCCESS) {
-        status = SF_ERR_INVALID;
+        status = SF_ERR_NO_CONVERGENCE;
         if (msg)
             snprintf(msg, msg_len, "beverloo fit: singular covariance");
         goto done;
     }
     const gsl_vector *res = gsl_multifit_nlinear_residual(w);
     double chi2 = 0.0;
-    gsl_blas_ddot(res, res, &chi2);
+    if (gsl_blas_ddot(res, res, &chi2) != GSL_SUCCESS || !isfinite(chi2)) {
+        status = SF_ERR_NO_CONVERGENCE;
+        if (msg)
+            snprintf(msg, msg_len, "beverloo fit (%s): the residuals are not finite",
+                     sf_beverloo_model_name(model));
+        goto done;
+    }
     const gsl_vector *xf = gsl_multifit_nlinear_position(w);
 
     out->model = model;
@@ -212,7 +225,7 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     out->correlation = gsl_matrix_get(cov, 0, 1) / sqrt(vC * vk);
     if (!isfinite(out->C) || !isfinite(out->k) || !isfinite(out->C_stderr) ||
         !isfinite(out->k_stderr) || !isfinite(out->exponent_stderr) || !(out->k < Dmin)) {
-        status = SF_ERR_INVALID;
+        status = SF_ERR_NO_CONVERGENCE;
         if (msg)
             snprintf(msg, msg_len,
                      "beverloo fit (%s): no usable optimum (C = %g, k = %g against smallest D = %g)",

@@ -11,7 +11,7 @@
 #include <gsl/gsl_multifit_nlinear.h>
 #include <gsl/gsl_vector.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/analysis.h"
 
 sf_nlfit_options sf_nlfit_default_options(void)
 {
@@ -71,6 +71,7 @@ int sf_nlfit(const double *x, const double *y, const double *w, size_t n, size_t
              sf_nlfit_model model, void *ctx, const double *p0, const sf_nlfit_options *opt,
              sf_nlfit_result *out, char *msg, size_t msg_len)
 {
+    sf_gsl_handler_off();
     if (msg != NULL && msg_len > 0)
         msg[0] = '\0';
     if (x == NULL || y == NULL || model == NULL || p0 == NULL || out == NULL) {
@@ -146,12 +147,17 @@ int sf_nlfit(const double *x, const double *y, const double *w, size_t n, size_t
                 goto done;
             }
     }
-    gsl_multifit_nlinear_winit(p, wt, &fdf, ws);
+    if (gsl_multifit_nlinear_winit(p, wt, &fdf, ws) != GSL_SUCCESS) {
+        status = SF_ERR_INVALID;
+        if (msg)
+            snprintf(msg, msg_len, "nlfit: the solver refused the start point");
+        goto done;
+    }
     int info = 0;
     int rc = gsl_multifit_nlinear_driver((size_t)o.max_iterations, o.xtol, o.gtol, 0.0, NULL,
                                          NULL, &info, ws);
     if (c.model_failed || (rc != GSL_SUCCESS && rc != GSL_ENOPROG)) {
-        status = SF_ERR_INVALID;
+        status = SF_ERR_NO_CONVERGENCE;
         if (msg)
             snprintf(msg, msg_len, "nlfit: %s", c.model_failed
                                                     ? "the fit left the model's domain"
@@ -160,7 +166,7 @@ int sf_nlfit(const double *x, const double *y, const double *w, size_t n, size_t
     }
     gsl_matrix *J = gsl_multifit_nlinear_jac(ws);
     if (gsl_multifit_nlinear_covar(J, 0.0, cov) != GSL_SUCCESS) {
-        status = SF_ERR_INVALID;
+        status = SF_ERR_NO_CONVERGENCE;
         if (msg)
             snprintf(msg, msg_len, "nlfit: singular covariance (parameters not determined)");
         goto done;
@@ -168,7 +174,12 @@ int sf_nlfit(const double *x, const double *y, const double *w, size_t n, size_t
     const gsl_vector *res = gsl_multifit_nlinear_residual(ws); /* weighted: sqrt(w) r */
     const gsl_vector *pf = gsl_multifit_nlinear_position(ws);
     double chi2 = 0.0;
-    gsl_blas_ddot(res, res, &chi2);
+    if (gsl_blas_ddot(res, res, &chi2) != GSL_SUCCESS || !isfinite(chi2)) {
+        status = SF_ERR_NO_CONVERGENCE;
+        if (msg)
+            snprintf(msg, msg_len, "nlfit: the residuals are not finite");
+        goto done;
+    }
     double sw = 0.0, swy = 0.0;
     for (size_t i = 0; i < n; ++i) {
         double wi = w != NULL ? w[i] : 1.0;

@@ -2,10 +2,20 @@
 #include <math.h>
 #include <stdlib.h>
 
+#include <gsl/gsl_errno.h>
 #include <gsl/gsl_fit.h>
 #include <gsl/gsl_statistics_double.h>
 
 #include "siloflow/analysis.h"
+
+void sf_gsl_handler_off(void)
+{
+    static bool off = false;
+    if (!off) {
+        gsl_set_error_handler_off();
+        off = true;
+    }
+}
 
 static bool all_finite(const double *x, size_t n)
 {

@@ -1,6 +1,5 @@
 /* siloflow fit: Beverloo fits of every series of a table. */
 #include <errno.h>
-#include <gsl/gsl_errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -80,8 +79,6 @@ int sf_cmd_fit(int argc, char **argv)
         fprintf(stderr, "siloflow fit: no table given\nRun 'siloflow fit --help' for usage.\n");
         return SF_EXIT_USAGE;
     }
-    /* GSL's default handler aborts; this program reports errors by status instead. */
-    gsl_set_error_handler_off();
     char msg[2048];
     char *csv = NULL;
     int series = 0;

@@ -13,7 +13,7 @@
 
 #include "cli.h"
 #include "cmd_paper.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/run.h"
 #include "siloflow/study.h"

@@ -11,7 +11,7 @@
 #include "cli.h"
 #include "progress.h"
 #include "cmd_study.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/study.h"
 
@@ -398,6 +398,8 @@ int sf_cmd_sweep(int argc, char **argv)
     fprintf(stderr, "siloflow sweep: %s\n", msg);
     if (rc == SF_ERR_INTERRUPTED)
         return SF_EXIT_INTERRUPTED;
+    if (rc == SF_ERR_RUNS_FAILED)
+        return SF_EXIT_FAILURE;
     /* Refusals happen before anything runs: bad input. */
     return p.ran + p.failed + p.skipped > 0 ? SF_EXIT_FAILURE : SF_EXIT_USAGE;
 }

@@ -95,7 +95,7 @@ int main(int argc, char **argv)
     }
     const char *first = argv[1];
     if (strcmp(first, "--version") == 0 || strcmp(first, "-V") == 0) {
-        printf("siloflow %s\n", sf_version());
+        printf("siloflow %s (%s)\n", sf_version(), sf_revision());
         return SF_EXIT_OK;
     }
     if (strcmp(first, "--help") == 0 || strcmp(first, "-h") == 0) {

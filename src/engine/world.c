@@ -16,21 +16,6 @@ struct sf_world {
     char error[256];
 };
 
-const char *sf_status_str(int status)
-{
-    switch (status) {
-    case SF_OK: return "ok";
-    case SF_ERR_INVALID: return "invalid argument";
-    case SF_ERR_NONFINITE: return "non-finite number";
-    case SF_ERR_NOMEM: return "out of memory";
-    case SF_ERR_UNSUPPORTED: return "unsupported";
-    case SF_ERR_NOT_FOUND: return "not found";
-    case SF_ERR_IO: return "input/output error";
-    case SF_ERR_INTERRUPTED: return "interrupted";
-    default: return "unknown error";
-    }
-}
-
 const char *sf_engine_name(sf_engine_kind kind)
 {
     switch (kind) {

@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/figures.h"
 #include "siloflow/io.h"
 

@@ -7,7 +7,7 @@
 #include <sys/stat.h>
 
 #include "figures/page.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {

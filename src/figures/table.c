@@ -7,7 +7,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/figures.h"
 #include "siloflow/io.h"
 

@@ -8,7 +8,7 @@
 #include <sys/stat.h>
 
 #include "paper/item.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 const char *const paper_shapes[PAPER_SHAPE_COUNT] = {"disk", "triangle", "square", "pentagon",
                                                      "hexagon"};

@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "paper/item.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 /* Layout, units of d on the D axis and fractions of the highest point on the rate axis. */
 static const double FIT_LEFT = 0.7;     /* the fit line starts this far left of the first point */

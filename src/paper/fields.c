@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "paper/item.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 /* The two shapes compared. */
 static const char *const pair_shapes[2] = {"disk", "triangle"};

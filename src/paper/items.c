@@ -7,7 +7,8 @@
 
 #include "paper/item.h"
 #include "paper/paper_studies.h"
-#include "siloflow/engine.h"
+#include "siloflow/analysis.h"
+#include "siloflow/status.h"
 
 static const char *const study_names[] = {"fig1", "fig2", "fig3", "fig7", "fig8"};
 #define STUDY_COUNT ((int)(sizeof study_names / sizeof study_names[0]))
@@ -241,6 +242,7 @@ int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const 
                   const sf_paper_draw_options *opts, sf_paper_item_info *info_out, char *msg,
                   size_t msg_len)
 {
+    sf_gsl_handler_off(); /* the Beverloo fits report by status, never abort */
     const paper_item *it = paper_item_find(item);
     if (!it || !out_dir) {
         paper_set_msg(msg, msg_len, "paper: item %d (allowed %d..%d) and an output folder", item,

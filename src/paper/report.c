@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "paper/paper_internal.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)

@@ -5,7 +5,7 @@
 #include <string.h>
 
 #include "paper/item.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 /* How well a run fits the figure: a flowing run of the paper's condition first. */
 static int preference(const paper_run *run, const char *shape)

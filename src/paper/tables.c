@@ -6,7 +6,7 @@
 #include <string.h>
 
 #include "paper/item.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 static void fmt_num(char *buf, size_t len, double v, const char *fmt)
 {

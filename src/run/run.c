@@ -20,14 +20,9 @@
 #include <unistd.h>
 
 #include "run_internal.h"
+#include "siloflow/analysis.h"
 #include "siloflow/flow_rate.h"
 #include "siloflow/io.h"
-
-#ifndef SILOFLOW_VERSION
-#define SILOFLOW_VERSION "unknown"
-#endif
-
-const char *sf_version(void) { return SILOFLOW_VERSION; }
 
 const char *const sf_run_output_files[] = {"snapshot_open.png", "snapshot_mid.png", "exits.csv",
                                            "fields.csv",        "fields.vtk",       "profiles.csv",
@@ -285,6 +280,7 @@ static cJSON *build_summary(const sf_config *cfg, const sf_silo *silo, const sf_
     add_num(s, "sim_time", r->sim_time);
     add_num(s, "discharge_time", r->sim_time - r->open_time);
     cJSON_AddStringToObject(s, "version", sf_version());
+    cJSON_AddStringToObject(s, "revision", sf_revision());
     cJSON_AddStringToObject(s, "engine", sf_engine_name(def->engine));
     cJSON *grain = cJSON_AddObjectToObject(s, "grain");
     const sf_grain_geometry *g = sf_silo_grain(silo);
@@ -344,6 +340,7 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
            size_t msg_len)
 {
     const double wall0 = now_seconds();
+    sf_gsl_handler_off(); /* the outlet-profile fits report by status, never abort */
     if (msg && msg_len)
         msg[0] = '\0';
     if (!cfg || !opt_in)

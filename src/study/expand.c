@@ -8,7 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "study_internal.h"
 
 uint64_t sf_study_seed(uint64_t base_seed, int realization)

@@ -8,7 +8,7 @@
 #include <string.h>
 
 #include "siloflow/beverloo.h"
-#include "siloflow/engine.h"
+#include "siloflow/analysis.h"
 #include "study_internal.h"
 
 #define MAX_COLS 128
@@ -128,6 +128,7 @@ static void fit_series(sf_text *out, const char *key, const row *rows, int n, in
 int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts, char **csv,
                        int *series, char *msg, size_t msg_len)
 {
+    sf_gsl_handler_off();
     char dummy[1];
     if (!msg || !msg_len) {
         msg = dummy;

@@ -13,7 +13,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/run.h"
 #include "siloflow/silo.h"
@@ -703,7 +703,7 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
     if (s.p.failed) {
         snprintf(msg, msg_len, "%d of %d run(s) failed (see error.txt in their folders)",
                  s.p.failed, s.p.total);
-        return SF_ERR_INVALID;
+        return SF_ERR_RUNS_FAILED;
     }
     return SF_OK;
 }

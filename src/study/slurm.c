@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 
 /* Single-quoted for the shell: ' becomes '\''. */

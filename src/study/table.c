@@ -13,7 +13,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "study_internal.h"
 

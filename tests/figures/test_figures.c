@@ -13,7 +13,7 @@
 
 #include <cmocka.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/figures.h"
 
 static char tmpdir[256];

@@ -10,7 +10,11 @@
 
 #include <math.h>
 
-#include "siloflow/engine.h"
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_vector.h>
+
+#include "siloflow/status.h"
 #include "siloflow/nlfit.h"
 
 static int line(double x, const double *p, void *ctx, double *f, double *grad)
@@ -111,12 +115,52 @@ static void rejects_bad_input(void **state)
                      SF_ERR_INVALID);
 }
 
+/* A fit stopped before it converges is told apart from bad input. */
+static void reports_no_convergence(void **state)
+{
+    (void)state;
+    double x[20], y[20];
+    for (int i = 0; i < 20; ++i) {
+        x[i] = 0.25 * i;
+        y[i] = 2.5 * exp(-1.3 * x[i]) + 0.4;
+    }
+    const double p0[3] = {1.0, 0.5, 0.0};
+    sf_nlfit_options o = sf_nlfit_default_options();
+    o.max_iterations = 1;
+    sf_nlfit_result r;
+    char msg[200];
+    assert_int_equal(sf_nlfit(x, y, NULL, 20, 3, decay, NULL, p0, &o, &r, msg, sizeof msg),
+                     SF_ERR_NO_CONVERGENCE);
+    assert_true(msg[0] != '\0');
+}
+
+/* After any fit GSL reports errors by status: its default handler, which aborts the process,
+ * is off (this program never turns it off itself). */
+static void gsl_handler_is_off(void **state)
+{
+    (void)state;
+    double x[3] = {0, 1, 2}, y[3] = {1, 2, 3};
+    const double p0[2] = {0, 0};
+    sf_nlfit_result r;
+    assert_int_equal(sf_nlfit(x, y, NULL, 3, 2, line, NULL, p0, NULL, &r, NULL, 0), SF_OK);
+    /* Vectors of different lengths are a GSL error: it aborts under the default handler. */
+    gsl_vector *a = gsl_vector_calloc(2), *b = gsl_vector_calloc(3);
+    assert_non_null(a);
+    assert_non_null(b);
+    double dot = 0.0;
+    assert_int_equal(gsl_blas_ddot(a, b, &dot), GSL_EBADLEN);
+    gsl_vector_free(a);
+    gsl_vector_free(b);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(matches_weighted_line),
         cmocka_unit_test(recovers_exact_decay),
         cmocka_unit_test(rejects_bad_input),
+        cmocka_unit_test(reports_no_convergence),
+        cmocka_unit_test(gsl_handler_is_off),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

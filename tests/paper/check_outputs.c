@@ -4,7 +4,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/figures.h"
 
 static int check_png(const char *dir, const char *name)

@@ -4,7 +4,7 @@
 #include <stdio.h>
 #include <sys/stat.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/paper.h"
 #include "synth.h"
 

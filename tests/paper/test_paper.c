@@ -13,7 +13,7 @@
 
 #include <cmocka.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/figures.h"
 #include "siloflow/paper.h"
 #include "siloflow/study.h"

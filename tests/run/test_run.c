@@ -159,6 +159,7 @@ static void test_outputs_agree(void **state)
     assert_int_equal(cJSON_GetObjectItem(s, "seed")->valueint, 1);
     assert_int_equal(cJSON_GetObjectItem(s, "escaped")->valueint, 0);
     assert_string_equal(cJSON_GetObjectItem(s, "version")->valuestring, sf_version());
+    assert_string_equal(cJSON_GetObjectItem(s, "revision")->valuestring, sf_revision());
     assert_string_equal(cJSON_GetObjectItem(s, "engine")->valuestring, "native");
     assert_true(cJSON_GetObjectItem(s, "steps")->valuedouble == (double)r.steps);
     assert_true(cJSON_GetObjectItem(s, "wall_seconds")->valuedouble > 0.0);

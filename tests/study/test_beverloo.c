@@ -8,10 +8,9 @@
 #include <string.h>
 
 #include <cmocka.h>
-#include <gsl/gsl_errno.h>
 
 #include "siloflow/beverloo.h"
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 
 static uint64_t next_u64(uint64_t *s)
 {
@@ -172,7 +171,6 @@ static void test_eval(void **state)
 
 int main(void)
 {
-    gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_data),     cmocka_unit_test(test_coverage_fixed),
         cmocka_unit_test(test_coverage_free),  cmocka_unit_test(test_error_scale),

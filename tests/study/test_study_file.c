@@ -9,7 +9,7 @@
 
 #include <cmocka.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/study.h"
 
 static void expect_values(const char *text, int n, const char *const *want)

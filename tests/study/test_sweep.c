@@ -17,9 +17,8 @@
 
 #include <cjson/cJSON.h>
 #include <cmocka.h>
-#include <gsl/gsl_errno.h>
 
-#include "siloflow/engine.h"
+#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/silo.h"
 #include "siloflow/study.h"
@@ -150,7 +149,7 @@ static void test_failure_skip_and_table(void **state)
     char msg[4096];
 
     /* One run fails; the other eleven still run. */
-    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_RUNS_FAILED);
     assert_non_null(strstr(msg, "1 of 12 run(s) failed"));
     assert_int_equal(p.total, 12);
     assert_int_equal(p.ran, 11);
@@ -227,7 +226,7 @@ static void test_failure_skip_and_table(void **state)
     free(ini);
 
     /* Again: complete runs are skipped, the failed one is tried again. */
-    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_ERR_RUNS_FAILED);
     assert_int_equal(p.skipped, 11);
     assert_int_equal(p.ran, 0);
     assert_int_equal(p.failed, 1);
@@ -236,7 +235,7 @@ static void test_failure_skip_and_table(void **state)
     /* One more aperture: only its four runs are new. */
     sf_study *st2 = load("[silo]\nwidth = 10\naperture = 3, 4, 5, 6\n[grains]\ncount = 50\n"
                          "[sweep]\nrealizations = 4\nbase_seed = 5\n");
-    assert_int_equal(sf_sweep(st2, dir, &o, &p, msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(sf_sweep(st2, dir, &o, &p, msg, sizeof msg), SF_ERR_RUNS_FAILED);
     assert_int_equal(p.total, 16);
     assert_int_equal(p.skipped, 11);
     assert_int_equal(p.ran, 4);
@@ -573,7 +572,6 @@ static void test_fit_table(void **state)
 
 int main(void)
 {
-    gsl_set_error_handler_off();
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_failure_skip_and_table),
         cmocka_unit_test(test_lock),
