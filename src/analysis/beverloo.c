@@ -103,22 +103,29 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     size_t p = free_exp ? 3 : 2;
     if (n < p + 1) {
         if (msg)
-            snprintf(msg, msg_len, "beverloo fit: %zu points, need at least %zu for the %s model", n,
-                     p + 1, sf_beverloo_model_name(model));
+            snprintf(msg, msg_len,
+                     "beverloo fit: %zu point%s, need at least %zu for the %s model (%zu "
+                     "parameters and one degree of freedom to judge the fit)",
+                     n, n == 1 ? "" : "s", p + 1, sf_beverloo_model_name(model), p);
         return SF_ERR_INVALID;
     }
     size_t distinct = 0;
     for (size_t i = 0; i < n; i++) {
         if (!isfinite(aperture[i]) || !isfinite(rate[i]) || !isfinite(stderr_rate[i])) {
             if (msg)
-                snprintf(msg, msg_len, "beverloo fit: point %zu (D = %g) is not finite", i, aperture[i]);
+                snprintf(msg, msg_len,
+                         "beverloo fit: the point at D = %g has a rate or an error bar that is not "
+                         "a finite number",
+                         aperture[i]);
             return SF_ERR_NONFINITE;
         }
         if (!(rate[i] > 0.0) || !(stderr_rate[i] > 0.0)) {
             if (msg)
                 snprintf(msg, msg_len,
-                         "beverloo fit: point %zu (D = %g) has rate %g and stderr %g; both must be > 0",
-                         i, aperture[i], rate[i], stderr_rate[i]);
+                         "beverloo fit: the point at D = %g has rate %g and standard error %g; a "
+                         "point needs a rate > 0 and an error bar > 0 (its weight is "
+                         "1/error^2)",
+                         aperture[i], rate[i], stderr_rate[i]);
             return SF_ERR_INVALID;
         }
         int seen = 0;
@@ -128,15 +135,19 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     }
     if (distinct < p + 1) {
         if (msg)
-            snprintf(msg, msg_len, "beverloo fit: %zu distinct apertures, need at least %zu", distinct,
-                     p + 1);
+            snprintf(msg, msg_len,
+                     "beverloo fit: %zu distinct apertures, need at least %zu (points at the same "
+                     "aperture do not tell how the rate grows with it)",
+                     distinct, p + 1);
         return SF_ERR_INVALID;
     }
 
     double C0, k0;
     if (start_point(aperture, rate, stderr_rate, n, &C0, &k0) != 0) {
         if (msg)
-            snprintf(msg, msg_len, "beverloo fit: rates do not grow with the aperture");
+            snprintf(msg, msg_len,
+                     "beverloo fit: the rates do not grow with the aperture, so no law "
+                     "C (D - k)^b with C > 0 fits them");
         return SF_ERR_INVALID;
     }
     double Dmin = aperture[0];
@@ -186,7 +197,9 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     if (rc != GSL_SUCCESS) {
         status = SF_ERR_NO_CONVERGENCE;
         if (msg)
-            snprintf(msg, msg_len, "beverloo fit (%s): solver did not converge (%s)",
+            snprintf(msg, msg_len,
+                     "beverloo fit (%s): the least-squares solver found no optimum in 500 "
+                     "iterations (GSL: %s)",
                      sf_beverloo_model_name(model), gsl_strerror(rc));
         goto done;
     }
@@ -194,7 +207,10 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     if (gsl_multifit_nlinear_covar(J, 0.0, cov) != GSL_SUCCESS) {
         status = SF_ERR_NO_CONVERGENCE;
         if (msg)
-            snprintf(msg, msg_len, "beverloo fit: singular covariance");
+            snprintf(msg, msg_len,
+                     "beverloo fit (%s): the points do not pin the parameters down separately "
+                     "(singular covariance), so they have no error bars",
+                     sf_beverloo_model_name(model));
         goto done;
     }
     const gsl_vector *res = gsl_multifit_nlinear_residual(w);
@@ -226,10 +242,23 @@ int sf_beverloo_fit(const double *aperture, const double *rate, const double *st
     if (!isfinite(out->C) || !isfinite(out->k) || !isfinite(out->C_stderr) ||
         !isfinite(out->k_stderr) || !isfinite(out->exponent_stderr) || !(out->k < Dmin)) {
         status = SF_ERR_NO_CONVERGENCE;
-        if (msg)
-            snprintf(msg, msg_len,
-                     "beverloo fit (%s): no usable optimum (C = %g, k = %g against smallest D = %g)",
-                     sf_beverloo_model_name(model), out->C, out->k, Dmin);
+        if (msg) {
+            if (!isfinite(out->C) || !isfinite(out->k))
+                snprintf(msg, msg_len,
+                         "beverloo fit (%s): the solver ended at C = %g, k = %g, not finite "
+                         "numbers",
+                         sf_beverloo_model_name(model), out->C, out->k);
+            else if (!(out->k < Dmin))
+                snprintf(msg, msg_len,
+                         "beverloo fit (%s): the best fit puts k = %g at or above the smallest "
+                         "aperture D = %g, where (D - k) would be <= 0: not a physical law",
+                         sf_beverloo_model_name(model), out->k, Dmin);
+            else
+                snprintf(msg, msg_len,
+                         "beverloo fit (%s): the best fit (C = %g, k = %g) has error bars that are "
+                         "not finite numbers",
+                         sf_beverloo_model_name(model), out->C, out->k);
+        }
     }
 done:
     if (w)

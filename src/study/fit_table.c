@@ -1,6 +1,7 @@
 /* Beverloo fits of every series of a table.csv. */
 #include "siloflow/study.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -104,12 +105,13 @@ static void fit_series(sf_text *out, const char *key, const row *rows, int n, in
             sf_study_csv_number(out, r.chi2_dof);
             sf_text_printf(out, ",%d,\n", r.dof);
         } else {
-            if (m < (model ? 4 : 3)) {
+            if (m < (model ? 4 : 3) && m < in_series) {
                 char more[200];
                 snprintf(more, sizeof more,
-                         " (%d of the series' %d rows usable: averaged over >= %d runs with a "
-                         "standard error%s)",
-                         m, in_series, o->min_runs, o->min_aperture > 0 ? " and D >= min" : "");
+                         " (%d of the series' %d rows usable: a row needs a rate averaged over at "
+                         "least %d runs that did not clog, with a standard error%s)",
+                         m, in_series, o->min_runs,
+                         o->min_aperture > 0 ? ", and an aperture >= --min-aperture" : "");
                 strncat(msg, more, sizeof msg - strlen(msg) - 1);
             }
             /* The reason, without commas so the CSV stays plain. */
@@ -141,7 +143,7 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
     sf_fit_table_options o = opts ? *opts : sf_default_fit_table_options();
     char *text = sf_study_read_text(table_path, NULL);
     if (!text) {
-        snprintf(msg, msg_len, "%s: cannot read the table", table_path);
+        snprintf(msg, msg_len, "%s: cannot read the table: %s", table_path, strerror(errno));
         return SF_ERR_IO;
     }
     char *save = NULL;
@@ -149,7 +151,10 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
     char *head[MAX_COLS];
     int nh = line ? split(line, head, MAX_COLS) : 0;
     if (nh <= 0) {
-        snprintf(msg, msg_len, "%s: no header line", table_path);
+        snprintf(msg, msg_len,
+                 "%s: the file is empty; a table made by siloflow sweep or table starts with a "
+                 "header line of column names",
+                 table_path);
         free(text);
         return SF_ERR_INVALID;
     }
@@ -160,7 +165,10 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
     const char *need[] = {"shape", "size_match", "friction", "aperture", "mass_rate_dimensionless"};
     for (size_t i = 0; i < sizeof need / sizeof need[0]; i++)
         if (find(head, nh, need[i]) < 0) {
-            snprintf(msg, msg_len, "%s: no column '%s' (a table made by siloflow sweep or table)",
+            snprintf(msg, msg_len,
+                     "%s: the header has no column '%s'; a fit needs shape, size_match, friction, "
+                     "aperture and mass_rate_dimensionless (a table made by siloflow sweep or "
+                     "table)",
                      table_path, need[i]);
             free(text);
             return SF_ERR_INVALID;
@@ -201,7 +209,8 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
         if (nc == 1 && cols[0][0] == '\0')
             continue;
         if (nc != nh) {
-            snprintf(msg, msg_len, "%s:%d: %d fields, the header has %d", table_path, lineno, nc, nh);
+            snprintf(msg, msg_len, "%s:%d: %d fields, but the header names %d columns",
+                     table_path, lineno, nc, nh);
             rc = SF_ERR_INVALID;
             break;
         }

@@ -3,6 +3,7 @@
  * run with no terminal, and Ctrl-C. Runs the built binary (SILOFLOW_BIN). */
 /* posix_openpt and friends, for the terminal test */
 #define _XOPEN_SOURCE 700
+#include <math.h>
 #include <setjmp.h>
 #include <stdbool.h>
 #include <stdarg.h>
@@ -487,6 +488,61 @@ static void test_progress_on_terminal(void **state)
     assert_null(strstr(out_text, "ETA"));
 }
 
+/* siloflow fit: a table for people on stdout, the CSV in fit.csv beside the table (or on stdout
+ * with --out -), and errors that say what is wrong. */
+static void test_fit_prints_a_table(void **state)
+{
+    (void)state;
+    FILE *f = fopen(path_in("table.csv"), "w");
+    fputs("shape,size_match,friction,aperture,runs,clogged,failed,averaged,mass_rate,"
+          "mass_rate_stderr,particle_rate,particle_rate_stderr,mass_rate_dimensionless,"
+          "mass_rate_dimensionless_stderr\n",
+          f);
+    /* disks on the law 0.92 (D - 2.01)^(3/2) with 2 % error bars; squares with one usable row */
+    for (int D = 4; D <= 12; D += 2) {
+        double q = 0.92 * (D - 2.01) * sqrt(D - 2.01);
+        fprintf(f, "disk,area,0.5,%d,15,0,0,15,,,,,%.10g,%.10g\n", D, q, 0.02 * q);
+    }
+    fputs("square,area,0.5,4,15,15,0,0,,,,,,\nsquare,area,0.5,6,15,3,0,12,,,,,7,0.2\n", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"fit", path_in("table.csv"), NULL}), 0);
+    assert_contains(out_text, "shape   size_match  friction  model          points  C ");
+    assert_contains(out_text, "  k ");
+    assert_contains(out_text, "  exponent ");
+    assert_contains(out_text, "  chi2/dof\n");
+    const char *row = strstr(out_text, "\ndisk    area        0.5       beverloo            5  ");
+    assert_non_null(row);
+    double C, sC, k, sk;
+    assert_int_equal(sscanf(row + strlen("\ndisk    area        0.5       beverloo            5  "),
+                            "%lf +/- %lf %lf +/- %lf", &C, &sC, &k, &sk),
+                     4);
+    /* the law comes back within its error bars, printed to the error's second digit */
+    assert_true(fabs(C - 0.92) <= sC && fabs(k - 2.01) <= sk && sC > 0 && sk > 0);
+    assert_contains(row, "1.5 (fixed)");
+    assert_contains(out_text, "disk    area        0.5       free_exponent       5  ");
+    assert_contains(out_text, "square  area        0.5       beverloo            1  not fitted: 1 point, "
+                              "need at least 3 for the beverloo model");
+    assert_contains(out_text, "(1 of the series' 2 rows usable: a row needs a rate averaged over "
+                              "at least 2 runs that did not clog");
+    assert_contains(out_text, "/fit.csv: 2 series");
+    char csv[4096];
+    slurp(path_in("fit.csv"), csv, sizeof csv);
+    assert_contains(csv, "shape,size_match,friction,model,points,apertures,C,");
+    assert_contains(csv, "disk,area,0.5,beverloo,5,4;6;8;10;12,");
+    /* --out -: the CSV alone on stdout */
+    assert_int_equal(run((const char *[]){"fit", path_in("table.csv"), "--out", "-", NULL}), 0);
+    assert_string_equal(out_text, csv);
+    /* errors in words */
+    assert_int_equal(run((const char *[]){"fit", path_in("absent.csv"), NULL}), 1);
+    assert_contains(err_text, "absent.csv: cannot read the table: No such file or directory");
+    f = fopen(path_in("other.csv"), "w");
+    fputs("a,b\n1,2\n", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"fit", path_in("other.csv"), NULL}), 1);
+    assert_contains(err_text, "the header has no column 'shape'; a fit needs shape, size_match, "
+                              "friction, aperture and mass_rate_dimensionless");
+}
+
 /* A clogged run is a result: status 0. */
 static void test_clogged_is_success(void **state)
 {
@@ -531,6 +587,7 @@ int main(void)
         cmocka_unit_test(test_run_quiet_then_refuse_then_force),
         cmocka_unit_test(test_progress_on_terminal),
         cmocka_unit_test(test_progress_without_terminal),
+        cmocka_unit_test(test_fit_prints_a_table),
         cmocka_unit_test(test_clogged_is_success),
         cmocka_unit_test(test_sigint_stops_cleanly),
     };
