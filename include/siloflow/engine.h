@@ -62,6 +62,9 @@ typedef struct sf_world_def {
     int velocity_iterations;      /**< [box2d] velocity iterations per step, >= 1 */
     int position_iterations;      /**< [box2d] position iterations per step, >= 0 */
     double cell_size;             /**< [native] broad-phase grid cell, m; 0 = from the largest grain */
+    bool sleep;                   /**< [native] let grains at rest sleep (docs/engine.md); default off */
+    double sleep_speed;           /**< [native] a grain slower than this (|v| + |w| R) is at rest, m/s, > 0 */
+    double sleep_time;            /**< [native] at rest this long, a grain falls asleep, s, > 0 */
 } sf_world_def;
 
 /** Defaults; see docs/engine.md for why each value was chosen. */
@@ -145,6 +148,7 @@ typedef struct sf_body_view {
     sf_vec2 p1, p2;          /**< segments, world frame */
     double friction, restitution;
     uint64_t user_data;
+    bool asleep;             /**< a sleeping grain: at rest, not simulated until woken */
 } sf_body_view;
 
 /** A read-only view of one touching (or speculative) pair. */
@@ -192,6 +196,20 @@ int sf_world_find_body(const sf_world *world, sf_body_id id, sf_body_view *out);
 /** Sets a dynamic body's state (position of the centroid, angle, velocities). */
 int sf_world_set_body_state(sf_world *world, sf_body_id id, sf_vec2 position, double angle,
                             sf_vec2 velocity, double angular_velocity);
+
+/**
+ * Sleeping (native engine, sf_world_def.sleep). A sleeping grain is held where it is and costs
+ * almost nothing per step. The engine wakes it by itself when a moving grain touches it, when a
+ * body it touches is removed and when its state is set (which also wakes what it touches);
+ * callers that change the world in another way wake what they changed. Without sleeping, and on
+ * Box2D (whose sleeping stays off), these do nothing.
+ */
+/** Wakes one body (static bodies and awake ones are left as they are). */
+int sf_world_wake_body(sf_world *world, sf_body_id id);
+/** Wakes every body. */
+void sf_world_wake_all(sf_world *world);
+/** Number of sleeping bodies. */
+int sf_world_sleeping_count(const sf_world *world);
 
 /** Contacts found by the last step (touching or within the speculative distance). */
 int sf_world_contact_count(const sf_world *world);

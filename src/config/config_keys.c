@@ -82,6 +82,8 @@ const sf_key_entry sf_config_keys[] = {
         "[box2d] position iterations per step"),
     NUM("engine", "cell_size", "m", 0, INF, false, false, silo.world.cell_size,
         "[native] broad-phase cell; 0 = from the grain size"),
+    BOOL("engine", "sleep", silo.world.sleep,
+         "[native] grains at rest sleep until something touching them moves"),
 
     NUM("protocol", "settle_ke", "m g d", 0, INF, true, false, silo.settle_ke,
         "settled when the mean kinetic energy per grain stays below this"),

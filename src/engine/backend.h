@@ -40,6 +40,10 @@ typedef struct sf_backend {
     int (*contact_count)(const void *impl);
     int (*get_contact)(const void *impl, int index, sf_contact_view *out);
     sf_step_profile (*profile)(const void *impl);
+    /* Optional (NULL: no sleeping). id < 0 wakes every body; returns SF_ERR_NOT_FOUND for an
+     * unknown id. */
+    int (*wake)(void *impl, sf_body_id id);
+    int (*sleeping_count)(const void *impl);
 } sf_backend;
 
 extern const sf_backend sf_native_backend;

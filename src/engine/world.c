@@ -91,7 +91,8 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
     if (!isfinite(d->gravity.x) || !isfinite(d->gravity.y) || !isfinite(d->contact_hz) ||
         !isfinite(d->contact_damping) || !isfinite(d->max_push_speed) ||
         !isfinite(d->restitution_threshold) || !isfinite(d->speculative_distance) ||
-        !isfinite(d->polygon_radius) || !isfinite(d->cell_size)) {
+        !isfinite(d->polygon_radius) || !isfinite(d->cell_size) ||
+        !isfinite(d->sleep_speed) || !isfinite(d->sleep_time)) {
         put_msg(msg, len, "world parameters must be finite");
         return SF_ERR_NONFINITE;
     }
@@ -111,6 +112,8 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
     REQUIRE(d->position_iterations >= 0 && d->position_iterations <= 1000,
             "position_iterations %d; allowed 0..1000", d->position_iterations);
     REQUIRE(d->cell_size >= 0.0, "cell_size %g; allowed >= 0 (0 = automatic)", d->cell_size);
+    REQUIRE(d->sleep_speed > 0.0, "sleep_speed %g; allowed > 0", d->sleep_speed);
+    REQUIRE(d->sleep_time > 0.0, "sleep_time %g; allowed > 0", d->sleep_time);
 #undef REQUIRE
     return SF_OK;
 }
@@ -230,6 +233,27 @@ int sf_world_set_body_state(sf_world *w, sf_body_id id, sf_vec2 p, double angle,
     return rc;
 }
 
+int sf_world_wake_body(sf_world *w, sf_body_id id)
+{
+    if (id < 0)
+        return set_error(w, SF_ERR_NOT_FOUND, "no body with id %d", (int)id);
+    sf_body_view b;
+    if (w->ops->find_body(w->impl, id, &b) != SF_OK)
+        return set_error(w, SF_ERR_NOT_FOUND, "no body with id %d", (int)id);
+    return w->ops->wake ? w->ops->wake(w->impl, id) : SF_OK;
+}
+
+void sf_world_wake_all(sf_world *w)
+{
+    if (w->ops->wake)
+        w->ops->wake(w->impl, -1);
+}
+
+int sf_world_sleeping_count(const sf_world *w)
+{
+    return w->ops->sleeping_count ? w->ops->sleeping_count(w->impl) : 0;
+}
+
 int sf_world_contact_count(const sf_world *w) { return w->ops->contact_count(w->impl); }
 
 int sf_world_get_contact(const sf_world *w, int index, sf_contact_view *out)
@@ -294,5 +318,8 @@ sf_world_def sf_default_world_def(void)
     d.velocity_iterations = 20;
     d.position_iterations = 8;
     d.cell_size = 0.0;
+    d.sleep = false;
+    d.sleep_speed = 0.01;
+    d.sleep_time = 0.5;
     return d;
 }

@@ -10,6 +10,7 @@
  */
 #include <setjmp.h>
 #include <stdarg.h>
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -26,6 +27,7 @@ static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
  */
 static const uint64_t GOLDEN_DISKS = UINT64_C(0xb175af15dbe9afa0);
 static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x1ef1c81eae640787);
+static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0xf998b49a20e0900d);
 
 /*
  * 80 grains of the silo scene's material (disks of diameter 1, or triangles of the same area) on
@@ -33,10 +35,12 @@ static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x1ef1c81eae640787);
  * is removed at step 300 and one is thrown back in at step 400, so removal and state setting are
  * part of the scene.
  */
-static uint64_t golden_scene(int sides)
+static uint64_t golden_scene(int sides, bool sleep)
 {
-    sf_world *w = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -9.81});
-    assert_non_null(w);
+    sf_world_def def = sf_default_world_def();
+    def.sleep = sleep;
+    sf_world *w = NULL;
+    assert_int_equal(sf_world_create(SF_ENGINE_NATIVE, &def, &w, NULL, 0), SF_OK);
     scene_container(w, 8.0);
     const double r = sides ? sqrt(2 * M_PI * 0.25 / (sides * sin(2 * M_PI / sides))) : 0.5;
     sf_vec2 v[8];
@@ -87,13 +91,20 @@ static void check(const char *name, uint64_t got, uint64_t want)
 static void test_golden_disks(void **state)
 {
     (void)state;
-    check("disk", golden_scene(0), GOLDEN_DISKS);
+    check("disk", golden_scene(0, false), GOLDEN_DISKS);
 }
 
 static void test_golden_triangles(void **state)
 {
     (void)state;
-    check("triangle", golden_scene(3), GOLDEN_TRIANGLES);
+    check("triangle", golden_scene(3, false), GOLDEN_TRIANGLES);
+}
+
+/* The disk scene with sleeping on: grains fall asleep, and the removal and the throw wake them. */
+static void test_golden_sleeping_disks(void **state)
+{
+    (void)state;
+    check("sleeping disk", golden_scene(0, true), GOLDEN_SLEEPING_DISKS);
 }
 
 int main(void)
@@ -101,6 +112,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_golden_disks),
         cmocka_unit_test(test_golden_triangles),
+        cmocka_unit_test(test_golden_sleeping_disks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -57,7 +57,7 @@ int nv_grow_bodies(nv_world *w, int need)
         return SF_ERR_NOMEM;
     G(id) G(type) G(is_static) G(px) G(py) G(angle) G(mass) G(inertia) G(area) G(radius)
     G(friction) G(restitution) G(user) G(half_extents) G(p1) G(p2) G(vert_off) G(vert_count)
-    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(remap)
+    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(remap) G(asleep) G(rest_time) G(active)
 #undef G
     if (grow((void **)&w->box, 4 * sizeof *w->box, cap) != SF_OK)
         return SF_ERR_NOMEM;
@@ -179,6 +179,8 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
     w->cos_a[i] = cos(d->angle);
     w->sin_a[i] = sin(d->angle);
     w->margin[i] = 0.0;
+    w->asleep[i] = 0;
+    w->rest_time[i] = 0.0;
     w->n++;
     nv_update_world_vertices(w, i);
     return SF_OK;
@@ -190,14 +192,22 @@ int nv_backend_remove_body(void *impl, sf_body_id id)
     const int k = nv_find_index(w, id);
     if (k < 0)
         return SF_ERR_NOT_FOUND;
+    if (w->nsleeping > 0) {
+        /* What rested on the body must not stay held where it was: wake its whole pile now. */
+        nv_flush_removals(w);
+        nv_wake_connected(w, k);
+    }
     const int tail = w->n - k - 1;
+    w->nsleeping -= w->asleep[k];
     const int off = w->vert_off[k], removed = w->vert_count[k];
 #define SHIFT(field) memmove(w->field + k, w->field + k + 1, (size_t)tail * sizeof *w->field)
     SHIFT(id); SHIFT(type); SHIFT(is_static); SHIFT(px); SHIFT(py); SHIFT(angle); SHIFT(mass);
     SHIFT(inertia); SHIFT(area); SHIFT(radius); SHIFT(friction); SHIFT(restitution); SHIFT(user);
     SHIFT(half_extents); SHIFT(p1); SHIFT(p2); SHIFT(vert_count); SHIFT(state); SHIFT(cos_a);
-    SHIFT(sin_a); SHIFT(margin);
+    SHIFT(sin_a); SHIFT(margin); SHIFT(asleep); SHIFT(rest_time);
 #undef SHIFT
+    /* Boxes of sleeping bodies are kept from step to step. */
+    memmove(w->box + 4 * k, w->box + 4 * (k + 1), 4 * (size_t)tail * sizeof *w->box);
     memmove(w->vert_off + k, w->vert_off + k + 1, (size_t)tail * sizeof *w->vert_off);
     if (removed > 0) {
         const int rest = w->nverts - off - removed;
@@ -276,6 +286,7 @@ static void fill_view(const nv_world *w, int i, sf_body_view *out)
     out->friction = w->friction[i];
     out->restitution = w->restitution[i];
     out->user_data = w->user[i];
+    out->asleep = w->asleep[i] != 0;
 }
 
 int nv_backend_get_body(const void *impl, int index, sf_body_view *out)
@@ -314,6 +325,12 @@ int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle
     w->state[i].vx = v.x;
     w->state[i].vy = v.y;
     w->state[i].w = omega;
+    /* A body set elsewhere moves, and what touched it loses a neighbour: wake its pile. */
+    nv_wake(w, i);
+    if (w->nsleeping > 0) {
+        nv_flush_removals(w);
+        nv_wake_connected(w, i);
+    }
     return SF_OK;
 }
 

@@ -122,15 +122,20 @@ int nv_find_pairs(nv_world *w)
     if (nv_grow_ints(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
         nv_grow_ints(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||
         nv_grow_ints(&g->entries, &g->cap_entries, nsmall) != SF_OK ||
-        nv_grow_ints(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK)
+        nv_grow_ints(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK ||
+        nv_grow_ints(&g->awake, &g->cap_awake, ncell) != SF_OK)
         return SF_ERR_NOMEM;
     int *start = g->cell_start, *fill = g->fill, *e = g->entries, *home = g->cell_of_small;
+    int *awake = g->awake;
     for (int k = 0; k <= ncell; ++k)
         start[k] = 0;
+    for (int k = 0; k < ncell; ++k)
+        awake[k] = 0;
     for (int s = 0; s < nsmall; ++s) {
         const int i = g->small[s];
         home[s] = cell_of(w->py[i], loy, inv_c, ny) * nx + cell_of(w->px[i], lox, inv_c, nx);
         start[home[s] + 1]++;
+        awake[home[s]] += !w->asleep[i];
     }
     for (int k = 0; k < ncell; ++k) {
         start[k + 1] += start[k];
@@ -162,6 +167,10 @@ int nv_find_pairs(nv_world *w)
             const int k = cy * nx + cx, s0 = start[k], s1 = start[k + 1];
             if (s0 == s1)
                 continue;
+            /* Pairs of sleeping grains are kept contacts (sleep.c): cells of sleepers only are
+             * tested against their neighbours only when those hold awake grains. */
+            const int asleep_here = awake[k] == 0;
+            if (!asleep_here)
             for (int p = s0; p < s1; ++p)
                 for (int q = p + 1; q < s1; ++q)
                     if (near(sb + SB * p, sb + SB * q)) {
@@ -171,7 +180,7 @@ int nv_find_pairs(nv_world *w)
                     }
             for (int d = 0; d < 4; ++d) {
                 const int x = cx + off[d][0], y = cy + off[d][1];
-                if (x < 0 || x >= nx || y >= ny)
+                if (x < 0 || x >= nx || y >= ny || (asleep_here && awake[y * nx + x] == 0))
                     continue;
                 const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
                 for (int p = s0; p < s1; ++p)
@@ -188,6 +197,7 @@ int nv_find_pairs(nv_world *w)
     for (int t = 0; t < nbig; ++t) {
         const int i = g->big[t];
         const double *bi = box + 4 * i;
+        const int still = nv_still(w, i);
         if (nsmall == 0 || bi[2] + half < lox || bi[0] - half > lox + nx * c ||
             bi[3] + half < loy || bi[1] - half > loy + ny * c)
             continue;
@@ -196,6 +206,8 @@ int nv_find_pairs(nv_world *w)
         for (int y = y0; y <= y1; ++y) {
             for (int x = x0; x <= x1; ++x) {
                 const int kk = y * nx + x;
+                if (still && awake[kk] == 0)
+                    continue;
                 for (int q = start[kk]; q < start[kk + 1]; ++q) {
                     if (overlap(bi, sb + SB * q)) {
                         const int rc = pair(w, i, e[q]);
@@ -211,7 +223,7 @@ int nv_find_pairs(nv_world *w)
         const int i = g->big[t];
         for (int u = t + 1; u < nbig; ++u) {
             const int j = g->big[u];
-            if (w->is_static[i] && w->is_static[j])
+            if (nv_still(w, i) && nv_still(w, j))
                 continue;
             if (overlap(box + 4 * i, box + 4 * j)) {
                 const int rc = nv_collide_pair(w, i, j);

@@ -8,6 +8,19 @@
 
 #include "native.h"
 
+static int grow_contacts(nv_world *w)
+{
+    if (w->ncontacts < w->cap_contacts)
+        return SF_OK;
+    const int cap = w->cap_contacts ? 2 * w->cap_contacts : 1024;
+    nv_contact *q = realloc(w->contacts, sizeof *q * (size_t)cap);
+    if (!q)
+        return SF_ERR_NOMEM;
+    w->contacts = q;
+    w->cap_contacts = cap;
+    return SF_OK;
+}
+
 int nv_begin_contacts(nv_world *w)
 {
     nv_flush_removals(w);
@@ -30,6 +43,18 @@ int nv_begin_contacts(nv_world *w)
         w->prev_next[c] = w->prev_head[a];
         w->prev_head[a] = c;
     }
+    /* Contacts between bodies that do not move stay as they are (sleep.c). */
+    if (w->nsleeping > 0) {
+        for (int c = 0; c < w->nprev; ++c) {
+            const nv_contact *p = &w->prev[c];
+            if (!nv_still(w, p->a) || !nv_still(w, p->b))
+                continue;
+            if (grow_contacts(w) != SF_OK)
+                return SF_ERR_NOMEM;
+            w->contacts[w->ncontacts] = *p;
+            w->contacts[w->ncontacts++].frozen = 1;
+        }
+    }
     return SF_OK;
 }
 
@@ -49,6 +74,8 @@ int nv_collide_pair(nv_world *w, int a, int b)
      * counts (bounded by the L1 norm, which needs no square root); a wall does not fall, so
      * against it gravity adds its part. Grains falling together thus get no long reach.
      */
+    if (nv_still(w, a) && nv_still(w, b))
+        return SF_OK; /* neither moves: a kept contact, if they touch */
     const nv_state *A = &w->state[a], *B = &w->state[b];
     const double dt = w->dt;
     double rel = fabs(B->vx - A->vx) + fabs(B->vy - A->vy) + fabs(A->w) * w->radius[a] +
@@ -68,15 +95,10 @@ int nv_collide_pair(nv_world *w, int a, int b)
     nv_collide(&sa, &sb, keep, &m);
     if (m.count == 0)
         return SF_OK;
-    if (w->ncontacts == w->cap_contacts) {
-        const int cap = w->cap_contacts ? 2 * w->cap_contacts : 1024;
-        nv_contact *q = realloc(w->contacts, sizeof *q * (size_t)cap);
-        if (!q)
-            return SF_ERR_NOMEM;
-        w->contacts = q;
-        w->cap_contacts = cap;
-    }
+    if (grow_contacts(w) != SF_OK)
+        return SF_ERR_NOMEM;
     nv_contact *c = &w->contacts[w->ncontacts++];
+    c->frozen = 0;
     c->a = a;
     c->b = b;
     c->count = m.count;

@@ -37,6 +37,7 @@ typedef struct nv_point {
 typedef struct nv_contact {
     int a, b;           /* dense body indices, a < b */
     int count;          /* 1 or 2 */
+    int frozen;         /* between two bodies at rest (asleep or static): kept, not solved */
     int slot[2];        /* 2 * wide + lane of each point's constraint */
     double nx, ny;      /* unit normal from a to b */
     double friction, restitution;
@@ -79,6 +80,8 @@ typedef struct nv_grid {
     int *cell_of_small;
     double *sbox; /* boxes, centres and reach radii of the binned grains in cell order */
     int cap_sbox;
+    int *awake;   /* per cell: binned grains awake (sleeping ones do not move) */
+    int cap_awake;
 } nv_grid;
 
 typedef struct nv_world {
@@ -101,6 +104,12 @@ typedef struct nv_world {
     double *cos_a, *sin_a;
     double *margin;     /* speculative reach of a body this step, m */
     double *box;        /* 4 per body: min x, min y, max x, max y */
+    uint8_t *asleep;    /* dynamic body sleeping: held in place, solved as if static */
+    double *rest_time;  /* how long the body has been slower than sleep_speed, s */
+    int *active;        /* the dynamic bodies awake this step, in index order */
+    int nactive, nsleeping;
+    int *adj_start, *adj, *queue; /* contacts by body, for waking what touches a body */
+    int cap_adj_start, cap_adj, cap_queue;
 
     /* vertex pool: local vertices about the centroid and their edge normals, and world vertices
      * and normals */
@@ -150,6 +159,21 @@ int nv_find_index(const nv_world *w, sf_body_id id);
 void nv_update_world_vertices(nv_world *w, int i);
 
 void nv_flush_removals(nv_world *w);
+
+/* Sleeping (sleep.c) */
+void nv_wake(nv_world *w, int i);
+/* Wakes body i and every dynamic body connected to it through contacts (its pile); the contacts
+ * must name current indices (nv_flush_removals). */
+void nv_wake_connected(nv_world *w, int i);
+int nv_backend_wake(void *impl, sf_body_id id);
+int nv_backend_sleeping_count(const void *impl);
+/* The awake dynamic bodies into w->active. */
+void nv_list_active(nv_world *w);
+/* After a step: rest timers, waking by moving neighbours, falling asleep. */
+void nv_update_sleep(nv_world *w);
+
+/* A body that does not move this step: static, or asleep. */
+static inline int nv_still(const nv_world *w, int i) { return w->is_static[i] | w->asleep[i]; }
 
 /* broadphase.c: calls nv_collide_pair for every candidate pair in a fixed order */
 int nv_find_pairs(nv_world *w);

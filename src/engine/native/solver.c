@@ -123,15 +123,20 @@ static void color_contacts(nv_world *w, int *order, int *start)
     for (int i = 0; i < w->n; ++i)
         used[i] = 0;
     for (int c = 0; c < w->ncontacts; ++c) {
+        if (w->contacts[c].frozen) {
+            color[c] = -1;
+            continue;
+        }
         const int a = w->contacts[c].a, b = w->contacts[c].b;
-        const uint64_t ua = w->is_static[a] ? 0 : used[a], ub = w->is_static[b] ? 0 : used[b];
+        const int sa = nv_still(w, a), sb = nv_still(w, b);
+        const uint64_t ua = sa ? 0 : used[a], ub = sb ? 0 : used[b];
         const uint64_t free_bits = ~(ua | ub) & ~(1ull << (NV_COLORS - 1));
         int k = NV_COLORS - 1;
         if (free_bits) {
             k = __builtin_ctzll(free_bits);
-            if (!w->is_static[a])
+            if (!sa)
                 used[a] |= 1ull << k;
-            if (!w->is_static[b])
+            if (!sb)
                 used[b] |= 1ull << k;
         }
         color[c] = k;
@@ -143,7 +148,8 @@ static void color_contacts(nv_world *w, int *order, int *start)
     for (int k = 0; k < NV_COLORS; ++k)
         fill[k] = start[k];
     for (int c = 0; c < w->ncontacts; ++c)
-        order[fill[color[c]]++] = c;
+        if (color[c] >= 0)
+            order[fill[color[c]]++] = c;
 }
 
 /* Fills lane `l` of wide `q` from point k of contact ct. */
@@ -154,11 +160,18 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
     nv_wide *s = &w->wide[q];
     const double nx = ct->nx, ny = ct->ny, tx = ny, ty = -nx;
     nv_state *sink = &w->state[w->n];
+    /*
+     * A sleeping body is held where it is: nothing is applied to it (its side writes the sink).
+     * The contact keeps the spring and the effective mass it had with both bodies free, so the
+     * awake body rests at the same overlap as before its neighbour fell asleep: a pile does not
+     * shift when part of it sleeps.
+     */
     const int fa = w->is_static[ct->a], fb = w->is_static[ct->b];
+    const int ha = fa | w->asleep[ct->a], hb = fb | w->asleep[ct->b];
     s->ra[l] = &w->state[ct->a];
     s->rb[l] = &w->state[ct->b];
-    s->wa[l] = fa ? sink : &w->state[ct->a];
-    s->wb[l] = fb ? sink : &w->state[ct->b];
+    s->wa[l] = ha ? sink : &w->state[ct->a];
+    s->wb[l] = hb ? sink : &w->state[ct->b];
     s->wall[l] = (fa || fb) ? 1.0 : 0.0;
     s->nx[l] = nx;
     s->ny[l] = ny;
@@ -171,10 +184,10 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
     s->rtb[l] = rtb;
     s->sep0[l] = p->sep0;
     const double ma = A->inv_mass, mb = B->inv_mass, ia = A->inv_inertia, ib = B->inv_inertia;
-    s->ma[l] = ma;
-    s->mb[l] = mb;
-    s->ia[l] = ia;
-    s->ib[l] = ib;
+    s->ma[l] = ha ? 0.0 : ma;
+    s->mb[l] = hb ? 0.0 : mb;
+    s->ia[l] = ha ? 0.0 : ia;
+    s->ib[l] = hb ? 0.0 : ib;
     const double kn = ma + mb + ia * rna * rna + ib * rnb * rnb;
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
     s->nmass[l] = kn > 0.0 ? 1.0 / kn : 0.0;
@@ -212,7 +225,7 @@ static int prepare(nv_world *w)
 {
     int points = 0;
     for (int c = 0; c < w->ncontacts; ++c)
-        points += w->contacts[c].count;
+        points += w->contacts[c].frozen ? 0 : w->contacts[c].count;
     if (grow_constraints(w, points, w->ncontacts) != SF_OK || nv_grow_bodies(w, w->n + 2) != SF_OK)
         return SF_ERR_NOMEM;
     memset(&w->state[w->n], 0, 2 * sizeof w->state[0]);
@@ -476,21 +489,20 @@ int nv_solve(nv_world *w, double dt)
     if (prepare(w) != SF_OK)
         return SF_ERR_NOMEM;
     nv_state *st = w->state;
-    const int nb = w->n;
-    for (int i = 0; i < nb; ++i)
-        st[i].dpx = st[i].dpy = st[i].dq = 0.0;
+    /* Only the awake dynamic bodies move; the others keep zero displacement. */
+    const int na = w->nactive, *act = w->active;
+    for (int k = 0; k < na; ++k)
+        st[act[k]].dpx = st[act[k]].dpy = st[act[k]].dq = 0.0;
     for (int s = 0; s < n; ++s) {
-        for (int i = 0; i < nb; ++i) {
-            if (w->is_static[i])
-                continue;
+        for (int k = 0; k < na; ++k) {
+            const int i = act[k];
             st[i].vx += h * gx;
             st[i].vy += h * gy;
         }
         warm_start(w, s > 0);
         solve(w, inv_h, dyn, fix, 1);
-        for (int i = 0; i < nb; ++i) {
-            if (w->is_static[i])
-                continue;
+        for (int k = 0; k < na; ++k) {
+            const int i = act[k];
             const double dx = h * st[i].vx, dy = h * st[i].vy, da = h * st[i].w;
             w->px[i] += dx;
             w->py[i] += dy;
@@ -518,6 +530,8 @@ void nv_finish_contacts(nv_world *w)
     const nv_state *st = w->state;
     for (int c = 0; c < w->ncontacts; ++c) {
         nv_contact *ct = &w->contacts[c];
+        if (ct->frozen)
+            continue; /* kept as it was when its bodies stopped */
         const nv_state *A = &st[ct->a], *B = &st[ct->b];
         const double ddx = B->dpx - A->dpx, ddy = B->dpy - A->dpy;
         for (int k = 0; k < ct->count; ++k) {

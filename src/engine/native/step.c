@@ -38,10 +38,10 @@ static void native_destroy(void *impl)
     void *arrays[] = {w->id, w->type, w->is_static, w->px, w->py, w->angle, w->mass,
                       w->inertia, w->area, w->radius, w->friction, w->restitution, w->user,
                       w->half_extents, w->p1, w->p2, w->vert_off, w->vert_count, w->state,
-                      w->cos_a, w->sin_a, w->margin, w->box, w->local, w->local_n, w->world_v, w->world_n,
+                      w->cos_a, w->sin_a, w->margin, w->box, w->asleep, w->rest_time, w->active, w->adj_start, w->adj, w->queue, w->local, w->local_n, w->world_v, w->world_n,
                       w->contacts, w->prev, w->wide, w->extra, w->remap, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->grid.cell_start,
                       w->grid.entries, w->grid.fill, w->grid.big, w->grid.small,
-                      w->grid.cell_of_small, w->grid.sbox};
+                      w->grid.cell_of_small, w->grid.sbox, w->grid.awake};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; ++k)
         free(arrays[k]);
     free(w);
@@ -75,6 +75,8 @@ static void prepare_bodies(nv_world *w, double dt)
             b[3] = hy + half_spec;
             continue;
         }
+        if (w->asleep[i])
+            continue; /* held: vertices and box stay as they were when it fell asleep */
         const nv_state *s = &w->state[i];
         double r = w->radius[i];
         if (w->type[i] == SF_SHAPE_POLYGON) {
@@ -115,9 +117,11 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     w->dt = dt;
     w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
-    prepare_bodies(w, dt);
     int rc = nv_begin_contacts(w);
-    if (rc == SF_OK)
+    nv_list_active(w);
+    prepare_bodies(w, dt);
+    /* With nothing awake, every pair is between bodies that do not move: nothing to find. */
+    if (rc == SF_OK && w->nactive > 0)
         rc = nv_find_pairs(w);
     if (rc != SF_OK) {
         snprintf(msg, msg_len, "native step: out of memory growing the contact buffers");
@@ -130,6 +134,8 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
         return rc;
     }
     nv_finish_contacts(w);
+    if (w->def.sleep)
+        nv_update_sleep(w);
     const double t2 = now();
     w->last_h = w->h;
     w->profile = (sf_step_profile){t1 - t0, t2 - t1, t2 - t0};
@@ -152,4 +158,6 @@ const sf_backend sf_native_backend = {
     .contact_count = nv_backend_contact_count,
     .get_contact = nv_backend_get_contact,
     .profile = native_profile,
+    .wake = nv_backend_wake,
+    .sleeping_count = nv_backend_sleeping_count,
 };

@@ -1,0 +1,161 @@
+/*
+ * Sleeping of the native engine (sf_world_def.sleep): grains at rest are held where they are and
+ * solved as if static, so that a pile at rest costs almost nothing per step.
+ *
+ * A dynamic body is at rest in a step when its speed |v| + |w| R (R its bounding radius) is below
+ * sleep_speed, no body touching it moves faster than that, and no contact of it approached faster
+ * than that at the start of the step. After sleep_time at rest it falls asleep: its velocity is
+ * set to zero and it stops moving. Contacts between bodies that do not move (asleep or static)
+ * are kept as they were, neither recomputed nor solved; a sleeping body in contact with an awake
+ * one acts on it like a wall. It wakes when a body touching it moves or meets it faster than
+ * sleep_speed, when a body it touches is removed (nv_flush_removals), when its state is set or
+ * on request (nv_backend_wake); waking spreads through a pile one contact per step, as far as the
+ * motion goes.
+ */
+#define _GNU_SOURCE /* sincos */
+#include <math.h>
+
+#include "native.h"
+
+void nv_wake(nv_world *w, int i)
+{
+    w->rest_time[i] = 0.0;
+    if (!w->asleep[i])
+        return;
+    w->asleep[i] = 0;
+    w->nsleeping--;
+}
+
+void nv_wake_connected(nv_world *w, int i)
+{
+    /* Contacts by body (both ends), then a breadth-first walk from i over dynamic bodies. */
+    const int n = w->n, nc = w->ncontacts;
+    if (nv_grow_ints(&w->adj_start, &w->cap_adj_start, n + 1) != SF_OK ||
+        nv_grow_ints(&w->adj, &w->cap_adj, 2 * nc) != SF_OK ||
+        nv_grow_ints(&w->queue, &w->cap_queue, n) != SF_OK) {
+        for (int k = 0; k < n; ++k) /* no room to walk: wake everything, which is always safe */
+            nv_wake(w, k);
+        return;
+    }
+    int *start = w->adj_start, *adj = w->adj, *queue = w->queue;
+    uint64_t *seen = w->body_colors; /* colouring scratch, free between steps */
+    for (int k = 0; k <= n; ++k)
+        start[k] = 0;
+    for (int c = 0; c < nc; ++c) {
+        start[w->contacts[c].a + 1]++;
+        start[w->contacts[c].b + 1]++;
+    }
+    for (int k = 0; k < n; ++k) {
+        start[k + 1] += start[k];
+        seen[k] = 0;
+    }
+    int *fill = queue; /* used as fill cursors first, then as the queue */
+    for (int k = 0; k < n; ++k)
+        fill[k] = start[k];
+    for (int c = 0; c < nc; ++c) {
+        const int a = w->contacts[c].a, b = w->contacts[c].b;
+        adj[fill[a]++] = b;
+        adj[fill[b]++] = a;
+    }
+    int head = 0, tail = 0;
+    queue[tail++] = i;
+    seen[i] = 1;
+    while (head < tail) {
+        const int j = queue[head++];
+        nv_wake(w, j);
+        for (int e = start[j]; e < start[j + 1]; ++e) {
+            const int k = adj[e];
+            if (!seen[k] && !w->is_static[k]) {
+                seen[k] = 1;
+                queue[tail++] = k;
+            }
+        }
+    }
+}
+
+int nv_backend_wake(void *impl, sf_body_id id)
+{
+    nv_world *w = impl;
+    if (id < 0) {
+        for (int i = 0; i < w->n; ++i)
+            nv_wake(w, i);
+        return SF_OK;
+    }
+    const int i = nv_find_index(w, id);
+    if (i < 0)
+        return SF_ERR_NOT_FOUND;
+    nv_wake(w, i);
+    return SF_OK;
+}
+
+int nv_backend_sleeping_count(const void *impl) { return ((const nv_world *)impl)->nsleeping; }
+
+void nv_list_active(nv_world *w)
+{
+    int m = 0;
+    for (int i = 0; i < w->n; ++i)
+        if (!nv_still(w, i))
+            w->active[m++] = i;
+    w->nactive = m;
+}
+
+static double speed_of(const nv_world *w, int i)
+{
+    const nv_state *s = &w->state[i];
+    return sqrt(s->vx * s->vx + s->vy * s->vy) + fabs(s->w) * w->radius[i];
+}
+
+/* Body i was disturbed by a neighbour: a sleeping one wakes, an awake one starts its rest anew. */
+static void disturb(nv_world *w, int i)
+{
+    if (!w->is_static[i])
+        nv_wake(w, i);
+}
+
+void nv_update_sleep(nv_world *w)
+{
+    const double v_rest = w->def.sleep_speed, dt = w->dt;
+    double *speed = w->margin; /* the step's reach is no longer needed: reuse it for speeds */
+    for (int i = 0; i < w->n; ++i)
+        speed[i] = 0.0;
+    for (int k = 0; k < w->nactive; ++k) {
+        const int i = w->active[k];
+        speed[i] = speed_of(w, i);
+        w->rest_time[i] = speed[i] < v_rest ? w->rest_time[i] + dt : 0.0;
+    }
+    for (int c = 0; c < w->ncontacts; ++c) {
+        const nv_contact *ct = &w->contacts[c];
+        if (ct->frozen)
+            continue;
+        int fast = 0;
+        for (int k = 0; k < ct->count; ++k)
+            fast |= w->extra[ct->slot[k]].approach < -v_rest;
+        if (fast || speed[ct->b] >= v_rest)
+            disturb(w, ct->a);
+        if (fast || speed[ct->a] >= v_rest)
+            disturb(w, ct->b);
+    }
+    const double half_spec = 0.5 * w->def.speculative_distance;
+    for (int k = 0; k < w->nactive; ++k) {
+        const int i = w->active[k];
+        if (w->rest_time[i] < w->def.sleep_time)
+            continue;
+        w->asleep[i] = 1;
+        w->nsleeping++;
+        nv_state *s = &w->state[i];
+        s->vx = s->vy = s->w = 0.0;
+        s->dpx = s->dpy = s->dq = 0.0;
+        /* Held from now on: its vertices and box are those of where it rests. */
+        if (w->type[i] == SF_SHAPE_POLYGON) {
+            sincos(w->angle[i], &w->sin_a[i], &w->cos_a[i]);
+            nv_update_world_vertices(w, i);
+        }
+        const double r = w->radius[i] + (w->type[i] == SF_SHAPE_POLYGON ? w->def.polygon_radius : 0.0);
+        double *b = w->box + 4 * i;
+        w->margin[i] = half_spec;
+        b[0] = w->px[i] - r - half_spec;
+        b[1] = w->py[i] - r - half_spec;
+        b[2] = w->px[i] + r + half_spec;
+        b[3] = w->py[i] + r + half_spec;
+    }
+}
