@@ -5,3 +5,7 @@ if(SILOFLOW_HAVE_BOX2D)
   target_compile_definitions(siloflow-bench PRIVATE SILOFLOW_BOX2D_VERSION="${BOX2D_VERSION}")
 endif()
 set_target_properties(siloflow-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(siloflow-sleep-bench sleep_bench.c)
+target_link_libraries(siloflow-sleep-bench PRIVATE sf_measure sf_silo sf_analysis sf_engine)
+set_target_properties(siloflow-sleep-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
