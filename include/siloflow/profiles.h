@@ -50,7 +50,9 @@ typedef struct sf_profile_bin {
     long exits;    /**< exit events counted in the bin */
 } sf_profile_bin;
 
-/** The fits across the aperture. A failed fit leaves its values NaN (its *_ok is 0). */
+/** The fits across the aperture. A failed fit leaves its values NaN (its *_ok is 0). The
+ * packing-fraction fit fails also when nu comes out negative or unbounded (1/nu <= 0, or its
+ * one-sigma interval reaching 0). */
 typedef struct sf_outlet_fit {
     double v0, v0_stderr;     /**< m/s */
     double velocity_r2;

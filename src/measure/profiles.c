@@ -370,6 +370,22 @@ int sf_profiles_fit(const sf_profiles *p, sf_outlet_fit *out, char *msg, size_t 
     double p0p[2] = {phimax > 0.0 ? phimax : 0.5, 0.5};
     st = sf_nlfit(xp, yp, NULL, np, 2, phi_form, &D, p0p, NULL, &r, part, sizeof part);
     out->points_phi = (int)np;
+    /* The fit is in a = 1/nu. A packing fraction that does not fall towards the edges (a <= 0:
+     * nu negative or infinite), or an a whose one-sigma interval reaches 0 (nu unbounded above),
+     * is no profile of the form phi0 (1 - (2x/D)^2)^(1/nu): the fit is reported as failed. */
+    if (st == SF_OK && !(r.p[1] > 0.0 && r.p[1] - r.stderr_p[1] > 0.0)) {
+        st = SF_ERR_INVALID;
+        if (r.p[1] + r.stderr_p[1] < 0.0)
+            snprintf(part, sizeof part,
+                     "nu = %.3g is negative (1/nu = %.3g +/- %.2g): the packing fraction rises "
+                     "towards the edges of the outlet",
+                     1.0 / r.p[1], r.p[1], r.stderr_p[1]);
+        else
+            snprintf(part, sizeof part,
+                     "nu is unbounded (1/nu = %.3g +/- %.2g reaches 0): the profile is flat "
+                     "within its scatter",
+                     r.p[1], r.stderr_p[1]);
+    }
     if (st == SF_OK) {
         out->phi0 = r.p[0];
         out->phi0_stderr = r.stderr_p[0];

@@ -141,6 +141,8 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
     cJSON *out = cJSON_AddObjectToObject(summary, "outlet");
     if (out == NULL)
         return SF_ERR_NOMEM;
+    cJSON_AddStringToObject(out, "velocity_fit", fit.velocity_ok ? "ok" : "failed");
+    cJSON_AddStringToObject(out, "phi_fit", fit.phi_ok ? "ok" : "failed");
     add_number(out, "v0", fit.v0);
     add_number(out, "v0_stderr", fit.v0_stderr);
     add_number(out, "velocity_r2", fit.velocity_r2);

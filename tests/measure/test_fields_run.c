@@ -85,9 +85,36 @@ static double num(const cJSON *o, const char *a, const char *b)
     return x->valuedouble;
 }
 
+/* The packing-fraction fit of a summary: either ok with a positive, bounded nu, or failed with
+ * every value null and the reason in outlet.note. Returns whether it is ok. */
+static bool phi_fit_sound(const cJSON *s)
+{
+    const cJSON *o = cJSON_GetObjectItemCaseSensitive(s, "outlet");
+    const cJSON *st = cJSON_GetObjectItemCaseSensitive(o, "phi_fit");
+    assert_true(cJSON_IsString(st));
+    if (strcmp(st->valuestring, "ok") == 0) {
+        double nu = num(s, "outlet", "nu"), snu = num(s, "outlet", "nu_stderr");
+        double phi0 = num(s, "outlet", "phi0");
+        /* bounded: 1/nu - its error (delta(1/nu) = delta(nu) / nu^2) stays above 0 */
+        assert_true(nu > 0.0 && 1.0 / nu - snu / (nu * nu) > 0.0);
+        assert_true(phi0 > 0.3 && phi0 < 1.0);
+        num(s, "outlet", "phi_r2");
+        return true;
+    }
+    assert_string_equal(st->valuestring, "failed");
+    const char *keys[] = {"phi0", "phi0_stderr", "nu", "nu_stderr", "phi_r2"};
+    for (int k = 0; k < 5; ++k)
+        assert_true(cJSON_IsNull(cJSON_GetObjectItemCaseSensitive(o, keys[k])));
+    const cJSON *note = cJSON_GetObjectItemCaseSensitive(o, "note");
+    assert_true(cJSON_IsString(note));
+    assert_non_null(strstr(note->valuestring, "outlet packing-fraction fit: "));
+    return false;
+}
+
 /* A default-sampled run writes every field file; the flux density across the outlet adds up
- * to the run's mass flow rate (same window, same exits); the fits exist and describe a
- * profile that falls towards the edges. */
+ * to the run's mass flow rate (same window, same exits); the velocity fit exists and falls
+ * towards the edges; the packing-fraction fit is sound (this small run's profile is flat within
+ * its scatter, so it may fail, saying why). */
 static void run_writes_fields(void **state)
 {
     (void)state;
@@ -100,12 +127,13 @@ static void run_writes_fields(void **state)
             fail_msg("%s was not written", field_files[k]);
     assert_true(num(s, "fields", "samples") > 10);
     assert_true(num(s, "fields", "nx") == 14 && num(s, "fields", "ny") == 40);
-    double v0 = num(s, "outlet", "v0"), phi0 = num(s, "outlet", "phi0");
+    double v0 = num(s, "outlet", "v0");
     assert_true(v0 > 0.0 && v0 < 10.0 * sqrt(9.81 * 8.0));
-    assert_true(phi0 > 0.3 && phi0 < 1.0);
     assert_true(num(s, "outlet", "velocity_r2") > 0.5); /* the speed does fall to the edges */
-    num(s, "outlet", "nu");
-    num(s, "outlet", "phi_r2");
+    const cJSON *vf = cJSON_GetObjectItemCaseSensitive(cJSON_GetObjectItemCaseSensitive(s, "outlet"),
+                                                       "velocity_fit");
+    assert_true(cJSON_IsString(vf) && strcmp(vf->valuestring, "ok") == 0);
+    phi_fit_sound(s);
 
     char path[256], line[1024];
     snprintf(path, sizeof path, "%s/profiles.csv", dir);
@@ -130,6 +158,25 @@ static void run_writes_fields(void **state)
     const cJSON *window = cJSON_GetObjectItemCaseSensitive(s, "flow");
     window = cJSON_GetObjectItemCaseSensitive(window, "window");
     assert_int_equal(exits, (long)num(window, "exits", NULL));
+    cJSON_Delete(s);
+    cleanup(dir);
+}
+
+/* Twice the grains, every step sampled: the packing fraction does fall towards the edges, and
+ * the fit says so with a positive, bounded nu. */
+static void packing_profile_fitted(void **state)
+{
+    (void)state;
+    sf_config c;
+    sf_config_default(&c);
+    const char *sets[] = {"grains.count=400", "silo.width=14", "silo.height=60",
+                          "silo.aperture=8",  "fields.every=1", "output.snapshots=false"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(&c, sets[i], msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    char dir[64] = "/tmp/sf_fields_run_XXXXXX";
+    cJSON *s = run_into(&c, dir);
+    assert_true(phi_fit_sound(s));
     cJSON_Delete(s);
     cleanup(dir);
 }
@@ -204,6 +251,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(run_writes_fields),
+        cmocka_unit_test(packing_profile_fitted),
         cmocka_unit_test(fields_reproducible),
         cmocka_unit_test(run_without_fields),
         cmocka_unit_test(bad_keys_refused),

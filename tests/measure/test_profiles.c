@@ -108,6 +108,52 @@ static void fits_recover_forms(void **state)
     sf_profiles_destroy(p);
 }
 
+/* Fills the bins of an outlet of width D to phi(x) = phi_of(x) (grains at rest) and fits. */
+static void fit_profile(double D, double (*phi_of)(double x, double D), sf_outlet_fit *fit,
+                        char *msg, size_t len)
+{
+    const double strip = 1.0, bin = 0.5;
+    sf_profiles *p = make(-0.5 * D, 0.5 * D, strip, bin);
+    int nb = sf_profiles_bin_count(p);
+    sf_body_view bodies[64];
+    sf_vec2 store[64][4];
+    assert_true(nb <= 64);
+    for (int k = 0; k < nb; ++k) {
+        double x = -0.5 * D + (k + 0.5) * bin;
+        bodies[k] = bar(x, bin, phi_of(x, D) * strip, 1.0, store[k]);
+    }
+    assert_int_equal(sf_profiles_sample_bodies(p, bodies, nb), SF_OK);
+    assert_int_equal(sf_profiles_fit(p, fit, msg, len), SF_OK);
+    sf_profiles_destroy(p);
+}
+
+/* Rising towards the edges: exactly the form with 1/nu = -0.3 (nu = -3.3). */
+static double phi_rising(double x, double D) { return sf_profile_phi_model(0.5, -1.0 / 0.3, D, x); }
+/* Flat, with a small alternating scatter: 1/nu = 0 within its error. */
+static double phi_flat(double x, double D)
+{
+    return 0.6 + 0.01 * (((int)floor(2.0 * (x + D)) % 2) ? 1.0 : -1.0);
+}
+
+/* A negative or unbounded nu is no packing profile: the fit fails, says why, leaves NaN. */
+static void unphysical_nu_fails(void **state)
+{
+    (void)state;
+    sf_outlet_fit fit;
+    char msg[512];
+    fit_profile(6.0, phi_rising, &fit, msg, sizeof msg);
+    assert_true(fit.velocity_ok);
+    assert_false(fit.phi_ok);
+    assert_true(isnan(fit.nu) && isnan(fit.nu_stderr) && isnan(fit.phi0));
+    if (!strstr(msg, "outlet packing-fraction fit: nu = -3.33 is negative"))
+        fail_msg("message: %s", msg);
+    fit_profile(6.0, phi_flat, &fit, msg, sizeof msg);
+    assert_false(fit.phi_ok);
+    assert_true(isnan(fit.nu));
+    if (!strstr(msg, "outlet packing-fraction fit: nu is unbounded"))
+        fail_msg("message: %s", msg);
+}
+
 /* Only grains centred in the strip count for the velocity; every grain touching the strip
  * counts for phi by its exact overlap; grains beside the outlet do not count. */
 static void strip_selection(void **state)
@@ -177,6 +223,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(flux_from_exits),
         cmocka_unit_test(fits_recover_forms),
+        cmocka_unit_test(unphysical_nu_fails),
         cmocka_unit_test(strip_selection),
         cmocka_unit_test(rejects_bad_input),
     };
