@@ -89,14 +89,26 @@ typedef struct sf_plot_series {
     const double *x;
     const double *y;
     const double *yerr;   /**< NULL for no error bars; NaN entries are skipped */
-    int style;            /**< picks colour and marker; the same index gives the same look */
+    int style;            /**< picks colour and marker; the same index gives the same look:
+                               0-7 the Okabe-Ito colours (black, vermillion, blue, green, pink,
+                               orange, sky blue, grey) with the markers ● ▲ ■ ⬟ ⬢ ◆ ▼ ★; from
+                               SF_PLOT_RAMP on, SF_PLOT_RAMP_COUNT colours of an ordered ramp
+                               (dark to light) for an ordered quantity */
     bool join;            /**< draw a dashed line through the points */
     bool has_fit;
     double fit_scale, fit_shift, fit_exponent;
     double fit_x0, fit_x1;
     int marker;           /**< 0: the marker of `style`; k > 0: the marker of style k - 1 (so
                                curves can share a marker and differ by colour) */
+    const bool *open;     /**< per point, may be NULL: drawn as the open (hollow) marker, e.g. a
+                               point from a single run, which has no error bar */
+    int clogged_n;        /**< x values where the condition has no y (every run clogged): */
+    const double *clogged_x; /**< drawn as open markers on the x axis, never left out */
 } sf_plot_series;
+
+/** The first style of the ordered colour ramp, and how many colours it has. */
+#define SF_PLOT_RAMP 8
+#define SF_PLOT_RAMP_COUNT 5
 
 /** One panel of curves. Axis limits that are NaN are chosen from the data. */
 typedef struct sf_plot_panel {
@@ -107,8 +119,11 @@ typedef struct sf_plot_panel {
     const sf_plot_series *series;
     double xmin, xmax, ymin, ymax;
     bool legend;         /**< legend in the upper left corner */
-    const char *note;    /**< small text in the lower right corner (centred in an empty
-                              panel), may be NULL */
+    const char *note;    /**< small text in the lower right corner, above the clogged marks
+                              (centred in an empty panel), may be NULL; '\n' separates lines */
+    const char *clogged_legend; /**< legend text of the clogged marks (an open marker), shown
+                                     when a series has any; NULL for none */
+    const char *open_legend;    /**< legend text of the open markers of points, likewise */
 } sf_plot_panel;
 
 /** Page of a figure: size in pixels (PNG) and a panel grid filled row by row. */

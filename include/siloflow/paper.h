@@ -66,6 +66,9 @@ typedef struct sf_paper_published {
 } sf_paper_published;
 /** The five rows of Table I, disks first. */
 const sf_paper_published *sf_paper_table1_published(int *count);
+/** One sentence saying that the quick variant's Table I is not the paper's (for its report and
+ * the command's output). */
+const char *sf_paper_quick_note(void);
 
 /** Which files to write. */
 typedef struct sf_paper_draw_options {
@@ -90,6 +93,8 @@ typedef struct sf_paper_item_info {
     double run_wall_time; /**< sum of the runs' wall times, s (NAN when not recorded) */
     char files[256];     /**< files written, space-separated, relative to the output folder */
     char notes[1024];    /**< what could not be drawn or fitted, and why */
+    char caption[1024];  /**< the caption, built from what was drawn (empty: the item's own,
+                              sf_paper_item_caption) */
 } sf_paper_item_info;
 
 /**

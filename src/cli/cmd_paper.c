@@ -293,6 +293,8 @@ int sf_cmd_paper(int argc, char **argv)
         }
     }
     sf_cli_print_table1(stdout, out);
+    if (quick)
+        printf("  %s\n", sf_paper_quick_note());
 
     double wall = now_seconds() - t0;
     char command[1024] = "siloflow";

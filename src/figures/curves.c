@@ -4,6 +4,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "figures/page.h"
 #include "siloflow/beverloo.h"
@@ -20,8 +21,15 @@ static void set_msg(char *msg, size_t len, const char *fmt, ...)
 }
 
 /* Marker glyphs drawn as text, so the legend shows exactly what the panel shows. */
-static const char *const glyphs[] = {"●", "▲", "■", "⬟", "◆", "▼", "★", "○"};
+static const char *const glyphs[] = {"●", "▲", "■", "⬟", "⬢", "◆", "▼", "★"};
+/* The same markers hollow: a point from one run, a condition where every run clogged. */
+static const char *const open_glyphs[] = {"○", "△", "□", "⬠", "⬡", "◇", "▽", "☆"};
 #define GLYPH_COUNT ((int)(sizeof glyphs / sizeof glyphs[0]))
+/* Clogged marks: the first this far above the x axis, the next ones stacked, fractions of the
+ * y range. */
+static const double MARK_LIFT = 0.045, MARK_STACK = 0.06;
+/* The note's lowest line: this much above the marks (fraction of the y range). */
+static const double NOTE_LIFT = 0.03;
 
 static int style_color(int style)
 {
@@ -38,6 +46,49 @@ static const char *style_glyph(int style)
 static const char *series_glyph(const sf_plot_series *se)
 {
     return style_glyph(se->marker > 0 ? se->marker - 1 : se->style);
+}
+
+static const char *series_open_glyph(const sf_plot_series *se)
+{
+    int s = se->marker > 0 ? se->marker - 1 : se->style;
+    return open_glyphs[(s < 0 ? -s : s) % GLYPH_COUNT];
+}
+
+/* The note's lines in the lower right corner (rates grow to the right, the legend holds the
+ * upper left), above the clogged marks along the x axis; `lift` is the fraction of the y range
+ * the marks take. */
+static void draw_note(const char *note, double xmin, double xmax, double ymin, double ymax,
+                      double lift)
+{
+    const char *lines[8];
+    size_t lens[8];
+    int n = 0;
+    for (const char *p = note; *p && n < 8;) {
+        size_t l = strcspn(p, "\n");
+        lines[n] = p;
+        lens[n] = l;
+        n++;
+        p += l;
+        if (*p == '\n')
+            p++;
+    }
+    PLFLT def, ht;
+    plgchr(&def, &ht);        /* character height, mm */
+    PLFLT mx0, mx1, my0, my1; /* the subpage, mm */
+    plgspa(&mx0, &mx1, &my0, &my1);
+    PLFLT px0, px1, py0, py1; /* the viewport, normalised */
+    plgvpd(&px0, &px1, &py0, &py1);
+    /* One line in world units of y: 1.4 character heights of the viewport's height in mm. */
+    double vp_mm = (py1 - py0) * (my1 - my0);
+    double line = vp_mm > 0 ? 1.4 * ht / vp_mm * (ymax - ymin) : 0.05 * (ymax - ymin);
+    double x = xmax - 0.02 * (xmax - xmin);
+    double y = ymin + (lift + NOTE_LIFT) * (ymax - ymin) + 0.4 * line;
+    for (int i = n - 1; i >= 0; i--) {
+        char buf[512];
+        snprintf(buf, sizeof buf, "%.*s", (int)lens[i], lines[i]);
+        plptex(x, y, 1.0, 0.0, 1.0, buf);
+        y += line;
+    }
 }
 
 static int fit_points(const sf_plot_series *s, int k, double *x, double *y)
@@ -92,6 +143,8 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
             widen(&ry, se->y[i] - e);
             widen(&ry, se->y[i] + e);
         }
+        for (int i = 0; i < se->clogged_n; i++)
+            widen(&rx, se->clogged_x[i]);
         if (se->has_fit) {
             int n = fit_points(se, 200, fx, fy);
             for (int i = 0; i < n; i++) {
@@ -160,6 +213,21 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             if (n > 1)
                 plline(n, fx, fy);
         }
+        /* Conditions where every run clogged: open markers just above the x axis, stacked when
+         * several curves clogged at the same x. */
+        plschr(0.0, 1.1 * ts);
+        for (int i = 0; i < se->clogged_n; i++) {
+            double px = se->clogged_x[i];
+            if (!isfinite(px))
+                continue;
+            int below = 0;
+            for (int t = 0; t < s; t++)
+                for (int q = 0; q < p->series[t].clogged_n; q++)
+                    below += fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px));
+            double py = ymin + (MARK_LIFT + MARK_STACK * below) * (ymax - ymin);
+            plstring(1, &px, &py, series_open_glyph(se));
+        }
+        plschr(0.0, ts);
         if (se->n <= 0)
             continue;
         double *xs = malloc((size_t)se->n * sizeof *xs);
@@ -208,8 +276,13 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             }
         }
         plschr(0.0, 1.1 * ts);
-        if (m > 0)
-            plstring(m, xs, ys, series_glyph(se));
+        for (int i = 0, k = 0; i < se->n; i++) {
+            if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+                continue;
+            double px = xs[k++], py = se->y[i];
+            plstring(1, &px, &py,
+                     se->open && se->open[i] ? series_open_glyph(se) : series_glyph(se));
+        }
         plschr(0.0, ts);
         free(xs);
         free(ys);
@@ -221,18 +294,45 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
     if (p->note && p->note[0]) {
         bool empty = true;
         for (int s = 0; s < p->series_count && empty; s++)
-            empty = p->series[s].n == 0 && !p->series[s].has_fit;
+            empty = p->series[s].n == 0 && !p->series[s].has_fit && p->series[s].clogged_n == 0;
         plschr(0.0, 0.75 * ts);
         if (empty)
             plptex(0.5 * (xmin + xmax), 0.5 * (ymin + ymax), 1.0, 0.0, 0.5, p->note);
-        else
-            plmtex("b", -1.2, 0.98, 1.0, p->note);
+        else {
+            /* The highest stack of clogged marks at one x. */
+            int stack = 0;
+            for (int s = 0; s < p->series_count; s++)
+                for (int i = 0; i < p->series[s].clogged_n; i++) {
+                    int at = 0;
+                    double px = p->series[s].clogged_x[i];
+                    for (int t = 0; t < p->series_count; t++)
+                        for (int q = 0; q < p->series[t].clogged_n; q++)
+                            at +=
+                                fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px));
+                    stack = at > stack ? at : stack;
+                }
+            double lift = stack > 0 ? MARK_LIFT + MARK_STACK * stack : 0.0;
+            draw_note(p->note, xmin, xmax, ymin, ymax, lift);
+        }
         plschr(0.0, ts);
     }
 
     if (!p->legend)
         return;
-    int nl = 0;
+    /* The open markers explain themselves in the legend, when the panel has any. */
+    bool any_clogged = false, any_open = false;
+    for (int s = 0; s < p->series_count; s++) {
+        any_clogged = any_clogged || p->series[s].clogged_n > 0;
+        for (int i = 0; p->series[s].open && i < p->series[s].n; i++)
+            any_open = any_open || p->series[s].open[i];
+    }
+    const char *extra[2];
+    int ne = 0;
+    if (any_clogged && p->clogged_legend)
+        extra[ne++] = p->clogged_legend;
+    if (any_open && p->open_legend)
+        extra[ne++] = p->open_legend;
+    int nl = ne;
     for (int s = 0; s < p->series_count; s++)
         if (p->series[s].label)
             nl++;
@@ -249,8 +349,10 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             const sf_plot_series *se = &p->series[s];
             if (!se->label)
                 continue;
-            opt[j] = (se->n > 0 ? PL_LEGEND_SYMBOL : 0) |
-                     ((se->has_fit || se->join || se->n == 0) ? PL_LEGEND_LINE : 0);
+            opt[j] =
+                ((se->n > 0 || se->clogged_n > 0) ? PL_LEGEND_SYMBOL : 0) |
+                ((se->has_fit || se->join || (se->n == 0 && se->clogged_n == 0)) ? PL_LEGEND_LINE
+                                                                                 : 0);
             if (opt[j] == 0)
                 opt[j] = PL_LEGEND_NONE;
             tcol[j] = SF_COL_BLACK;
@@ -262,6 +364,17 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             text[j] = se->label;
             sym[j] = series_glyph(se);
             j++;
+        }
+        for (int e = 0; e < ne; e++, j++) {
+            opt[j] = PL_LEGEND_SYMBOL;
+            tcol[j] = SF_COL_BLACK;
+            lcol[j] = scol[j] = SF_COL_GREY;
+            lsty[j] = 1;
+            lw[j] = 1.0;
+            ss[j] = 1.1 * ts;
+            snum[j] = 1;
+            text[j] = extra[e];
+            sym[j] = open_glyphs[0];
         }
         PLFLT lwid, lhei;
         pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
@@ -293,8 +406,8 @@ int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *p
         for (int s = 0; s < panels[k].series_count; s++) {
             const sf_plot_series *se = &panels[k].series[s];
             if (se->n < 0 || (se->n > 0 && (!se->x || !se->y))) {
-                set_msg(msg, msg_len, "figure %s: panel %d series %d has no data arrays", path,
-                        k, s);
+                set_msg(msg, msg_len, "figure %s: panel %d series %d has no data arrays", path, k,
+                        s);
                 return SF_ERR_INVALID;
             }
         }

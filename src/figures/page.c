@@ -41,10 +41,13 @@ int sf_plot_format_parse(const char *name, sf_plot_format *out)
     return SF_ERR_INVALID;
 }
 
-/* Okabe-Ito colours: distinguishable with the common colour-vision deficiencies. */
+/* Okabe-Ito colours: distinguishable with the common colour-vision deficiencies; then the
+ * ordered ramp. */
 static const unsigned char series_rgb[SF_SERIES_COLORS][3] = {
     {0, 0, 0}, {213, 94, 0}, {0, 114, 178}, {0, 158, 115},
-    {204, 121, 167}, {230, 159, 0}, {86, 180, 233}, {120, 120, 120}};
+    {204, 121, 167}, {230, 159, 0}, {86, 180, 233}, {120, 120, 120},
+    /* The ordered ramp (viridis-like, its light end darkened to read on white). */
+    {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {53, 183, 121}, {170, 175, 20}};
 
 int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len)
 {

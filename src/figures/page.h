@@ -8,7 +8,7 @@
 
 /* Palette indices of cmap0 after sf_page_open. */
 enum { SF_COL_WHITE = 0, SF_COL_BLACK = 1, SF_COL_GREY = 2, SF_COL_LIGHT = 3, SF_COL_SERIES = 4 };
-#define SF_SERIES_COLORS 8
+#define SF_SERIES_COLORS (SF_PLOT_RAMP + SF_PLOT_RAMP_COUNT)
 
 /* Opens a stream drawing into path; on failure nothing is left open. */
 int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len);

@@ -13,6 +13,48 @@
 const char *const paper_shapes[PAPER_SHAPE_COUNT] = {"disk", "triangle", "square", "pentagon",
                                                      "hexagon"};
 
+/* ---- looks ------------------------------------------------------------------------------------
+ */
+
+/* Styles of sf_plot_series: 0-7 the Okabe-Ito colours with their markers, then the ramp. */
+typedef struct look {
+    const char *name;
+    int style;
+} look;
+static const look shape_looks[] = {
+    {"disk", 0}, {"triangle", 1}, {"square", 2}, {"pentagon", 3}, {"hexagon", 4}};
+/* Size rules besides the paper's own (same area, drawn in the shape's colour). */
+static const look rule_looks[] = {{"circumradius", 5}, {"perimeter", 6}, {"side", 7}};
+static const int OTHER_STYLE = 7;
+/* The paper's frictions, dark (slippery) to light (rough) on the ramp. */
+static const double friction_looks[SF_PLOT_RAMP_COUNT] = {0.1, 0.3, 0.5, 1.0, 2.0};
+
+int paper_shape_style(const char *shape)
+{
+    for (size_t i = 0; i < sizeof shape_looks / sizeof shape_looks[0]; i++)
+        if (strcmp(shape, shape_looks[i].name) == 0)
+            return shape_looks[i].style;
+    return OTHER_STYLE;
+}
+
+int paper_rule_style(const char *shape, const char *match)
+{
+    if (paper_same_match(shape, PAPER_MATCH, match))
+        return paper_shape_style(shape);
+    for (size_t i = 0; i < sizeof rule_looks / sizeof rule_looks[0]; i++)
+        if (strcmp(match, rule_looks[i].name) == 0)
+            return rule_looks[i].style;
+    return OTHER_STYLE;
+}
+
+int paper_friction_style(double friction, int rank)
+{
+    for (int i = 0; i < SF_PLOT_RAMP_COUNT; i++)
+        if (paper_near(friction, friction_looks[i]))
+            return SF_PLOT_RAMP + i;
+    return SF_PLOT_RAMP + rank % SF_PLOT_RAMP_COUNT;
+}
+
 void paper_set_msg(char *msg, size_t len, const char *fmt, ...)
 {
     if (!msg || len == 0)
@@ -48,6 +90,7 @@ void paper_gather(const paper_data *d, const char *shape, const char *match, dou
 {
     c->n = 0;
     c->rows = c->clogged_rows = 0;
+    c->clogged_n = 0;
     c->scale = NAN;
     for (int i = 0; i < d->row_count; i++) {
         const paper_row *r = &d->rows[i];
@@ -58,6 +101,8 @@ void paper_gather(const paper_data *d, const char *shape, const char *match, dou
         bool dup = false;
         for (int k = 0; k < c->n && !dup; k++)
             dup = paper_near(c->x[k], r->aperture);
+        for (int k = 0; k < c->clogged_n && !dup; k++)
+            dup = paper_near(c->clogged_x[k], r->aperture);
         if (dup)
             continue; /* a disk row under another size matching: the same grain */
         use_row(u, i);
@@ -66,6 +111,8 @@ void paper_gather(const paper_data *d, const char *shape, const char *match, dou
         double e = rate == PAPER_RATE_MASS ? r->mass_rate_stderr : r->particle_rate_stderr;
         if (!isfinite(y)) {
             c->clogged_rows++;
+            if (c->clogged_n < PAPER_MAX_POINTS)
+                c->clogged_x[c->clogged_n++] = r->aperture;
             continue;
         }
         if (c->n >= PAPER_MAX_POINTS)
@@ -91,6 +138,8 @@ void paper_gather(const paper_data *d, const char *shape, const char *match, dou
         if (isfinite(r->rate_scale) && !isfinite(c->scale))
             c->scale = r->rate_scale;
     }
+    for (int k = 0; k < c->n; k++)
+        c->single[k] = c->runs[k] - c->clogged[k] == 1;
 }
 
 bool paper_fit_curve(paper_curve *c, char *why, size_t why_len)

@@ -30,6 +30,9 @@ static sf_plot_series to_series(const paper_curve *c, bool join)
     s.yerr = c->e;
     s.style = c->style;
     s.marker = c->marker;
+    s.open = c->single;
+    s.clogged_n = c->clogged_n;
+    s.clogged_x = c->clogged_x;
     s.join = join && !c->fitted;
     if (c->fitted) {
         s.has_fit = true;
@@ -63,6 +66,12 @@ static void shared_x(sf_plot_panel *p, int np)
                 lo = fmin(lo, p[k].series[s].x[i]);
                 hi = fmax(hi, p[k].series[s].x[i]);
             }
+    for (int k = 0; k < np; k++)
+        for (int s = 0; s < p[k].series_count; s++)
+            for (int i = 0; i < p[k].series[s].clogged_n; i++) {
+                lo = fmin(lo, p[k].series[s].clogged_x[i]);
+                hi = fmax(hi, p[k].series[s].clogged_x[i]);
+            }
     if (!(hi >= lo))
         return;
     for (int k = 0; k < np; k++) {
@@ -77,14 +86,20 @@ static void headroom(sf_plot_panel *p, int np, bool shared)
     double all = 0;
     for (int k = 0; k < np; k++) {
         double top = 0;
-        for (int s = 0; s < p[k].series_count; s++)
-            for (int i = 0; i < p[k].series[s].n; i++) {
-                const sf_plot_series *se = &p[k].series[s];
+        bool clogged = false, open = false;
+        for (int s = 0; s < p[k].series_count; s++) {
+            const sf_plot_series *se = &p[k].series[s];
+            for (int i = 0; i < se->n; i++) {
                 double e = se->yerr && isfinite(se->yerr[i]) ? se->yerr[i] : 0;
                 top = fmax(top, se->y[i] + e);
+                open = open || (se->open && se->open[i]);
             }
+            clogged = clogged || se->clogged_n > 0;
+        }
+        /* The legend: one entry per series, and one per kind of open marker shown. */
+        int entries = p[k].series_count + clogged + open;
         p[k].ymin = 0;
-        p[k].ymax = top > 0 ? HEADROOM * top + LEGEND_ROOM * top * p[k].series_count : NAN;
+        p[k].ymax = top > 0 ? HEADROOM * top + LEGEND_ROOM * top * entries : NAN;
         all = fmax(all, p[k].ymax);
     }
     if (shared && all > 0)
@@ -141,19 +156,41 @@ static int draw_page(const char *path, sf_plot_format fmt, void *user, char *msg
     return sf_plot_curves(path, &p, j->panels, j->panel_count, msg, len);
 }
 
-/* The curves of one panel: ns series drawn, notes in the panel and in info. */
-static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, const paper_data *d,
-                      const double *mu, int nm, curves_work *w, sf_paper_item_info *info,
-                      paper_used *u)
+/* What the caption says, gathered over the panels. */
+typedef struct caption_facts {
+    const char *fitted[PAPER_MAX_SERIES], *unfitted[PAPER_MAX_SERIES]; /* with points, a fit */
+    int nfitted, nunfitted;
+    bool clogged_marks, single_points;
+} caption_facts;
+
+/* "a, b and c" ("a; b and c" when a label has a comma of its own). */
+static void append_list(char *buf, size_t len, const char *const *labels, int n)
 {
-    int ns = 0;
+    bool commas = false;
+    for (int i = 0; i < n; i++)
+        commas = commas || strchr(labels[i], ',') != NULL;
+    for (int i = 0; i < n; i++)
+        paper_append(buf, len, "%s%s",
+                     i == 0       ? ""
+                     : i == n - 1 ? " and "
+                     : commas     ? "; "
+                                  : ", ",
+                     labels[i]);
+}
+
+/* The curves of one panel: the series drawn (points or clogged marks) in w->s; returns how
+ * many have points. Notes go in the panel and in info. */
+static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, const paper_data *d,
+                      const double *mu, int nm, curves_work *w, int *series_out,
+                      caption_facts *facts, sf_paper_item_info *info, paper_used *u)
+{
+    int ns = 0, with_points = 0;
+    bool marks = false, singles = false;
     int count = def->by_friction ? nm : def->series_count;
     for (int i = 0; i < count; i++) {
         paper_curve *cv = &w->c[i];
         const char *shape = pd->shape, *match = pd->match;
         double friction = PAPER_FRICTION;
-        cv->style = i;
-        cv->marker = 0;
         if (def->by_friction) {
             friction = mu[i];
             snprintf(cv->label, sizeof cv->label, "μ = %g", friction);
@@ -163,8 +200,12 @@ static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, co
             match = sd->match ? sd->match : match;
             snprintf(cv->label, sizeof cv->label, "%s",
                      sd->label ? sd->label : paper_shape_label(shape));
-            cv->marker = sd->marker;
         }
+        /* The marker tells the shape; the colour what the panel compares. */
+        cv->marker = paper_shape_style(shape) + 1;
+        cv->style = def->by_friction ? paper_friction_style(friction, i)
+                    : def->by_rule   ? paper_rule_style(shape, match)
+                                     : paper_shape_style(shape);
         paper_gather(d, shape, match, friction, def->rate, cv, u);
         char why[300] = "";
         if (def->fit && cv->n > 0)
@@ -181,9 +222,22 @@ static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, co
                 snprintf(label, sizeof label, "%s", cv->label);
             paper_note_curve(cv, label, why, info->notes, sizeof info->notes);
         }
-        if (cv->n > 0)
+        if (cv->n > 0 || cv->clogged_n > 0)
             w->s[ns++] = to_series(cv, true);
+        with_points += cv->n > 0;
+        marks = marks || cv->clogged_n > 0;
+        for (int k = 0; k < cv->n; k++)
+            singles = singles || cv->single[k];
+        if (def->fit && cv->n > 0) {
+            if (cv->fitted && facts->nfitted < PAPER_MAX_SERIES)
+                facts->fitted[facts->nfitted++] = cv->label;
+            else if (!cv->fitted && facts->nunfitted < PAPER_MAX_SERIES)
+                facts->unfitted[facts->nunfitted++] = cv->label;
+        }
     }
+    facts->clogged_marks = facts->clogged_marks || marks;
+    facts->single_points = facts->single_points || singles;
+    *series_out = ns;
     w->note[0] = '\0';
     if (def->by_friction) {
         for (int k = 0; k < nm; k++)
@@ -195,7 +249,46 @@ static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, co
     } else {
         panel_note(w->c, count, w->note, sizeof w->note);
     }
-    return ns;
+    return with_points;
+}
+
+/* The caption from what was drawn: which curves got a fit, what the marks mean. */
+static void build_caption(const paper_item *it, const double *mu, int nm, const caption_facts *f,
+                          sf_paper_item_info *info)
+{
+    const paper_curves_def *def = it->curves;
+    char *c = info->caption;
+    const size_t len = sizeof info->caption;
+    snprintf(c, len, "%s", it->caption);
+    if (def->by_friction) {
+        paper_append(c, len, " Friction coefficients run: μ = ");
+        for (int k = 0; k < nm; k++)
+            paper_append(c, len, "%s%g", k == 0 ? "" : k == nm - 1 ? " and " : ", ", mu[k]);
+        paper_append(c, len, ".");
+    }
+    paper_append(c, len, " Error bars: standard error over the runs that did not clog.");
+    if (def->fit && f->nfitted > 0) {
+        paper_append(c, len, " Solid lines: fits of Q = C ρ √g (D − k d)^(3/2)%s",
+                     def->by_rule ? "" : " (Table I)");
+        if (f->nunfitted > 0) {
+            paper_append(c, len, " for ");
+            append_list(c, len, f->fitted, f->nfitted);
+        }
+        paper_append(c, len, ".");
+    }
+    if (f->nunfitted > 0) {
+        paper_append(c, len, " Dashed lines join the points of ");
+        append_list(c, len, f->unfitted, f->nunfitted);
+        paper_append(c, len, " (too few apertures with an error bar for a fit).");
+    } else if (!def->fit) {
+        paper_append(c, len, " Dashed lines join the points.");
+    }
+    if (f->clogged_marks)
+        paper_append(c, len, " Open markers at the D axis: conditions where every run clogged.");
+    if (f->single_points)
+        paper_append(c, len,
+                     " Open markers elsewhere: points from a single unclogged run (no "
+                     "error bar).");
 }
 
 int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out,
@@ -220,10 +313,12 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
         return SF_ERR_NOMEM;
     }
     int total = 0;
+    caption_facts facts;
+    memset(&facts, 0, sizeof facts);
     for (int k = 0; k < def->panel_count; k++) {
         const paper_panel_def *pd = &def->panels[k];
-        int ns = fill_panel(def, pd, d, mu, nm, &w[k], info, u);
-        total += ns;
+        int ns = 0;
+        total += fill_panel(def, pd, d, mu, nm, &w[k], &ns, &facts, info, u);
         const char *title = NULL;
         if (pd->title) {
             snprintf(w[k].title, sizeof w[k].title, "%s", pd->title);
@@ -237,6 +332,9 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
         p[k].series = w[k].s;
         p[k].series_count = ns;
         p[k].note = w[k].note;
+        /* What the open markers mean, in the panel's legend. */
+        p[k].clogged_legend = "all runs clogged";
+        p[k].open_legend = "one run only";
     }
     int rc = SF_OK;
     if (total == 0) {
@@ -246,6 +344,7 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
         if (def->shared_axes)
             shared_x(p, def->panel_count);
         headroom(p, def->panel_count, def->shared_axes);
+        build_caption(it, mu, nm, &facts, info);
         curves_job j = {def->page, p, def->panel_count};
         rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
     }

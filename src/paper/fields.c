@@ -207,6 +207,20 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
         for (int i = 0; i < nsel[s]; i++)
             all[nsel[0] * s + i] = sel[s][i];
     info->conditions = (nsel[0] > 0) + (nsel[1] > 0);
+    /* The caption says where and from what the maps were averaged. */
+    snprintf(info->caption, sizeof info->caption, "%s", it->caption);
+    if (nsel[0] > 0 && nsel[1] > 0 && paper_near(ap[0], ap[1]))
+        paper_append(info->caption, sizeof info->caption, " D = %g d.", ap[0]);
+    else
+        for (int s = 0; s < 2; s++)
+            if (nsel[s] > 0)
+                paper_append(info->caption, sizeof info->caption, " %s: D = %g d.",
+                             paper_shape_label(pair_shapes[s]), ap[s]);
+    paper_append(info->caption, sizeof info->caption,
+                 " Averaged over %d disk and %d triangle runs that did not clog.", nsel[0],
+                 nsel[1]);
+    if (def->kinds[0] != SF_FIELD_PHI)
+        paper_append(info->caption, sizeof info->caption, " Grey: cells no grain centre visited.");
     paper_provenance(d, NULL, all, nsel[0] + nsel[1], info);
     rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
 done:

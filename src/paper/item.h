@@ -42,6 +42,9 @@ typedef struct paper_curve {
     double dq[PAPER_MAX_POINTS], de[PAPER_MAX_POINTS]; /* dimensionless rate, its error; NAN */
     int rows, clogged_rows; /* conditions found, and those where every run clogged */
     int runs[PAPER_MAX_POINTS], clogged[PAPER_MAX_POINTS]; /* runs behind each point, clogged */
+    bool single[PAPER_MAX_POINTS]; /* the point comes from one unclogged run */
+    int clogged_n;                 /* apertures where every run clogged */
+    double clogged_x[PAPER_MAX_POINTS];
 } paper_curve;
 
 /* Rows used by an item (indices into data.rows), for the provenance. */
@@ -62,6 +65,19 @@ bool paper_fit_curve(paper_curve *c, char *why, size_t why_len);
 /* Notes on a curve that lacks points or a fit, under the name `label`. */
 void paper_note_curve(const paper_curve *c, const char *label, const char *why, char *notes,
                       size_t len);
+
+/* ---- looks ------------------------------------------------------------------------------------
+ */
+
+/* One look (colour and marker, a style of sf_plot_series) per shape, per size rule and per
+ * friction, shared by every figure. The marker always tells the shape. */
+int paper_shape_style(const char *shape);
+/* The colour of a size rule where a figure compares rules of one shape: the shape's own for
+ * the paper's rule (same area), else the rule's. */
+int paper_rule_style(const char *shape, const char *match);
+/* The colour of a friction on the ordered ramp (rank: its place among those drawn, for a
+ * friction outside the paper's). */
+int paper_friction_style(double friction, int rank);
 
 /* ---- provenance and files ------------------------------------------------------------------- */
 
@@ -84,7 +100,6 @@ void paper_set_msg(char *msg, size_t len, const char *fmt, ...);
 typedef struct paper_series_def {
     const char *shape, *match;
     const char *label; /* legend text; NULL: the shape's name */
-    int marker;        /* as sf_plot_series.marker */
 } paper_series_def;
 
 /* One panel: the condition it holds fixed (NULL: each series says). */
@@ -100,6 +115,7 @@ typedef struct paper_curves_def {
     bool fit;         /* a Beverloo fit per curve */
     bool by_friction; /* one curve per friction the studies ran (else the series below) */
     bool shared_axes; /* the panels share their D and rate ranges */
+    bool by_rule;     /* the series compare size rules: coloured by rule (paper_rule_style) */
     int panel_count;
     const paper_panel_def *panels;
     int series_count;

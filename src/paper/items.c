@@ -46,8 +46,8 @@ static const char *const none_s[] = {NULL};
 
 /* The five shapes as series of a panel that fixes the size rule. */
 static const paper_series_def every_shape[] = {
-    {"disk", NULL, NULL, 0},     {"triangle", NULL, NULL, 0}, {"square", NULL, NULL, 0},
-    {"pentagon", NULL, NULL, 0}, {"hexagon", NULL, NULL, 0},
+    {"disk", NULL, NULL},     {"triangle", NULL, NULL}, {"square", NULL, NULL},
+    {"pentagon", NULL, NULL}, {"hexagon", NULL, NULL},
 };
 
 static const paper_panel_def same_area[] = {{NULL, NULL, PAPER_MATCH}};
@@ -79,13 +79,13 @@ static const paper_curves_def fig3_def = {
     .empty = "every same-area run clogged",
 };
 
-/* Disks and triangles under the four size rules; every triangle keeps the triangle marker. */
+/* Disks and triangles under the four size rules. */
 static const paper_series_def disks_and_triangles[] = {
-    {"disk", "area", "disks", 1},
-    {"triangle", "circumradius", "triangles, same circumradius", 2},
-    {"triangle", "perimeter", "triangles, same perimeter", 2},
-    {"triangle", "area", "triangles, same area", 2},
-    {"triangle", "side", "triangles, side = d", 2},
+    {"disk", "area", "disks"},
+    {"triangle", "circumradius", "triangles, same circumradius"},
+    {"triangle", "perimeter", "triangles, same perimeter"},
+    {"triangle", "area", "triangles, same area"},
+    {"triangle", "side", "triangles, side = d"},
 };
 
 static const paper_panel_def one_panel[] = {{NULL, NULL, NULL}};
@@ -94,6 +94,7 @@ static const paper_curves_def fig7_def = {
     .page = {SF_PLOT_PNG, 1000, 750, 1, 1, "Disks and triangles of four sizes, μ = 0.5", 0},
     .rate = PAPER_RATE_MASS,
     .fit = true,
+    .by_rule = true,
     .panel_count = 1,
     .panels = one_panel,
     .series_count = 5,
@@ -140,33 +141,32 @@ static const paper_item items[SF_PAPER_ITEM_COUNT] = {
      "D = 10 d (mu = 0.5); only the lower part of each silo is shown, grains coloured by speed.",
      paper_draw_snapshots, false, NULL, NULL, &fig1_def},
     {SF_PAPER_FIG2, "fig2", fig2_s,
-     "Mass flow rate Q against aperture D for every shape, same area (mass), mu = 0.5. Error "
-     "bars: standard error over the runs that did not clog. Lines: fits of "
-     "Q = C rho sqrt(g) (D - k d)^(3/2) (Table I).",
+     "Mass flow rate Q against aperture D for every shape, same area (mass), μ = 0.5.",
      paper_draw_curves, true, &fig2_def, NULL, NULL},
     {SF_PAPER_FIG3, "fig3", fig3_s,
-     "Mass flow rate against D for friction coefficients mu = 0.1 to 2.0, one panel per shape, "
+     "Mass flow rate against D, one panel per shape, one curve per friction coefficient μ, "
      "same area.",
      paper_draw_curves, true, &fig3_def, NULL, NULL},
     {SF_PAPER_FIG4, "fig4", fig2_s,
-     "Mean packing fraction during the discharge, disks (a) and triangles (b), D = 10 d, "
-     "mu = 0.5, same area; 1 d x 1 d cells, exact grain/cell overlaps.",
+     "Mean packing fraction during the discharge, disks (a) and triangles (b), μ = 0.5, same "
+     "area, over the lowest 40 d of the silo; 1 d x 1 d cells, exact grain/cell overlaps.",
      paper_draw_fields, false, NULL, &fig4_def, NULL},
     {SF_PAPER_FIG5, "fig5", fig2_s,
      "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, (d) vy triangles; "
-     "D = 10 d, mu = 0.5, same area; m/s.",
+     "μ = 0.5, same area, over the lowest 40 d of the silo; m/s.",
      paper_draw_fields, false, NULL, &fig5_def, NULL},
     {SF_PAPER_FIG6, "fig6", fig2_s,
      "Mean kinetic energy per grain: translational (a) disks, (b) triangles; rotational "
-     "(c) disks, (d) triangles; D = 10 d, mu = 0.5, same area; J.",
+     "(c) disks, (d) triangles; μ = 0.5, same area, over the lowest 40 d of the silo; J.",
      paper_draw_fields, false, NULL, &fig6_def, NULL},
     {SF_PAPER_FIG7, "fig7", fig7_s,
      "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
-     "perimeter or area, or with side = d; mu = 0.5.",
+     "perimeter or area, or with side = d; μ = 0.5. Markers tell the shape, colours the size "
+     "rule (area-matched triangles in the triangles' colour of every figure).",
      paper_draw_curves, true, &fig7_def, NULL, NULL},
     {SF_PAPER_FIG8, "fig8", fig8_s,
      "Particle flow rate against D for every shape with (a) the same circumradius and (b) the "
-     "same perimeter as the disk; mu = 0.5.",
+     "same perimeter as the disk; μ = 0.5.",
      paper_draw_curves, true, &fig8_def, NULL, NULL},
     {SF_PAPER_TABLE1, "table1", fig2_s,
      "Beverloo fit parameters C and k per shape (same area, mu = 0.5) beside the published "
@@ -230,6 +230,13 @@ const sf_paper_published *sf_paper_table1_published(int *count)
     if (count)
         *count = (int)(sizeof table1 / sizeof table1[0]);
     return table1;
+}
+
+const char *sf_paper_quick_note(void)
+{
+    return "Quick variant (300 grains, apertures 6, 8 and 10 d, 2 runs per condition): these C "
+           "and k test the program end to end; they are not the paper's numbers. Run 'siloflow "
+           "paper' without --quick to reproduce those.";
 }
 
 sf_paper_draw_options sf_paper_default_draw_options(void)

@@ -296,6 +296,12 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
             t1 = &items[i];
     put(&md, "## Table I\n\n%s\n\n", sf_paper_item_caption(SF_PAPER_TABLE1));
     put(&h, "<h2 id=\"table1\">Table I</h2>\n<p>%s</p>\n", sf_paper_item_caption(SF_PAPER_TABLE1));
+    if (m.quick) {
+        put(&md, "**%s**\n\n", sf_paper_quick_note());
+        put(&h, "<p><strong>");
+        put_html(&h, sf_paper_quick_note());
+        put(&h, "</strong></p>\n");
+    }
     table1_block(&md, &h, out_dir);
     if (t1) {
         put(&md, "Runs behind it:\n\n");
@@ -326,8 +332,10 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
             put(&md, "Not drawn.\n\n");
             put(&h, "<p><strong>Not drawn.</strong></p>\n");
         }
-        put(&md, "*%s*", sf_paper_item_caption(it->item));
-        put(&h, "<figcaption>%s", sf_paper_item_caption(it->item));
+        const char *caption = it->caption[0] ? it->caption : sf_paper_item_caption(it->item);
+        put(&md, "*%s*", caption);
+        put(&h, "<figcaption>");
+        put_html(&h, caption);
         if (vf) {
             put(&md, " ([%s](%s))", vf, vf);
             put(&h, " (<a href=\"%s\">%s</a>)", vf, vf);

@@ -222,7 +222,7 @@ static void curves_draw_png_pdf_svg(void **state)
         s[j].fit_x0 = 4.5;
         s[j].fit_x1 = 10.5;
     }
-    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 2, s, NAN, NAN, NAN, NAN, true, "note"};
+    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 2, s, NAN, NAN, NAN, NAN, true, "note", NULL, NULL};
     char msg[256];
     sf_page page = {SF_PLOT_PNG, 800, 600, 1, 1, "title", 0};
     assert_int_equal(sf_plot_curves(tmp("c.png"), &page, &p, 1, msg, sizeof msg), SF_OK);
@@ -246,8 +246,8 @@ static void curves_reject_bad_pages(void **state)
 {
     (void)state;
     double x[1] = {1}, y[1] = {1};
-    sf_plot_series s = {"a", 1, x, y, NULL, 0, false, false, 0, 0, 0, 0, 0, 0};
-    sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL};
+    sf_plot_series s = {.label = "a", .n = 1, .x = x, .y = y};
+    sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL, NULL, NULL};
     char msg[256] = "";
     sf_page page = {SF_PLOT_PNG, 50, 600, 1, 1, NULL, 0};
     assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 1, msg, sizeof msg), SF_ERR_INVALID);

@@ -25,3 +25,10 @@ if echo "$again" | grep -E '^study' | grep -vq ' (0 run now'; then
   echo "FAIL: the second pass ran runs again"
   exit 1
 fi
+# The quick Table I says, on stdout and in the report, that its numbers are not the paper's.
+if ! echo "$again" | grep -q "they are not the paper's numbers"; then
+  echo "FAIL: the quick paper's output does not say that its Table I is not the paper's"
+  exit 1
+fi
+grep -q "they are not the paper's numbers" "$dir/paper/report.md" ||
+  { echo "FAIL: report.md does not say that the quick Table I is not the paper's"; exit 1; }

@@ -11,7 +11,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cairo.h>
 #include <cmocka.h>
+#include <stdint.h>
 
 #include "siloflow/status.h"
 #include "siloflow/figures.h"
@@ -45,7 +47,10 @@ static const char *path_in(const char *dir, const char *name)
     return buf[k];
 }
 
-static void make_dir(const char *p) { assert_true(mkdir(p, 0777) == 0 || access(p, F_OK) == 0); }
+static void make_dir(const char *p)
+{
+    assert_true(mkdir(p, 0777) == 0 || access(p, F_OK) == 0);
+}
 
 static void built_in_studies_load(void **state)
 {
@@ -262,6 +267,83 @@ static void every_item_draws_with_its_provenance(void **state)
     assert_true(access(path_in(out, "report.md"), R_OK) == 0);
 }
 
+/* Pixels near an RGB colour in the band just above the x axis of a one-panel figure (the frame's
+ * bottom line is the lowest row that is mostly dark). */
+static long colour_above_axis(const char *path, int r0, int g0, int b0, double band)
+{
+    cairo_surface_t *s = cairo_image_surface_create_from_png(path);
+    assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
+    cairo_surface_flush(s);
+    const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    const unsigned char *data = cairo_image_surface_get_data(s);
+    int top = -1, bottom = -1;
+    for (int y = 0; y < h; y++) {
+        int dark = 0;
+        for (int x = 0; x < w; x++) {
+            uint32_t v;
+            memcpy(&v, data + (long)y * stride + 4L * x, 4);
+            dark += ((v >> 16) & 255) < 80 && ((v >> 8) & 255) < 80 && (v & 255) < 80;
+        }
+        if (dark > w / 2) {
+            if (top < 0)
+                top = y;
+            bottom = y;
+        }
+    }
+    assert_true(top >= 0 && bottom > top + 100);
+    long count = 0;
+    for (int y = bottom - (int)(band * (bottom - top)); y < bottom - 1; y++)
+        for (int x = 0; x < w; x++) {
+            uint32_t v;
+            memcpy(&v, data + (long)y * stride + 4L * x, 4);
+            int r = (v >> 16) & 255, g = (v >> 8) & 255, b = v & 255;
+            count += abs(r - r0) < 40 && abs(g - g0) < 40 && abs(b - b0) < 40;
+        }
+    cairo_surface_destroy(s);
+    return count;
+}
+
+/* Squares clog at D <= 6 in the synthetic study: Figure 2 marks those conditions with open
+ * squares at the D axis (in the squares' colour), names them in its legend and caption, and
+ * the same figure without those conditions has nothing of that colour there. */
+static void clogged_conditions_are_marked(void **state)
+{
+    (void)state;
+    char msg[512], study[300], bare[300], out_a[300], out_b[300], cmd[1400];
+    snprintf(study, sizeof study, "%s/marks", root);
+    snprintf(bare, sizeof bare, "%s/marks_bare", root);
+    snprintf(out_a, sizeof out_a, "%s/marks_a", root);
+    snprintf(out_b, sizeof out_b, "%s/marks_b", root);
+    assert_int_equal(synth_study(study, 0.01, msg, sizeof msg), 0);
+    make_dir(bare);
+    make_dir(out_a);
+    make_dir(out_b);
+    /* The same study without the rows where every run clogged. */
+    snprintf(cmd, sizeof cmd, "grep -v '^square,.*,3,3,0,0,' '%s/table.csv' > '%s/table.csv'",
+             study, bare);
+    assert_int_equal(system(cmd), 0);
+    sf_paper_draw_options o = {true, false, false};
+    sf_paper_item_info a, b;
+    const char *dirs[1] = {study};
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG2, dirs, 1, out_a, &o, &a, msg, sizeof msg), SF_OK);
+    dirs[0] = bare;
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG2, dirs, 1, out_b, &o, &b, msg, sizeof msg), SF_OK);
+    /* The squares' colour (Okabe-Ito blue) in the lowest 8 % of the panel. */
+    long marked = colour_above_axis(path_in(out_a, "fig2.png"), 0, 114, 178, 0.08);
+    long plain = colour_above_axis(path_in(out_b, "fig2.png"), 0, 114, 178, 0.08);
+    if (!(marked > 30 && plain == 0))
+        fail_msg("pixels of the squares' colour above the axis: %ld with the clogged conditions, "
+                 "%ld without",
+                 marked, plain);
+    assert_non_null(strstr(a.caption, "every run clogged"));
+    assert_null(strstr(b.caption, "every run clogged"));
+    /* Squares have a fit at D = 7 ... 10; the caption names the fitted shapes only when some
+     * shape has none, and here every shape has one. */
+    assert_non_null(strstr(a.caption, "Solid lines: fits"));
+    assert_null(strstr(a.caption, "Dashed"));
+}
+
 static void missing_studies_are_reported(void **state)
 {
     (void)state;
@@ -289,6 +371,7 @@ int main(void)
         cmocka_unit_test(built_in_studies_load),
         cmocka_unit_test(table1_recovers_known_parameters),
         cmocka_unit_test(every_item_draws_with_its_provenance),
+        cmocka_unit_test(clogged_conditions_are_marked),
         cmocka_unit_test(missing_studies_are_reported),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
