@@ -89,13 +89,18 @@ int sf_config_key_find(const char *section, const char *name);
 void sf_config_default(sf_config *c);
 
 /**
- * Reads an INI file into c. Returns SF_OK, SF_ERR_IO when the file cannot be read, or
- * SF_ERR_INVALID with every problem found (syntax, unknown names, types, ranges, repeats).
+ * Reads an INI file into c (the grammar of docs/cli.md, "File format"). Returns SF_OK,
+ * SF_ERR_IO when the file cannot be read or is not a regular file of at most 1 MiB,
+ * SF_ERR_NOMEM, or SF_ERR_INVALID with every problem found (syntax, unknown names, types,
+ * ranges, repeats).
  */
 int sf_config_load_file(sf_config *c, const char *path, char *msg, size_t msg_len);
 /** Same for INI text in memory; `name` stands for the file name in messages. */
 int sf_config_load_string(sf_config *c, const char *text, const char *name, char *msg,
                           size_t msg_len);
+/** Same for len bytes of text that may hold NUL bytes (they are refused, as in a file). */
+int sf_config_load_buffer(sf_config *c, const char *text, size_t len, const char *name,
+                          char *msg, size_t msg_len);
 /** Applies one "section.key=value" assignment, as given to --set. */
 int sf_config_set(sf_config *c, const char *assignment, char *msg, size_t msg_len);
 /** Applies value to "section.key"; `where` labels it in later messages (may be NULL). */

@@ -78,12 +78,17 @@ typedef struct sf_study_run {
  * Loads and checks a study: syntax, [sweep] keys (realizations 1..100000, base_seed), every
  * value of every key against the configuration, every combination resolved (so no run can fail
  * on its configuration), unique run names. run.seed may not be set (seeds come from base_seed).
- * Messages name the file, line and key. Returns SF_OK, SF_ERR_IO or SF_ERR_INVALID.
+ * Messages name the file, line and key. The file follows the grammar of configuration files
+ * (docs/cli.md, "File format"). Returns SF_OK, SF_ERR_IO (not a regular file of at most
+ * 1 MiB, or unreadable), SF_ERR_NOMEM or SF_ERR_INVALID.
  */
 int sf_study_load(const char *path, sf_study **out, char *msg, size_t msg_len);
 /** Same from text in memory; `name` stands for the file in messages. */
 int sf_study_load_string(const char *text, const char *name, sf_study **out, char *msg,
                          size_t msg_len);
+/** Same for len bytes that may hold NUL bytes (refused, as in a file). */
+int sf_study_load_buffer(const char *text, size_t len, const char *name, sf_study **out,
+                         char *msg, size_t msg_len);
 void sf_study_free(sf_study *study);
 
 /** Total runs: condition_count * realizations. */

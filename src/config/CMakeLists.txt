@@ -1,1 +1,1 @@
-sf_layer(sf_config sf_io sf_silo sf_measure PkgConfig::INIH)
+sf_layer(sf_config sf_io sf_silo sf_measure)

@@ -1,8 +1,10 @@
 /* The table of configuration keys, and reading/writing one value as text. */
 #include "config_keys.h"
+#include "ini.h"
 
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -247,8 +249,9 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
     const sf_key_entry *e = &sf_config_keys[i];
     const sf_config_key *k = &e->key;
     char *field = (char *)c + e->offset;
-    char allowed[200];
+    char allowed[200], q[96];
     sf_config_allowed(i, allowed, sizeof allowed);
+    sf_ini_quote(q, sizeof q, text, 60);
     if (text[0] == '\0') {
         snprintf(why, why_len, "no value given; allowed: %s", allowed);
         return SF_ERR_INVALID;
@@ -260,15 +263,29 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         double v = strtod(text, &end);
         /* strtod also reads hexadecimal, which no one means in a configuration. */
         if (end == text || *end != '\0' || strpbrk(text, "xX")) {
-            snprintf(why, why_len, "\"%s\" is not a decimal number; allowed: %s", text, allowed);
+            snprintf(why, why_len, "\"%s\" is not a decimal number; allowed: %s", q, allowed);
+            return SF_ERR_INVALID;
+        }
+        if (errno == ERANGE && fabs(v) <= DBL_MIN) {
+            snprintf(why, why_len,
+                     "\"%s\" is too close to zero to be represented as a double (magnitude "
+                     "below 2.2e-308 other than 0); allowed: %s",
+                     q, allowed);
+            return SF_ERR_INVALID;
+        }
+        if (errno == ERANGE && isfinite(v) == 0 && strpbrk(text, "iInN") == NULL) {
+            snprintf(why, why_len,
+                     "\"%s\" is too large to be represented as a double (magnitude above "
+                     "1.8e308); allowed: %s",
+                     q, allowed);
             return SF_ERR_INVALID;
         }
         if (!isfinite(v) || errno == ERANGE) {
-            snprintf(why, why_len, "\"%s\" is not a finite number; allowed: %s", text, allowed);
+            snprintf(why, why_len, "\"%s\" is not a finite number; allowed: %s", q, allowed);
             return SF_ERR_INVALID;
         }
         if (!in_range(k, v)) {
-            snprintf(why, why_len, "%s is out of range; allowed: %s%s%s", text, allowed,
+            snprintf(why, why_len, "%s is out of range; allowed: %s%s%s", q, allowed,
                      k->unit[0] ? " " : "", k->unit);
             return SF_ERR_INVALID;
         }
@@ -280,11 +297,11 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         errno = 0;
         long v = strtol(text, &end, 10);
         if (end == text || *end != '\0') {
-            snprintf(why, why_len, "\"%s\" is not an integer; allowed: %s", text, allowed);
+            snprintf(why, why_len, "\"%s\" is not an integer; allowed: %s", q, allowed);
             return SF_ERR_INVALID;
         }
         if (errno == ERANGE || !in_range(k, (double)v)) {
-            snprintf(why, why_len, "%s is out of range; allowed: %s", text, allowed);
+            snprintf(why, why_len, "%s is out of range; allowed: %s", q, allowed);
             return SF_ERR_INVALID;
         }
         int iv = (int)v;
@@ -298,17 +315,17 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         if (*p == '+')
             p++;
         if (!isdigit((unsigned char)*p)) {
-            snprintf(why, why_len, "\"%s\" is not a non-negative integer; allowed: %s", text,
+            snprintf(why, why_len, "\"%s\" is not a non-negative integer; allowed: %s", q,
                      allowed);
             return SF_ERR_INVALID;
         }
         unsigned long long v = strtoull(p, &end, 10);
         if (*end != '\0') {
-            snprintf(why, why_len, "\"%s\" is not an integer; allowed: %s", text, allowed);
+            snprintf(why, why_len, "\"%s\" is not an integer; allowed: %s", q, allowed);
             return SF_ERR_INVALID;
         }
         if (errno == ERANGE) {
-            snprintf(why, why_len, "%s is out of range; allowed: %s", text, allowed);
+            snprintf(why, why_len, "%s is out of range; allowed: %s", q, allowed);
             return SF_ERR_INVALID;
         }
         uint64_t uv = (uint64_t)v;
@@ -319,7 +336,7 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         bool b;
         if (!parse_bool(text, &b)) {
             snprintf(why, why_len, "\"%s\" is not a boolean; allowed: %s (or yes/no, on/off, 1/0)",
-                     text, allowed);
+                     q, allowed);
             return SF_ERR_INVALID;
         }
         memcpy(field, &b, sizeof b);
@@ -338,9 +355,9 @@ int sf_config_parse_value(sf_config *c, int i, const char *text, char *why, size
         const char *near = sf_config_nearest(text, k->choices, n);
         if (near)
             snprintf(why, why_len, "\"%s\" is not allowed (did you mean \"%s\"?); allowed: %s",
-                     text, near, allowed);
+                     q, near, allowed);
         else
-            snprintf(why, why_len, "\"%s\" is not allowed; allowed: %s", text, allowed);
+            snprintf(why, why_len, "\"%s\" is not allowed; allowed: %s", q, allowed);
         return SF_ERR_INVALID;
     }
     }

@@ -152,8 +152,12 @@ static int expand_range(char *item, value_list *l, char *msg, size_t msg_len)
     /* Relative slack so 0.1:0.5:0.1 includes 0.5 despite rounding. */
     double steps = floor((v[1] - v[0]) / v[2] + 1e-9);
     if (steps + 1.0 > SF_STUDY_MAX_VALUES - l->n) {
-        snprintf(msg, msg_len, "range gives %.0f values, more than the %d allowed", steps + 1.0,
-                 SF_STUDY_MAX_VALUES);
+        if (steps + 1.0 < 1e9)
+            snprintf(msg, msg_len, "range gives %.0f values, more than the %d allowed",
+                     steps + 1.0, SF_STUDY_MAX_VALUES);
+        else
+            snprintf(msg, msg_len, "range gives about %.3g values, more than the %d allowed",
+                     steps + 1.0, SF_STUDY_MAX_VALUES);
         return SF_ERR_INVALID;
     }
     for (long i = 0; i <= (long)steps; i++) {

@@ -1,13 +1,15 @@
 /* Study files: parsing, checking every combination, run names and configurations. */
 #include "siloflow/study.h"
 
+#include <ctype.h>
 #include <errno.h>
-#include <ini.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
+#include "config/config_load.h"
+#include "config/ini.h"
 #include "siloflow/status.h"
 #include "study_internal.h"
 
@@ -16,14 +18,11 @@
 typedef struct parse_state {
     sf_study *study;
     const char *name; /* file name for messages */
-    int line;         /* of the last line handed to inih */
+    int line;         /* of the entry being read */
     char *msg;
     size_t msg_len;
     size_t used;
     int errors;
-    int have_realizations, have_base_seed;
-    const char *text; /* in-memory reader */
-    size_t pos;
 } parse_state;
 
 static void add_error(parse_state *ps, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -42,34 +41,6 @@ static void add_error(parse_state *ps, const char *fmt, ...)
         ps->used += (size_t)n < ps->msg_len - ps->used ? (size_t)n : ps->msg_len - ps->used - 1;
 }
 
-/* Line-counting readers: inih calls the handler right after reading an entry's line. */
-static char *read_file_line(char *str, int num, void *stream)
-{
-    parse_state *ps = stream;
-    FILE *f = (FILE *)ps->text;
-    char *r = fgets(str, num, f);
-    if (r)
-        ps->line++;
-    return r;
-}
-
-static char *read_string_line(char *str, int num, void *stream)
-{
-    parse_state *ps = stream;
-    if (!ps->text[ps->pos] || num < 2)
-        return NULL;
-    int n = 0;
-    while (n < num - 1 && ps->text[ps->pos]) {
-        char ch = ps->text[ps->pos++];
-        str[n++] = ch;
-        if (ch == '\n')
-            break;
-    }
-    str[n] = '\0';
-    ps->line++;
-    return str;
-}
-
 static int parse_u64(const char *s, uint64_t *out)
 {
     if (!*s || *s == '-' || *s == '+')
@@ -83,101 +54,146 @@ static int parse_u64(const char *s, uint64_t *out)
     return 0;
 }
 
-static int handler(void *user, const char *section, const char *name, const char *value)
+static int on_section(void *user, const char *section, const char *where)
+{
+    parse_state *ps = user;
+    if (strcmp(section, "sweep") == 0 || sf_config_section_known(section))
+        return 0;
+    char hint[80], sections[200], q[80];
+    sf_config_suggest_section(section, hint, sizeof hint);
+    sf_config_all_sections(sections, sizeof sections);
+    sf_ini_quote(q, sizeof q, section, 60);
+    add_error(ps, "%s: unknown section [%s]%s; sections: sweep, %s", where, q, hint, sections);
+    return 1;
+}
+
+static void on_error(void *user, const char *message)
+{
+    add_error(user, "%s", message);
+}
+
+/* Checks every comma-separated item of value that is not a range as the configuration would
+ * read it. Returns 1 (after reporting) when one is refused. */
+static int check_items(parse_state *ps, const char *key, const char *value, const char *where)
+{
+    char *copy = strdup(value);
+    if (!copy) {
+        add_error(ps, "out of memory");
+        return 1;
+    }
+    int bad = 0;
+    for (char *p = copy; p && !bad;) {
+        char *comma = strchr(p, ',');
+        if (comma)
+            *comma++ = '\0';
+        while (isspace((unsigned char)*p))
+            p++;
+        size_t n = strlen(p);
+        while (n > 0 && isspace((unsigned char)p[n - 1]))
+            p[--n] = '\0';
+        if (*p && !strchr(p, ':')) {
+            sf_config c;
+            sf_config_default(&c);
+            char m[1024];
+            if (sf_config_set_value(&c, key, p, where, m, sizeof m) != SF_OK) {
+                add_error(ps, "%s", m);
+                bad = 1;
+            }
+        }
+        p = comma;
+    }
+    free(copy);
+    return bad;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value,
+                   const char *where_line, int line)
 {
     parse_state *ps = user;
     sf_study *st = ps->study;
-    if (!name) /* a section header alone */
-        return 1;
+    ps->line = line;
+    const int errors = ps->errors;
+    char q[96], qn[96];
+    sf_ini_quote(q, sizeof q, value, 72);
+    sf_ini_quote(qn, sizeof qn, name, 60);
     if (strcmp(section, "sweep") == 0) {
         if (strcmp(name, "realizations") == 0) {
             uint64_t v;
-            if (ps->have_realizations)
-                add_error(ps, "%s:%d: sweep.realizations is given twice", ps->name, ps->line);
-            else if (parse_u64(value, &v) != 0 || v < 1 || v > 100000)
-                add_error(ps, "%s:%d: sweep.realizations: '%s' is not an integer in [1, 100000]",
-                          ps->name, ps->line, value);
+            if (parse_u64(value, &v) != 0 || v < 1 || v > 100000)
+                add_error(ps, "%s: sweep.realizations: '%s' is not an integer in [1, 100000]",
+                          where_line, q);
             else
                 st->realizations = (int)v;
-            ps->have_realizations = 1;
         } else if (strcmp(name, "base_seed") == 0) {
-            if (ps->have_base_seed)
-                add_error(ps, "%s:%d: sweep.base_seed is given twice", ps->name, ps->line);
-            else if (parse_u64(value, &st->base_seed) != 0)
-                add_error(ps, "%s:%d: sweep.base_seed: '%s' is not an integer in [0, 2^64-1]",
-                          ps->name, ps->line, value);
-            ps->have_base_seed = 1;
+            if (parse_u64(value, &st->base_seed) != 0)
+                add_error(ps, "%s: sweep.base_seed: '%s' is not an integer in [0, 2^64-1]",
+                          where_line, q);
         } else if (strcmp(name, "reuse_packing") == 0) {
             static const char *const yes[] = {"true", "yes", "on", "1"}, *const no[] = {
                 "false", "no", "off", "0"};
             int v = -1;
             for (int i = 0; i < 4; i++) {
-                if (strcmp(value, yes[i]) == 0)
+                if (strcasecmp(value, yes[i]) == 0)
                     v = 1;
-                if (strcmp(value, no[i]) == 0)
+                if (strcasecmp(value, no[i]) == 0)
                     v = 0;
             }
             if (v < 0)
-                add_error(ps, "%s:%d: sweep.reuse_packing: '%s' is not true or false", ps->name,
-                          ps->line, value);
+                add_error(ps,
+                          "%s: sweep.reuse_packing: '%s' is not a boolean; allowed: true or "
+                          "false (or yes/no, on/off, 1/0)",
+                          where_line, q);
             else
                 st->reuse_packing = v;
         } else {
             add_error(ps,
-                      "%s:%d: unknown key sweep.%s; keys of [sweep]: realizations, base_seed, "
+                      "%s: unknown key sweep.%s; keys of [sweep]: realizations, base_seed, "
                       "reuse_packing",
-                      ps->name, ps->line, name);
+                      where_line, qn);
         }
-        return 1;
+        return ps->errors > errors;
     }
     char key[64];
     if ((size_t)snprintf(key, sizeof key, "%s.%s", section, name) >= sizeof key) {
-        add_error(ps, "%s:%d: key %s.%s is too long", ps->name, ps->line, section, name);
-        return 1;
+        add_error(ps, "%s: key %s.%s is too long", where_line, section, qn);
+        return ps->errors > errors;
     }
     if (strcmp(key, "run.seed") == 0) {
         add_error(ps,
-                  "%s:%d: run.seed cannot be set in a study: each realisation's seed comes from "
+                  "%s: run.seed cannot be set in a study: each realisation's seed comes from "
                   "[sweep] base_seed (set that instead)",
-                  ps->name, ps->line);
-        return 1;
+                  where_line);
+        return ps->errors > errors;
     }
-    for (int i = 0; i < st->axis_count; i++)
-        if (strcmp(st->axes[i].key, key) == 0) {
-            add_error(ps, "%s:%d: %s is given twice (first on line %d); give all its values on "
-                          "one line, separated by commas",
-                      ps->name, ps->line, key, st->axes[i].line);
-            return 1;
-        }
     char why[256];
     char **values = NULL;
     int count = 0;
     if (sf_study_expand_value(value, &values, &count, why, sizeof why) != SF_OK) {
-        add_error(ps, "%s:%d: %s = %s: %s", ps->name, ps->line, key, value, why);
-        return 1;
+        add_error(ps, "%s: %s = %s: %s", where_line, key, q, why);
+        return ps->errors > errors;
     }
-    /* Each value on its own, so a bad one is named with its line before any combination. */
-    char where[SF_CONFIG_WHERE_LEN];
-    snprintf(where, sizeof where, "%s:%d", ps->name, ps->line);
-    int bad = 0;
+    /* Each value on its own, so a bad one is named with its line before any combination:
+     * first every listed item as written (so "200.0" or "0x10" are refused for an integer key
+     * as in a configuration file), then every value of the expansion. */
+    int bad = check_items(ps, key, value, where_line);
     for (int v = 0; v < count && !bad; v++) {
         sf_config c;
         sf_config_default(&c);
         char m[1024];
-        if (sf_config_set_value(&c, key, values[v], where, m, sizeof m) != SF_OK) {
+        if (sf_config_set_value(&c, key, values[v], where_line, m, sizeof m) != SF_OK) {
             add_error(ps, "%s", m);
             bad = 1;
         }
     }
     if (bad) {
         sf_study_free_values(values, count);
-        return 1;
+        return ps->errors > errors;
     }
     sf_study_axis *axes = realloc(st->axes, (size_t)(st->axis_count + 1) * sizeof *axes);
     if (!axes) {
         sf_study_free_values(values, count);
         add_error(ps, "out of memory");
-        return 0;
+        return 1;
     }
     st->axes = axes;
     sf_study_axis *a = &st->axes[st->axis_count++];
@@ -186,7 +202,7 @@ static int handler(void *user, const char *section, const char *name, const char
     a->line = ps->line;
     a->count = count;
     a->values = values;
-    return 1;
+    return ps->errors > errors;
 }
 
 /* ---- combinations and names ------------------------------------------------------------------ */
@@ -207,7 +223,7 @@ static int apply_condition(const sf_study *st, int condition, sf_config *c, char
     for (int a = 0; a < st->axis_count; a++) {
         const sf_study_axis *ax = &st->axes[a];
         char where[SF_CONFIG_WHERE_LEN];
-        snprintf(where, sizeof where, "%s:%d", st->path, ax->line);
+        sf_ini_where(where, sizeof where, st->path, ax->line);
         int rc = sf_config_set_value(c, ax->key, ax->values[sf_study_value_index(st, condition, a)],
                                      where, msg, msg_len);
         if (rc)
@@ -365,7 +381,7 @@ static int finish(sf_study *st, parse_state *ps)
     return ps->errors ? SF_ERR_INVALID : SF_OK;
 }
 
-static int load(parse_state *ps, int from_file, const char *name, sf_study **out)
+static int load(parse_state *ps, const char *text, size_t len, const char *name, sf_study **out)
 {
     *out = NULL;
     sf_study *st = calloc(1, sizeof *st);
@@ -377,27 +393,12 @@ static int load(parse_state *ps, int from_file, const char *name, sf_study **out
     st->path = strdup(name);
     ps->study = st;
     ps->name = name;
-    int rc;
-    if (from_file) {
-        FILE *f = fopen(name, "r");
-        if (!f) {
-            add_error(ps, "%s: cannot read the study file: %s", name, strerror(errno));
-            sf_study_free(st);
-            return SF_ERR_IO;
-        }
-        const char *saved = ps->text;
-        ps->text = (const char *)f;
-        rc = ini_parse_stream(read_file_line, ps, handler, ps);
-        ps->text = saved;
-        fclose(f);
-    } else {
-        rc = ini_parse_stream(read_string_line, ps, handler, ps);
-    }
-    if (rc > 0)
-        add_error(ps, "%s:%d: syntax error (expected [section] or key = value)", name, rc);
-    else if (rc < 0)
-        add_error(ps, "%s: could not be parsed (out of memory)", name);
     if (!st->path) {
+        sf_study_free(st);
+        return SF_ERR_NOMEM;
+    }
+    const sf_ini_sink sink = {ps, on_section, handler, on_error};
+    if (sf_ini_parse(text, len, name, &sink) < 0) {
         sf_study_free(st);
         return SF_ERR_NOMEM;
     }
@@ -416,24 +417,37 @@ int sf_study_load(const char *path, sf_study **out, char *msg, size_t msg_len)
         msg[0] = '\0';
     if (!path || !out)
         return SF_ERR_INVALID;
+    *out = NULL;
+    char *text;
+    size_t len;
+    int rc = sf_ini_read_file(path, "study file", &text, &len, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
     parse_state ps = {0};
     ps.msg = msg;
     ps.msg_len = msg_len;
-    return load(&ps, 1, path, out);
+    rc = load(&ps, text, len, path, out);
+    free(text);
+    return rc;
+}
+
+int sf_study_load_buffer(const char *text, size_t len, const char *name, sf_study **out,
+                         char *msg, size_t msg_len)
+{
+    if (msg && msg_len)
+        msg[0] = '\0';
+    if ((!text && len) || !out)
+        return SF_ERR_INVALID;
+    parse_state ps = {0};
+    ps.msg = msg;
+    ps.msg_len = msg_len;
+    return load(&ps, text ? text : "", len, name ? name : "(study)", out);
 }
 
 int sf_study_load_string(const char *text, const char *name, sf_study **out, char *msg,
                          size_t msg_len)
 {
-    if (msg && msg_len)
-        msg[0] = '\0';
-    if (!text || !out)
-        return SF_ERR_INVALID;
-    parse_state ps = {0};
-    ps.msg = msg;
-    ps.msg_len = msg_len;
-    ps.text = text;
-    return load(&ps, 0, name ? name : "(study)", out);
+    return sf_study_load_buffer(text, text ? strlen(text) : 0, name, out, msg, msg_len);
 }
 
 void sf_study_free(sf_study *st)

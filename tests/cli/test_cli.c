@@ -212,6 +212,20 @@ static void test_bad_input_leaves_no_folder(void **state)
     assert_false(exists(dir));
 }
 
+/* Inputs that are not regular files are refused at once, by run and sweep alike. */
+static void test_not_regular_files_refused(void **state)
+{
+    (void)state;
+    const char *dir = path_in("never2");
+    assert_int_equal(run((const char *[]){"run", "/dev/zero", "--out", dir, NULL}), 2);
+    assert_contains(err_text, "/dev/zero: is a character device");
+    assert_int_equal(run((const char *[]){"sweep", "/dev/zero", "--out", dir, NULL}), 2);
+    assert_contains(err_text, "/dev/zero: is a character device; a study file must be a regular");
+    assert_int_equal(run((const char *[]){"sweep", tmp, "--out", dir, NULL}), 2);
+    assert_contains(err_text, "is a directory; a study file must be a regular file");
+    assert_false(exists(dir));
+}
+
 /* --print-config output runs again and prints the same configuration. */
 static void test_print_config_round_trip(void **state)
 {
@@ -582,6 +596,7 @@ int main(void)
         cmocka_unit_test(test_every_command_has_help),
         cmocka_unit_test(test_unknown_command_and_option),
         cmocka_unit_test(test_bad_input_leaves_no_folder),
+        cmocka_unit_test(test_not_regular_files_refused),
         cmocka_unit_test(test_print_config_round_trip),
         cmocka_unit_test(test_print_config_keeps_following),
         cmocka_unit_test(test_run_quiet_then_refuse_then_force),

@@ -275,7 +275,7 @@ static void test_syntax_errors_all_reported(void **state)
     assert_contains(msg, "test.ini:4:");
     assert_contains(msg, "expected \"key = value\"");
     assert_contains(msg, "test.ini:5:");
-    assert_contains(msg, "test.ini:7: grains.friction given twice (first at line 6)");
+    assert_contains(msg, "test.ini:7: grains.friction is given twice (first at line 6)");
     assert_contains(msg, "test.ini:8: grains.density");
     int lines = 1;
     for (const char *p = msg; *p; p++)
@@ -293,8 +293,11 @@ static void test_long_line(void **state)
     size_t n = strlen(text);
     memset(text + n, '0', 300);
     strcat(text, "\n");
+    /* Read whole: the value is refused as out of range, quoted shortened, not split. */
     assert_int_equal(load(&c, text), SF_ERR_INVALID);
-    assert_contains(msg, "test.ini:2: line too long");
+    assert_contains(msg, "test.ini:2: silo.width: 200000");
+    assert_contains(msg, "... is out of range");
+    assert_true(strlen(msg) < 300);
     /* a long comment is fine */
     memset(text, 0, sizeof text);
     strcpy(text, "; ");

@@ -171,11 +171,11 @@ static void test_load_errors(void **state)
     load_error("[grains]\nfriction = 0.5, -1\n", "s.ini:2");
     load_error("[grains]\nshape = disk, blob\n", "blob");
     load_error("[run]\nseed = 3\n", "run.seed cannot be set");
-    load_error("[silo]\naperture = 4\naperture = 5\n", "given twice (first on line 2)");
+    load_error("[silo]\naperture = 4\naperture = 5\n", "given twice (first at line 2)");
     load_error("[sweep]\nrealizations = 0\n", "s.ini:2: sweep.realizations");
     load_error("[sweep]\nrealisations = 2\n", "unknown key sweep.realisations");
     load_error("[sweep]\nbase_seed = -1\n", "sweep.base_seed");
-    load_error("[silo\naperture = 4\n", "s.ini:1: syntax error");
+    load_error("[silo\naperture = 4\n", "s.ini:1: \"[silo\": a section line must end with ']'");
     /* Values valid alone but not together: every combination is resolved before any run. */
     load_error("[silo]\nwidth = 10, 20\naperture = 12\n", "silo.width=10");
 
