@@ -1,5 +1,6 @@
 /* Defaults, assignments, cross-key rules and printing of a configuration. */
 #include <ctype.h>
+#include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -241,9 +242,112 @@ int sf_config_set(sf_config *c, const char *assignment, char *msg, size_t msg_le
 
 /* ---- resolution -------------------------------------------------------------------------- */
 
+/*
+ * Limits of the outputs, checked here so that a run that cannot write them is refused before it
+ * starts. They repeat the limits of the writers: the fields grid (src/measure/fields.c, fewer
+ * than 2^24 cells), the outlet profiles (src/measure/profiles.c, fewer than 10^6 bins), the heat
+ * maps (src/io/heatmap.c, 10 px per d, at most 4e7 pixels) and the snapshots
+ * (src/io/snapshot.c, at most 4e8 pixels), and cairo's 32767 pixels per side. The pictures are
+ * sized for the whole column (a pile never stands above silo.height), so the check holds
+ * whatever the grains do. tests/config/test_config.c checks that the fields grid and the
+ * profiles accept what this accepts.
+ */
+#define SF_PICTURE_MAX_SIDE 32767.0
+#define SF_FIELDS_CELL_LIMIT 16777216.0 /* 2^24 */
+#define SF_PROFILE_BIN_LIMIT 1e6
+#define SF_HEATMAP_PX_PER_D 10.0
+#define SF_HEATMAP_MAX_PIXELS 4.0e7
+#define SF_SNAPSHOT_MAX_PIXELS 4.0e8
+
+/* "key = value (from where)" of key i, for messages. */
+static void key_origin(const sf_config *c, int i, char *buf, size_t len);
+
+static void check_outputs(const sf_config *c, sf_msg *m)
+{
+    const double w = c->silo.width, h = c->silo.height;
+    char kw[192], kh[192], kc[192], kb[192], ka[192], kr[192], ks[192];
+    key_origin(c, sf_config_index("silo.width"), kw, sizeof kw);
+    key_origin(c, sf_config_index("silo.height"), kh, sizeof kh);
+    key_origin(c, sf_config_index("fields.cell"), kc, sizeof kc);
+    key_origin(c, sf_config_index("fields.bin"), kb, sizeof kb);
+    key_origin(c, sf_config_index("silo.aperture"), ka, sizeof ka);
+    key_origin(c, sf_config_index("protocol.removal_depth"), kr, sizeof kr);
+    key_origin(c, sf_config_index("output.snapshot_scale"), ks, sizeof ks);
+    if (c->fields_enabled) {
+        const double cells = (w / c->fields_cell) * (h / c->fields_cell);
+        if (!(cells < SF_FIELDS_CELL_LIMIT)) {
+            const double min_cell = sqrt(w * h / SF_FIELDS_CELL_LIMIT) * 1.001;
+            const bool cell_given = c->is_set[sf_config_index("fields.cell")];
+            sf_msg_add(m,
+                       "%s: the fields grid would have %.3g cells, more than 2^24 (16777216): "
+                       "%s, %s, %s; allowed: fields.cell >= %.3g for this column, a smaller "
+                       "column, or fields.enabled = false",
+                       cell_given                                  ? "fields.cell"
+                       : c->is_set[sf_config_index("silo.height")] ? "silo.height"
+                                                                   : "silo.width",
+                       cells, kc, kw,
+                       kh, min_cell);
+        }
+        const double bins = c->silo.aperture / c->fields_bin;
+        if (!(bins < SF_PROFILE_BIN_LIMIT))
+            sf_msg_add(m,
+                       "fields.bin: the outlet profiles would have %.3g bins across the outlet, "
+                       "more than 10^6: %s, %s; allowed: fields.bin > %.3g d for this outlet, or "
+                       "fields.enabled = false",
+                       bins, kb, ka, c->silo.aperture / SF_PROFILE_BIN_LIMIT);
+        const double px = SF_HEATMAP_PX_PER_D;
+        const double W = ceil(48.0 + w * px + 18.0 + 16.0 + 80.0);
+        const double H = ceil(30.0 + fmax(h * px, 120.0) + 40.0);
+        if (!(W <= SF_PICTURE_MAX_SIDE && H <= SF_PICTURE_MAX_SIDE &&
+              W * H <= SF_HEATMAP_MAX_PIXELS))
+            sf_msg_add(m,
+                       "%s: the heat maps (fields_*.png, %.0f px per d, sized for the whole "
+                       "column) would be %.0f x %.0f pixels, more than %s: %s, %s; allowed: a "
+                       "smaller silo, or fields.enabled = false",
+                       W > SF_PICTURE_MAX_SIDE || (H <= SF_PICTURE_MAX_SIDE && w > h)
+                           ? "silo.width"
+                           : "silo.height",
+                       px, W, H,
+                       W > SF_PICTURE_MAX_SIDE || H > SF_PICTURE_MAX_SIDE
+                           ? "32767 on a side"
+                           : "4e7 in all",
+                       kw, kh);
+    }
+    if (c->snapshots) {
+        const double scale = c->snapshot_scale;
+        const double top = fmax(h + 3.0, 5.0), bottom = -(c->silo.removal_depth + 2.0);
+        const double W = ceil((w + 2.0) * scale + 90.0);
+        const double H = ceil((top - bottom) * scale + 22.0);
+        if (!(W <= SF_PICTURE_MAX_SIDE && H <= SF_PICTURE_MAX_SIDE &&
+              W * H <= SF_SNAPSHOT_MAX_PIXELS)) {
+            const char *blame = W > SF_PICTURE_MAX_SIDE           ? "silo.width"
+                                : c->silo.removal_depth > h       ? "protocol.removal_depth"
+                                : H > SF_PICTURE_MAX_SIDE || h > w ? "silo.height"
+                                                                   : "silo.width";
+            sf_msg_add(m,
+                       "%s: the snapshots (snapshot_*.png, sized for the whole column and the "
+                       "removal depth) would be %.0f x %.0f pixels, more than %s: %s, %s, %s, "
+                       "%s; allowed: a lower output.snapshot_scale, a smaller silo, or "
+                       "output.snapshots = false",
+                       blame, W, H,
+                       W > SF_PICTURE_MAX_SIDE || H > SF_PICTURE_MAX_SIDE ? "32767 on a side"
+                                                                          : "4e8 in all",
+                       kw, kh, kr, ks);
+        }
+    }
+}
+
 static const char *origin(const sf_config *c, int i)
 {
     return i >= 0 && c->is_set[i] ? c->where[i] : "default";
+}
+
+static void key_origin(const sf_config *c, int i, char *buf, size_t len)
+{
+    char value[64];
+    sf_config_value_string(c, i, value, sizeof value);
+    snprintf(buf, len, "%s.%s = %s from %s", sf_config_keys[i].key.section,
+             sf_config_keys[i].key.name, value, origin(c, i));
 }
 
 /* Appends, for every key named in text, where its value came from. */
@@ -357,6 +461,9 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
         sf_msg_add(&m, "%s", full);
         return rc;
     }
+    check_outputs(c, &m);
+    if (m.count > 0)
+        return SF_ERR_INVALID;
     c->resolved = true;
     return SF_OK;
 }

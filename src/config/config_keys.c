@@ -28,7 +28,9 @@ const char *const sf_config_sections[] = {"silo",   "grains",   "walls",  "run",
     {{s, n, SF_CONFIG_BOOL, "", 0, 1, false, false, NULL, h}, OFF(field), NULL}
 
 const sf_key_entry sf_config_keys[] = {
-    NUM("silo", "d", "m", 0, 1e6, true, false, silo.d,
+    /* 0.1 to 10 m: the engine's and the protocol's defaults are absolute SI values measured at
+     * d = 1 m; docs/model.md gives the measured range. */
+    NUM("silo", "d", "m", 0.1, 10, false, false, silo.d,
         "reference disk diameter d, the unit of every length given in d"),
     NUM("silo", "width", "d", 0, 10000, true, false, silo.width, "inner width of the silo"),
     NUM("silo", "height", "d", 0, 1e6, true, false, silo.height,

@@ -13,6 +13,8 @@
 
 #include "config/config_keys.h"
 #include "siloflow/config.h"
+#include "siloflow/fields.h"
+#include "siloflow/profiles.h"
 
 static char msg[8192];
 
@@ -415,9 +417,65 @@ static void test_every_key_documented(void **state)
     }
 }
 
+/* Values the outputs cannot honour are refused by resolve, naming the key that causes it,
+ * before anything is created; just inside the limits the writers accept them. */
+static void late_refusal(const char *set, const char *first, const char *fragment)
+{
+    sf_config c;
+    sf_config_default(&c);
+    assert_int_equal(sf_config_set(&c, set, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_ERR_INVALID);
+    if (strncmp(msg, first, strlen(first)) != 0)
+        fail_msg("%s: expected the message to start with \"%s\":\n%s", set, first, msg);
+    assert_contains(msg, fragment);
+}
+
+static void test_output_limits_checked_early(void **state)
+{
+    (void)state;
+    late_refusal("fields.cell=0.01", "fields.cell: the fields grid would have 4e+07 cells",
+                 "allowed: fields.cell >= 0.0155");
+    late_refusal("fields.bin=1e-9", "fields.bin: the outlet profiles would have 1e+10 bins",
+                 "from --set fields.bin=1e-9");
+    late_refusal("silo.height=1000000", "silo.height: the fields grid", "silo.height = 1000000 from --set");
+    late_refusal("protocol.removal_depth=1000000", "protocol.removal_depth: the snapshots",
+                 "32767 on a side");
+    late_refusal("silo.width=2000", "silo.width: the heat maps", "20162 x 2070 pixels, more than 4e7");
+    late_refusal("silo.width=10000", "silo.width: the heat maps", "32767 on a side");
+    /* Just inside: resolve accepts, and so do the fields grid and the profiles. */
+    sf_config c;
+    sf_config_default(&c);
+    assert_int_equal(sf_config_set(&c, "fields.cell=0.0156", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "fields.bin=1.0001e-5", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    sf_fields *f = NULL;
+    const sf_fields_def fd = {c.fields_cell, c.fields_every};
+    assert_int_equal(sf_fields_create_for_silo(&fd, &c.silo, &f, msg, sizeof msg), SF_OK);
+    sf_fields_destroy(f);
+    sf_profiles *p = NULL;
+    const sf_profiles_def pd = {c.fields_strip, c.fields_bin};
+    const double half = 0.5 * c.silo.aperture * c.silo.d;
+    assert_int_equal(sf_profiles_create(&pd, c.silo.d, -half, half, &p, msg, sizeof msg), SF_OK);
+    sf_profiles_destroy(p);
+    /* silo.d only where the absolute engine and protocol defaults hold (docs/model.md). */
+    sf_config_default(&c);
+    assert_int_equal(sf_config_set(&c, "silo.d=1e-6", msg, sizeof msg), SF_ERR_INVALID);
+    assert_contains(msg, "allowed: a number from 0.1 to 10 m");
+    assert_int_equal(sf_config_set(&c, "silo.d=1000", msg, sizeof msg), SF_ERR_INVALID);
+    assert_int_equal(sf_config_set(&c, "silo.d=0.1", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "silo.d=10", msg, sizeof msg), SF_OK);
+    /* The same silo without fields or snapshots needs no pictures. */
+    sf_config_default(&c);
+    assert_int_equal(sf_config_set(&c, "silo.width=10000", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "fields.enabled=false", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "output.snapshots=false", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_output_limits_checked_early),
         cmocka_unit_test(test_defaults_are_the_paper),
         cmocka_unit_test(test_file_values_and_comments),
         cmocka_unit_test(test_bom_and_crlf),
