@@ -59,6 +59,11 @@ typedef struct stop_flag {
 /* A signal handler can reach the running command's flag only through a file-scope pointer. */
 static stop_flag *g_stop;
 
+int sf_cli_stop_requested(void)
+{
+    return g_stop && atomic_load(&g_stop->requested);
+}
+
 static void on_signal(int sig)
 {
     if (g_stop) {
@@ -311,7 +316,11 @@ int sf_cmd_run(int argc, char **argv)
     sigaction(SIGTERM, &sa, NULL);
 
     sf_run_options opt = sf_default_run_options();
-    static const sf_run_observer_factory movie_factory[1] = {sf_cli_movie_observer};
+    /* The litter observer first: it clears what an interrupted run left, once the run starts. */
+    static const sf_run_observer_factory factories[2] = {sf_cli_litter_observer,
+                                                         sf_cli_movie_observer};
+    opt.observers = factories;
+    opt.observer_count = 1;
     if (movie) {
         /* Before the run, not after minutes of simulation. */
         if (sf_movie_check_encoder(msg, sizeof msg) != SF_OK) {
@@ -319,8 +328,7 @@ int sf_cmd_run(int argc, char **argv)
             status = SF_EXIT_USAGE;
             goto out;
         }
-        opt.observers = movie_factory;
-        opt.observer_count = 1;
+        opt.observer_count = 2;
     }
     opt.out_dir = out_dir;
     opt.force = force;

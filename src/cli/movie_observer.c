@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "cmd_paper.h"
 #include "siloflow/engine.h"
@@ -19,6 +20,7 @@ typedef struct movie_obs {
     double next_t;   /* simulated time of the next frame, s */
     double interval; /* s between frames */
     double px_per_d;
+    char frames_dir[4096]; /* movie_frames/ once opened */
 } movie_obs;
 
 static int begin(void *user, const sf_run_context *ctx, char *msg, size_t len)
@@ -49,6 +51,7 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
             snprintf(msg, len, "output folder name too long");
             return SF_ERR_INVALID;
         }
+        snprintf(o->frames_dir, sizeof o->frames_dir, "%s", dir);
         int rc = sf_movie_open(dir, o->px_per_d, top / def->d + 3.0, 0.0, &o->movie, msg, len);
         if (rc != SF_OK)
             return rc;
@@ -76,6 +79,12 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
     }
     int frames = sf_movie_frames(o->movie);
     int rc = sf_movie_encode(o->movie, path, MOVIE_FPS, msg, len);
+    /* Ctrl-C reaches ffmpeg too (one process group), which then fails: that is the stop the
+     * user asked for, not a failure of the run. */
+    if (rc != SF_OK && sf_cli_stop_requested()) {
+        snprintf(msg, len, "interrupted while encoding movie.mp4; no summary.json was written");
+        return SF_ERR_INTERRUPTED;
+    }
     if (rc != SF_OK)
         return rc;
     cJSON *m = cJSON_AddObjectToObject(summary, "movie");
@@ -94,6 +103,13 @@ static void destroy(void *user)
     if (!o)
         return;
     sf_movie_close(o->movie);
+    /* An encoding cut short leaves ffmpeg's log, which keeps the frames folder from going. */
+    if (o->frames_dir[0]) {
+        char log[4200];
+        snprintf(log, sizeof log, "%s/ffmpeg.log", o->frames_dir);
+        unlink(log);
+        rmdir(o->frames_dir);
+    }
     free(o);
 }
 

@@ -589,6 +589,132 @@ static void test_sigint_stops_cleanly(void **state)
     assert_false(exists(f));
 }
 
+/* --force checks everything before it touches the folder: a value refused late leaves the
+ * earlier result whole. With a run that starts, the earlier movie.mp4 goes too. */
+static void test_force_keeps_result_until_the_run_starts(void **state)
+{
+    (void)state;
+    const char *dir = path_in("forced");
+    assert_int_equal(run((const char *[]){"run", SMALL, "--quiet", "--out", dir, NULL}), 0);
+    char summary[256], movie[256];
+    snprintf(summary, sizeof summary, "%s/summary.json", dir);
+    snprintf(movie, sizeof movie, "%s/movie.mp4", dir);
+    char before[65536];
+    slurp(summary, before, sizeof before);
+    assert_true(strlen(before) > 100);
+    static const char *const late[] = {"fields.cell=0.005", "protocol.removal_depth=1000000",
+                                       "fields.bin=1e-9", "silo.width=10000"};
+    for (size_t k = 0; k < sizeof late / sizeof late[0]; k++) {
+        assert_int_equal(run((const char *[]){"run", SMALL, "--set", late[k], "--force", "--out",
+                                              dir, NULL}),
+                         2);
+        char after[65536];
+        slurp(summary, after, sizeof after);
+        assert_string_equal(after, before);
+    }
+    FILE *f = fopen(movie, "w");
+    fputs("an earlier movie", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"run", SMALL, "--quiet", "--force", "--out", dir, NULL}),
+                     0);
+    assert_true(exists(summary));
+    assert_false(exists(movie));
+}
+
+/* What a killed run leaves (atomic temporaries, movie frames) goes when the folder is run
+ * again; files that are not the run's stay. */
+static void test_rerun_clears_litter(void **state)
+{
+    (void)state;
+    const char *dir = path_in("littered");
+    char p[256];
+    assert_int_equal(mkdir(dir, 0777), 0);
+    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.ffffff", ".fields_phi.png.123456",
+                            "movie.mp4.part.mp4", "movie_frames/frame_000000.png",
+                            "movie_frames/ffmpeg.log"};
+    snprintf(p, sizeof p, "%s/movie_frames", dir);
+    assert_int_equal(mkdir(p, 0777), 0);
+    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, litter[k]);
+        FILE *f = fopen(p, "w");
+        assert_non_null(f);
+        fclose(f);
+    }
+    const char *kept[] = {".notes.abcdef", "notes.txt", ".exits.csv.xyz"};
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, kept[k]);
+        FILE *f = fopen(p, "w");
+        fclose(f);
+    }
+    assert_int_equal(run((const char *[]){"run", SMALL, "--quiet", "--out", dir, NULL}), 0);
+    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, litter[k]);
+        if (exists(p))
+            fail_msg("%s was left", p);
+    }
+    snprintf(p, sizeof p, "%s/movie_frames", dir);
+    assert_false(exists(p));
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, kept[k]);
+        assert_true(exists(p));
+    }
+}
+
+/* Ctrl-C on a terminal reaches the whole process group, ffmpeg included: while the movie is
+ * encoded it still means "stopped", status 130, no summary.json, no frames left. */
+static void test_sigint_during_encoding(void **state)
+{
+    (void)state;
+    if (system("command -v ffmpeg > /dev/null 2>&1") != 0)
+        skip();
+    const char *dir = path_in("movie_int");
+    char out[128], err[128];
+    snprintf(out, sizeof out, "%s/stdout", tmp);
+    snprintf(err, sizeof err, "%s/stderr", tmp);
+    const char *argv[] = {SILOFLOW_BIN, "run", SMALL, "--movie", "--out", dir, NULL};
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, err, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawnattr_t at;
+    posix_spawnattr_init(&at);
+    posix_spawnattr_setflags(&at, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&at, 0);
+    pid_t pid;
+    assert_int_equal(posix_spawn(&pid, SILOFLOW_BIN, &fa, &at, (char *const *)argv, environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&at);
+    /* ffmpeg's log is opened by the encoder's child just before ffmpeg starts. */
+    char log[256];
+    snprintf(log, sizeof log, "%s/movie_frames/ffmpeg.log", dir);
+    bool seen = false;
+    for (int i = 0; i < 60000 && !seen; i++) {
+        seen = exists(log);
+        if (!seen)
+            nanosleep(&(struct timespec){0, 1000000}, NULL);
+        int st;
+        if (!seen && waitpid(pid, &st, WNOHANG) == pid)
+            fail_msg("the run ended before encoding was seen");
+    }
+    assert_true(seen);
+    assert_int_equal(kill(-pid, SIGINT), 0);
+    int rc = finish(pid);
+    char summary[256];
+    snprintf(summary, sizeof summary, "%s/summary.json", dir);
+    if (rc == 0) {
+        /* ffmpeg was done before the signal came: a complete result. */
+        if (!exists(summary))
+            fail_msg("status 0 without %s; stdout:\n%s\nstderr:\n%s", summary, out_text, err_text);
+        return;
+    }
+    assert_int_equal(rc, 130);
+    assert_contains(err_text, "stopped by SIGINT");
+    assert_false(exists(summary));
+    snprintf(summary, sizeof summary, "%s/movie_frames", dir);
+    assert_false(exists(summary));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -605,6 +731,9 @@ int main(void)
         cmocka_unit_test(test_fit_prints_a_table),
         cmocka_unit_test(test_clogged_is_success),
         cmocka_unit_test(test_sigint_stops_cleanly),
+        cmocka_unit_test(test_force_keeps_result_until_the_run_starts),
+        cmocka_unit_test(test_rerun_clears_litter),
+        cmocka_unit_test(test_sigint_during_encoding),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
