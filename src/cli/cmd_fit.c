@@ -178,9 +178,9 @@ int sf_cmd_fit(int argc, char **argv)
             char *end;
             errno = 0;
             double v = next ? strtod(next, &end) : 0;
-            if (!next || errno || *end || end == next || v < 0 ||
+            if (!next || errno || *end || end == next || !isfinite(v) || v < 0 ||
                 (a[6] == 'r' && (v != (int)v || v < 1 || v > 1e6))) {
-                fprintf(stderr, "siloflow fit: %s needs a number >= %s, got '%s'\n", a,
+                fprintf(stderr, "siloflow fit: %s needs a finite number >= %s, got '%s'\n", a,
                         a[6] == 'r' ? "1 (an integer)" : "0", next ? next : "");
                 return SF_EXIT_USAGE;
             }

@@ -409,7 +409,14 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
         else
             c->silo.sides = c->sides;
     } else {
-        if (c->sides != 0 && c->sides != implied)
+        if (c->sides != 0 && c->sides != implied && implied == 0)
+            sf_msg_add(&m,
+                       "%s: grains.sides = %d contradicts grains.shape = %s (from %s), which has "
+                       "no sides; allowed: grains.sides = 0 with disks, or grains.shape = "
+                       "polygon (or a named polygon) for %d sides",
+                       origin(c, i_sides), c->sides, sf_grain_shape_name(c->shape),
+                       origin(c, i_shape), c->sides);
+        else if (c->sides != 0 && c->sides != implied)
             sf_msg_add(&m,
                        "%s: grains.sides = %d contradicts grains.shape = %s (%d sides, from %s); "
                        "allowed: grains.sides = %d or 0, or grains.shape = polygon",

@@ -150,7 +150,13 @@ int sf_study_fit_table(const char *table_path, const sf_fit_table_options *opts,
     char *line = strtok_r(text, "\n", &save);
     char *head[MAX_COLS];
     int nh = line ? split(line, head, MAX_COLS) : 0;
-    if (nh <= 0) {
+    if (nh < 0) {
+        snprintf(msg, msg_len, "%s:1: the header has more than %d columns", table_path,
+                 MAX_COLS);
+        free(text);
+        return SF_ERR_INVALID;
+    }
+    if (nh == 0) {
         snprintf(msg, msg_len,
                  "%s: the file is empty; a table made by siloflow sweep or table starts with a "
                  "header line of column names",

@@ -715,6 +715,24 @@ static void test_sigint_during_encoding(void **state)
     assert_false(exists(summary));
 }
 
+/* Messages that say what is wrong: fit's options and a table too wide to read. */
+static void test_fit_messages(void **state)
+{
+    (void)state;
+    const char *table = path_in("wide.csv");
+    FILE *f = fopen(table, "w");
+    for (int k = 0; k < 130; k++)
+        fprintf(f, "%scol%d", k ? "," : "", k);
+    fputs("\n", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"fit", table, NULL}), 2);
+    assert_contains(err_text, "wide.csv:1: the header has more than 128 columns");
+    assert_int_equal(run((const char *[]){"fit", table, "--min-aperture", "nan", NULL}), 2);
+    assert_contains(err_text, "--min-aperture needs a finite number >= 0, got 'nan'");
+    assert_int_equal(run((const char *[]){"fit", table, "--min-aperture", "inf", NULL}), 2);
+    assert_contains(err_text, "got 'inf'");
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -734,6 +752,7 @@ int main(void)
         cmocka_unit_test(test_force_keeps_result_until_the_run_starts),
         cmocka_unit_test(test_rerun_clears_litter),
         cmocka_unit_test(test_sigint_during_encoding),
+        cmocka_unit_test(test_fit_messages),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

@@ -457,6 +457,13 @@ static void test_output_limits_checked_early(void **state)
     const double half = 0.5 * c.silo.aperture * c.silo.d;
     assert_int_equal(sf_profiles_create(&pd, c.silo.d, -half, half, &p, msg, sizeof msg), SF_OK);
     sf_profiles_destroy(p);
+    /* Sides given to disks: the message says disks have none. */
+    sf_config_default(&c);
+    assert_int_equal(sf_config_set(&c, "grains.shape=disk", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_set(&c, "grains.sides=5", msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_ERR_INVALID);
+    assert_contains(msg, "grains.shape = disk (from --set grains.shape=disk), which has no sides");
+    assert_null(strstr(msg, "0 or 0"));
     /* silo.d only where the absolute engine and protocol defaults hold (docs/model.md). */
     sf_config_default(&c);
     assert_int_equal(sf_config_set(&c, "silo.d=1e-6", msg, sizeof msg), SF_ERR_INVALID);
