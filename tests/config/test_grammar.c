@@ -176,6 +176,25 @@ static void test_sweep_keys(void **state)
     assert_true(strlen(msg) < 200);
 }
 
+/* A study with a value the outputs cannot honour is refused when it is loaded (so by
+ * `sweep --list`), naming the combination and the key. */
+static void test_study_output_limits(void **state)
+{
+    (void)state;
+    char msg[8192];
+    sf_study *st = NULL;
+    assert_int_equal(sf_study_load_string("[fields]\ncell = 1, 0.01\n", "s.ini", &st, msg,
+                                          sizeof msg),
+                     SF_ERR_INVALID);
+    assert_null(st);
+    assert_non_null(strstr(msg, "the combination fields.cell=0.01 is not a valid run"));
+    assert_non_null(strstr(msg, "fields.cell = 0.01 from s.ini:2"));
+    assert_int_equal(sf_study_load_string("[silo]\nwidth = 20, 2000\naperture = 8\n", "s.ini", &st,
+                                          msg, sizeof msg),
+                     SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "silo.width: the heat maps"));
+}
+
 /* Files that are not regular or too large are refused before reading, by both loaders. */
 static void test_files_refused(void **state)
 {
@@ -243,6 +262,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_table_through_both_parsers),
         cmocka_unit_test(test_sweep_keys),
+        cmocka_unit_test(test_study_output_limits),
         cmocka_unit_test(test_files_refused),
         cmocka_unit_test(test_long_path_keeps_line),
     };
