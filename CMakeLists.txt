@@ -21,6 +21,15 @@ add_compile_options(-Wall -Wextra -Wpedantic -ffp-contract=off)
 if(SILOFLOW_WERROR)
   add_compile_options(-Werror)
 endif()
+option(SILOFLOW_FUZZ "Build the libFuzzer targets in fuzz/ (clang; instruments everything)" OFF)
+if(SILOFLOW_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SILOFLOW_FUZZ needs clang: -DCMAKE_C_COMPILER=clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(SILOFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
@@ -71,6 +80,9 @@ add_subdirectory(src/study)     # sf_study: sweeps of many runs, tables, Slurm j
 add_subdirectory(src/paper)     # sf_paper: the paper's studies, figures, Table I, report
 add_subdirectory(src/cli)       # siloflow: the command-line program
 add_subdirectory(bench)         # siloflow-bench
+if(SILOFLOW_FUZZ)
+  add_subdirectory(fuzz)        # libFuzzer targets of the configuration and study parsers
+endif()
 
 enable_testing()
 if(CMOCKA_FOUND)

@@ -11,9 +11,11 @@ for a in "$@"; do
     *) echo "setup.sh: unknown option '$a' (allowed: --slurm)" >&2; exit 2 ;;
   esac
 done
+# clang and libclang-rt-14-dev (its libFuzzer and sanitizer runtimes): scripts/fuzz.sh.
 pkgs=(build-essential g++ cmake pkg-config
-      libinih-dev libgsl-dev libcairo2-dev libplplot-dev plplot-driver-cairo libgeos-dev
-      libbox2d-dev libcjson-dev libcmocka-dev fonts-dejavu-core ffmpeg chromium)
+      libgsl-dev libcairo2-dev libplplot-dev plplot-driver-cairo libgeos-dev
+      libbox2d-dev libcjson-dev libcmocka-dev fonts-dejavu-core ffmpeg chromium
+      clang libclang-rt-14-dev)
 if [ "$want_slurm" = 1 ]; then
   pkgs+=(slurmctld slurmd slurm-client munge)
 fi
