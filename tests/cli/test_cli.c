@@ -660,6 +660,47 @@ static void test_rerun_clears_litter(void **state)
     }
 }
 
+/* A resumed sweep clears what a killed run left in the folder it runs again; a study with a
+ * value the outputs cannot honour is refused by --list. */
+static void test_sweep_resume_clears_litter(void **state)
+{
+    (void)state;
+    const char *study = path_in("tiny.ini");
+    FILE *f = fopen(study, "w");
+    fputs("[grains]\ncount = 120\n[silo]\nwidth = 14\nheight = 40\naperture = 8\n"
+          "[output]\nsnapshot_scale = 3\n",
+          f);
+    fclose(f);
+    const char *dir = path_in("tiny_sweep");
+    char p[512];
+    snprintf(p, sizeof p, "mkdir -p '%s/runs/disk_area_mu0.5_D8_r000/movie_frames'", dir);
+    assert_int_equal(system(p), 0);
+    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.abcdef",
+                            "movie_frames/frame_000000.png"};
+    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+        snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/%s", dir, litter[k]);
+        FILE *g = fopen(p, "w");
+        assert_non_null(g);
+        fclose(g);
+    }
+    assert_int_equal(run((const char *[]){"sweep", study, "--quiet", "--out", dir, NULL}), 0);
+    snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/summary.json", dir);
+    assert_true(exists(p));
+    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+        snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/%s", dir, litter[k]);
+        if (exists(p))
+            fail_msg("%s was left", p);
+    }
+    f = fopen(study, "w");
+    fputs("[fields]\ncell = 1, 0.01\n", f);
+    fclose(f);
+    assert_int_equal(run((const char *[]){"sweep", study, "--list", "--out", path_in("nolist"),
+                                          NULL}),
+                     2);
+    assert_contains(err_text, "fields.cell = 0.01 from");
+    assert_string_equal(out_text, "");
+}
+
 /* Ctrl-C on a terminal reaches the whole process group, ffmpeg included: while the movie is
  * encoded it still means "stopped", status 130, no summary.json, no frames left. */
 static void test_sigint_during_encoding(void **state)
@@ -751,6 +792,7 @@ int main(void)
         cmocka_unit_test(test_sigint_stops_cleanly),
         cmocka_unit_test(test_force_keeps_result_until_the_run_starts),
         cmocka_unit_test(test_rerun_clears_litter),
+        cmocka_unit_test(test_sweep_resume_clears_litter),
         cmocka_unit_test(test_sigint_during_encoding),
         cmocka_unit_test(test_fit_messages),
     };
