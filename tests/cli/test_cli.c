@@ -45,8 +45,10 @@ static void slurp(const char *path, char *buf, size_t len)
     fclose(f);
 }
 
-/* Starts the binary with args (NULL-terminated) and stdout/stderr to files; stdin is /dev/null. */
-static pid_t start(const char *const *args)
+/* Starts the binary with args (NULL-terminated) and stdout/stderr to files; stdin is /dev/null.
+ * With own_group, in a process group of its own (whose id is the pid), as a shell starts a
+ * foreground job, so that a signal to the group reaches its children too. */
+static pid_t start_as(const char *const *args, bool own_group)
 {
     char out[128], err[128];
     snprintf(out, sizeof out, "%s/stdout", tmp);
@@ -62,12 +64,21 @@ static pid_t start(const char *const *args)
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
     posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_addopen(&fa, 2, err, O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawnattr_t at;
+    posix_spawnattr_init(&at);
+    if (own_group) {
+        posix_spawnattr_setflags(&at, POSIX_SPAWN_SETPGROUP);
+        posix_spawnattr_setpgroup(&at, 0);
+    }
     pid_t pid;
-    int rc = posix_spawn(&pid, SILOFLOW_BIN, &fa, NULL, (char *const *)argv, environ);
+    int rc = posix_spawn(&pid, SILOFLOW_BIN, &fa, &at, (char *const *)argv, environ);
     posix_spawn_file_actions_destroy(&fa);
+    posix_spawnattr_destroy(&at);
     assert_int_equal(rc, 0);
     return pid;
 }
+
+static pid_t start(const char *const *args) { return start_as(args, false); }
 
 static int finish(pid_t pid)
 {
@@ -709,23 +720,7 @@ static void test_sigint_during_encoding(void **state)
     if (system("command -v ffmpeg > /dev/null 2>&1") != 0)
         skip();
     const char *dir = path_in("movie_int");
-    char out[128], err[128];
-    snprintf(out, sizeof out, "%s/stdout", tmp);
-    snprintf(err, sizeof err, "%s/stderr", tmp);
-    const char *argv[] = {SILOFLOW_BIN, "run", SMALL, "--movie", "--out", dir, NULL};
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, 1, out, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, err, O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawnattr_t at;
-    posix_spawnattr_init(&at);
-    posix_spawnattr_setflags(&at, POSIX_SPAWN_SETPGROUP);
-    posix_spawnattr_setpgroup(&at, 0);
-    pid_t pid;
-    assert_int_equal(posix_spawn(&pid, SILOFLOW_BIN, &fa, &at, (char *const *)argv, environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    posix_spawnattr_destroy(&at);
+    pid_t pid = start_as((const char *[]){"run", SMALL, "--movie", "--out", dir, NULL}, true);
     /* ffmpeg's log is opened by the encoder's child just before ffmpeg starts. */
     char log[256];
     snprintf(log, sizeof log, "%s/movie_frames/ffmpeg.log", dir);
