@@ -263,7 +263,7 @@ static void parse_line(parser *P, char *s, int line, char **section, bool *secti
         *close = '\0';
         char *after = trim(close + 1);
         char *name = trim(s + 1);
-        if (*after) {
+        if (*after && *after != ';' && *after != '#') {
             char qa[96];
             sf_ini_quote(qa, sizeof qa, after, 60);
             report(P, "%s: \"%s\" after [%s]: nothing may follow a section name on its line; "

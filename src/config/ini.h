@@ -6,7 +6,7 @@
  * vertical tab), is one of:
  *   - empty, or a comment: starts with ';' or '#';
  *   - "[name]": a section header; blanks around the name are ignored, nothing may follow ']'
- *     except a comment;
+ *     but a comment (';' or '#');
  *   - "key = value" (or "key: value"): split at the first '=' or ':'; key and value trimmed.
  * Anything after a ';' that follows a blank is a comment. There are no continuation lines (an
  * indented line is a line like any other). A NUL or other control character makes the file

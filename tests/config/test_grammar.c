@@ -31,6 +31,8 @@ static const row rows[] = {
     {"[grains ]\ncount = 150\n", 0, 1, NULL, "grains.count", "150"},
     {"[\tgrains\f]\ncount = 150\n", 0, 1, NULL, "grains.count", "150"},
     {"  [grains]  ; the grains\ncount = 150\n", 0, 1, NULL, "grains.count", "150"},
+    {"[grains]# the grains\ncount = 150\n", 0, 1, NULL, "grains.count", "150"},
+    {"[grains];\ncount = 150\n", 0, 1, NULL, "grains.count", "150"},
     /* Text after ']' is refused by both. */
     {"[silo] aperture = 6, 8\n", 0, 0, "nothing may follow a section name", NULL, NULL},
     {"[silo] aperture = 6\n", 0, 0, "\"aperture = 6\" after [silo]", NULL, NULL},
