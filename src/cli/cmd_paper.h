@@ -22,8 +22,8 @@ int sf_cli_print_table1(FILE *out, const char *dir);
 /* The observer behind `siloflow run --movie` (movie_observer.c): movie.mp4 in the run folder. */
 int sf_cli_movie_observer(const sf_config *cfg, sf_run_observer *out, char *msg, size_t len);
 
-/* Removes what an interrupted run left in dir (litter.c): atomic temporaries of the outputs,
- * movie_frames/, a partial or earlier movie.mp4. */
+/* Removes what an interrupted `run --movie` left in dir (litter.c): movie_frames/, a partial
+ * or earlier movie.mp4 (the run layer removes its own outputs' temporaries). */
 int sf_cli_clear_litter(const char *dir, char *msg, size_t len);
 /* The observer that does it when a run starts (after every check, before the first step). */
 int sf_cli_litter_observer(const sf_config *cfg, sf_run_observer *out, char *msg, size_t len);

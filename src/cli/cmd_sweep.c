@@ -9,7 +9,6 @@
 #include <unistd.h>
 
 #include "cli.h"
-#include "cmd_paper.h"
 #include "progress.h"
 #include "cmd_study.h"
 #include "siloflow/status.h"
@@ -150,21 +149,6 @@ static int submit(const char *script)
     out[strcspn(out, "\n;")] = '\0';
     printf("submitted job %s\n", out);
     return SF_EXIT_OK;
-}
-
-/* One run of the sweep: the discharge of `siloflow run`, into a folder that holds no complete
- * result (so forced), with what an interrupted attempt left there removed first. */
-static int sweep_run(const sf_config *config, const char *run_dir, char *msg, size_t msg_len,
-                     void *user)
-{
-    (void)user;
-    static const sf_run_observer_factory litter[1] = {sf_cli_litter_observer};
-    sf_run_options o = sf_default_run_options();
-    o.out_dir = run_dir;
-    o.force = true;
-    o.observers = litter;
-    o.observer_count = 1;
-    return sf_run(config, &o, NULL, msg, msg_len);
 }
 
 int sf_cmd_sweep(int argc, char **argv)
@@ -346,7 +330,6 @@ int sf_cmd_sweep(int argc, char **argv)
     }
 
     sf_sweep_options o = sf_default_sweep_options();
-    o.run = sweep_run;
     if (jobs > 0) {
         o.jobs = jobs;
     } else {

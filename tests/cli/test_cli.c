@@ -678,29 +678,34 @@ static void test_sweep_resume_clears_litter(void **state)
     (void)state;
     const char *study = path_in("tiny.ini");
     FILE *f = fopen(study, "w");
-    fputs("[grains]\ncount = 120\n[silo]\nwidth = 14\nheight = 40\naperture = 8\n"
+    /* Two apertures: one packing group, whose runs fork from one settled silo. */
+    fputs("[grains]\ncount = 120\n[silo]\nwidth = 14\nheight = 40\naperture = 6, 8\n"
           "[output]\nsnapshot_scale = 3\n",
           f);
     fclose(f);
     const char *dir = path_in("tiny_sweep");
+    const char *runs[] = {"disk_area_mu0.5_D6_r000", "disk_area_mu0.5_D8_r000"};
+    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.abcdef", ".fields_vx.png.123abc"};
     char p[512];
-    snprintf(p, sizeof p, "mkdir -p '%s/runs/disk_area_mu0.5_D8_r000/movie_frames'", dir);
-    assert_int_equal(system(p), 0);
-    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.abcdef",
-                            "movie_frames/frame_000000.png"};
-    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
-        snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/%s", dir, litter[k]);
-        FILE *g = fopen(p, "w");
-        assert_non_null(g);
-        fclose(g);
+    for (size_t r = 0; r < 2; r++) {
+        snprintf(p, sizeof p, "mkdir -p '%s/runs/%s'", dir, runs[r]);
+        assert_int_equal(system(p), 0);
+        for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+            snprintf(p, sizeof p, "%s/runs/%s/%s", dir, runs[r], litter[k]);
+            FILE *g = fopen(p, "w");
+            assert_non_null(g);
+            fclose(g);
+        }
     }
     assert_int_equal(run((const char *[]){"sweep", study, "--quiet", "--out", dir, NULL}), 0);
-    snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/summary.json", dir);
-    assert_true(exists(p));
-    for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
-        snprintf(p, sizeof p, "%s/runs/disk_area_mu0.5_D8_r000/%s", dir, litter[k]);
-        if (exists(p))
-            fail_msg("%s was left", p);
+    for (size_t r = 0; r < 2; r++) {
+        snprintf(p, sizeof p, "%s/runs/%s/summary.json", dir, runs[r]);
+        assert_true(exists(p));
+        for (size_t k = 0; k < sizeof litter / sizeof litter[0]; k++) {
+            snprintf(p, sizeof p, "%s/runs/%s/%s", dir, runs[r], litter[k]);
+            if (exists(p))
+                fail_msg("%s was left", p);
+        }
     }
     f = fopen(study, "w");
     fputs("[fields]\ncell = 1, 0.01\n", f);
