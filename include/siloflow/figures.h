@@ -181,8 +181,10 @@ typedef struct sf_field_panel {
     const char *title;
     const char *bar_label;   /**< colour bar quantity and unit, e.g. "vy (m/s)" */
     const sf_field_grid *grid;
-    double vmin, vmax;       /**< colour range; NaN = from the data (shared if the caller wants) */
-    bool diverging;          /**< blue-white-red about zero (velocities), else a sequential map */
+    double vmin, vmax;       /**< colour range; NaN = from the data (shared if the caller wants).
+                                  It is widened to round values, the colour bar's ticks on them */
+    bool diverging;          /**< blue-white-red about zero (velocities), else a sequential map;
+                                  a range on one side of zero takes that half (white at zero) */
     double silo_width;       /**< inner width, units of d; <= 0 draws no walls */
     double aperture;         /**< outlet width, units of d */
     double ymin, ymax;       /**< shown height range, units of d (NaN = whole grid) */
@@ -228,6 +230,33 @@ int sf_png_montage(const char *path, const char *const *images, const char *cons
 /** The same montage as a one-page PDF (vector captions, embedded images). */
 int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
                    int count, const sf_montage_def *def, char *msg, size_t msg_len);
+
+/* ------------------------------------------------------------------------------------------ */
+/* Grains as vectors                                                                            */
+
+/** One silo of a grain figure: the grains of a snapshot_mid.csv (io.h) and the walls. */
+typedef struct sf_grains_panel {
+    const char *grains_csv; /**< sf_snapshot_write_grains' file */
+    const char *caption;    /**< above the panel, may be NULL */
+    double silo_width;      /**< inner width, units of d */
+    double aperture;        /**< outlet width, units of d */
+    double y_min, y_max;    /**< height range shown, units of d (y_min < 0: below the base);
+                                 y_max comes down to 2 d above the highest grain of the page */
+} sf_grains_panel;
+
+/** The page: panels side by side under their captions, one speed colour bar (ticks at round
+ * values), a length scale under the first panel. */
+typedef struct sf_grains_page {
+    sf_plot_format format; /**< SF_PLOT_PNG (raster) or SF_PLOT_PDF (vector) */
+    double px_per_d;       /**< PNG resolution, pixels per d (1..100) */
+    double speed_max;      /**< top of the colour scale, m/s */
+    const char *bar_label; /**< above the colour bar, e.g. "speed (m/s)" */
+    double scale_length;   /**< length of the scale bar, units of d (0: none) */
+} sf_grains_page;
+
+/** Draws the grains of every panel as filled outlines into path (PNG or PDF). */
+int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains_panel *panels,
+                   int count, char *msg, size_t msg_len);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Movies                                                                                       */

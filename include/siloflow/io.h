@@ -107,6 +107,14 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def, const
 /** Colour of a speed fraction s in [0, 1] (clamped) on the snapshot's scale, RGB in [0, 1]. */
 void sf_snapshot_colour(double s, double rgb[3]);
 
+/**
+ * Writes the grains as they are now, for drawing them again as vectors (docs/outputs.md): a CSV
+ * with columns grain, sides, speed, x, y, r. A disk is one row (its centre and radius); a
+ * polygon one row per vertex (its world position, r empty), sides = its vertex count. Positions
+ * and radii in units of d from the outlet's centre on the base, speeds in m/s. Atomic.
+ */
+int sf_snapshot_write_grains(const sf_silo *silo, const char *path, char *msg, size_t msg_len);
+
 #ifdef __cplusplus
 }
 #endif

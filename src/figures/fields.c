@@ -244,13 +244,35 @@ void sf_field_range(const sf_field_grid *const *grids, int count, bool symmetric
     *hi = b;
 }
 
-static void set_colormap(bool diverging)
+/* Widens [lo, hi] a little, to multiples of a fine round step, and picks the colour bar's
+ * ticks at a coarser one. */
+static void round_range(double *lo, double *hi, double *tick)
+{
+    double fine = sf_page_round_step(*hi - *lo, 10);
+    *lo = floor(*lo / fine + 1e-9) * fine;
+    *hi = ceil(*hi / fine - 1e-9) * fine;
+    *tick = sf_page_round_step(*hi - *lo, 5);
+}
+
+static void set_colormap(bool diverging, double lo, double hi)
 {
     if (diverging) {
-        PLFLT pos[3] = {0.0, 0.5, 1.0};
-        PLFLT r[3] = {0.02, 0.97, 0.70}, g[3] = {0.19, 0.97, 0.02}, b[3] = {0.58, 0.97, 0.15};
+        /* Blue below zero, white at zero, red above; a one-sided range takes its half. */
+        const PLFLT blue[3] = {0.02, 0.19, 0.58}, white[3] = {0.97, 0.97, 0.97},
+                    red[3] = {0.70, 0.02, 0.15};
+        PLFLT pos[3], r[3], g[3], b[3];
+        int n = 0;
+        double zero = hi > lo ? -lo / (hi - lo) : 0.5;
+        if (zero > 0.0) {
+            pos[n] = 0.0, r[n] = blue[0], g[n] = blue[1], b[n] = blue[2], n++;
+        }
+        pos[n] = fmin(fmax(zero, 0.0), 1.0), r[n] = white[0], g[n] = white[1], b[n] = white[2];
+        n++;
+        if (zero < 1.0) {
+            pos[n] = 1.0, r[n] = red[0], g[n] = red[1], b[n] = red[2], n++;
+        }
         plscmap1n(256);
-        plscmap1l(1, 3, pos, r, g, b, NULL);
+        plscmap1l(1, n, pos, r, g, b, NULL);
     } else {
         /* A perceptually ordered dark-blue to yellow ramp (viridis-like end points). */
         PLFLT pos[5] = {0.0, 0.25, 0.5, 0.75, 1.0};
@@ -286,11 +308,12 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     wy0 = gy0 + j0 * g->cell;
     wy1 = gy0 + j1 * g->cell;
 
-    double lo = p->vmin, hi = p->vmax;
+    double lo = p->vmin, hi = p->vmax, tick = 0.0;
     if (!isfinite(lo) || !isfinite(hi) || !(hi > lo)) {
         const sf_field_grid *gs[1] = {g};
         sf_field_range(gs, 1, p->diverging, &lo, &hi);
     }
+    round_range(&lo, &hi, &tick);
 
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
@@ -329,7 +352,7 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
                 v = hi;
             img[i][j] = v;
         }
-    set_colormap(p->diverging);
+    set_colormap(p->diverging, lo, hi);
     plimagefr((PLFLT_MATRIX)img, g->nx, rows, wx0, wx1, wy0, wy1, lo, hi, lo, hi, NULL, NULL);
     plFree2dGrid(img, g->nx, rows);
 
@@ -353,7 +376,7 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     PLINT label_opts[1] = {PL_COLORBAR_LABEL_TOP};
     const char *labels[1] = {p->bar_label ? p->bar_label : ""};
     const char *axis_opts[1] = {"bcvtm"};
-    PLFLT ticks[1] = {0.0};
+    PLFLT ticks[1] = {tick};
     PLINT sub_ticks[1] = {0};
     PLINT n_values[1] = {2};
     PLFLT vals[2] = {lo, hi};

@@ -1,5 +1,6 @@
 /* One PLplot stream per page: device, size, palette, and the panel grid. */
 #include <errno.h>
+#include <math.h>
 #include <plplot.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -149,4 +150,17 @@ void sf_page_char_ndc(double *cx, double *cy)
     double w = xmax - xmin, h = ymax - ymin;
     *cx = w > 0 ? ht / w : 0.02;
     *cy = h > 0 ? ht / h : 0.02;
+}
+
+double sf_page_round_step(double span, int parts)
+{
+    double raw = span / (parts > 0 ? parts : 1);
+    if (!(raw > 0) || !isfinite(raw))
+        return 1.0;
+    double p = pow(10.0, floor(log10(raw)));
+    static const double m[3] = {1.0, 2.0, 5.0};
+    for (int i = 0; i < 3; i++)
+        if (m[i] * p >= raw * (1 - 1e-9))
+            return m[i] * p;
+    return 10.0 * p;
 }

@@ -19,5 +19,8 @@ void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0
 /* The current character height in normalised device units of the whole page, horizontally and
  * vertically (for margins counted in characters). */
 void sf_page_char_ndc(double *cx, double *cy);
+/* A round step for about `parts` intervals over span (> 0): 1, 2 or 5 times a power of ten,
+ * for ticks at round values. */
+double sf_page_round_step(double span, int parts);
 
 #endif

@@ -2,8 +2,10 @@
 #include <cairo.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
+#include "siloflow/fields.h"
 #include "siloflow/io.h"
 
 sf_snapshot_def sf_default_snapshot_def(void)
@@ -261,5 +263,59 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
         }
     }
     cairo_surface_destroy(surf);
+    return rc;
+}
+
+int sf_snapshot_write_grains(const sf_silo *silo, const char *path, char *msg, size_t msg_len)
+{
+    if (!silo || !path) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "grain outlines: missing silo or path");
+        return SF_ERR_INVALID;
+    }
+    static const char *const cols[] = {"grain", "sides", "speed", "x", "y", "r"};
+    enum { NCOL = 6 };
+    const sf_silo_def *sd = sf_silo_get_def(silo);
+    const sf_world *w = sf_silo_world(silo);
+    const double d = sd->d;
+    const int n = sf_world_body_count(w);
+    /* Rows: one per disk, one per polygon vertex. */
+    long rows = 0;
+    for (int i = 0; i < n; i++) {
+        sf_body_view b;
+        if (sf_world_get_body(w, i, &b) != SF_OK || b.is_static)
+            continue;
+        rows += b.type == SF_SHAPE_DISK ? 1 : b.vertex_count;
+    }
+    double *v = malloc((size_t)(rows > 0 ? rows : 1) * NCOL * sizeof *v);
+    if (!v) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: out of memory", path);
+        return SF_ERR_NOMEM;
+    }
+    long r = 0;
+    int grain = 0;
+    for (int i = 0; i < n && r < rows; i++) {
+        sf_body_view b;
+        if (sf_world_get_body(w, i, &b) != SF_OK || b.is_static)
+            continue;
+        const double speed = hypot(b.velocity.x, b.velocity.y);
+        if (b.type == SF_SHAPE_DISK) {
+            double *row = v + r++ * NCOL;
+            row[0] = grain, row[1] = 0, row[2] = speed;
+            row[3] = b.position.x / d, row[4] = b.position.y / d, row[5] = b.radius / d;
+        } else {
+            sf_vec2 p[SF_MAX_POLYGON_VERTICES];
+            int m = sf_body_world_vertices(&b, p);
+            for (int k = 0; k < m && r < rows; k++) {
+                double *row = v + r++ * NCOL;
+                row[0] = grain, row[1] = m, row[2] = speed;
+                row[3] = p[k].x / d, row[4] = p[k].y / d, row[5] = NAN;
+            }
+        }
+        grain++;
+    }
+    int rc = sf_csv_write_table(path, cols, NCOL, v, (int)r, msg, msg_len);
+    free(v);
     return rc;
 }

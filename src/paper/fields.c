@@ -8,6 +8,10 @@
 #include "paper/item.h"
 #include "siloflow/status.h"
 
+/* A signed quantity whose values of one sign stay below this share of its largest magnitude is
+ * drawn on a one-sided scale. */
+static const double ONE_SIDED = 0.05;
+
 /* The two shapes compared. */
 static const char *const pair_shapes[2] = {"disk", "triangle"};
 
@@ -83,8 +87,17 @@ static void shown_range(const sf_field_grid *const *gs, int ng, bool diverging, 
     if (!(hi > lo))
         sf_field_range(gs, ng, diverging, &lo, &hi);
     else if (diverging) {
-        hi = fmax(fabs(lo), fabs(hi));
-        lo = -hi;
+        /* A quantity that keeps one sign in the cells shown (vy: the flow goes down) gets a
+         * one-sided scale, else one symmetric about zero. */
+        double m = fmax(fabs(lo), fabs(hi));
+        if (hi <= ONE_SIDED * m)
+            hi = 0;
+        else if (lo >= -ONE_SIDED * m)
+            lo = 0;
+        else {
+            hi = m;
+            lo = -m;
+        }
     } else if (from_zero) {
         lo = 0; /* energies: from rest */
     }
@@ -152,6 +165,7 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
     }
     fields_job j;
     memset(&j, 0, sizeof j);
+    bool one_sided[2] = {false, false};
     char titles[4][96];
     const char *letters = "abcd";
     int np = 0;
@@ -194,6 +208,7 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
             j.panels[i].vmin = lo;
             j.panels[i].vmax = hi;
         }
+        one_sided[k] = def->diverging[k] && (lo == 0 || hi == 0);
     }
     j.panel_count = np;
     j.page.format = SF_PLOT_PNG;
@@ -221,6 +236,13 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
                  nsel[1]);
     if (def->kinds[0] != SF_FIELD_PHI)
         paper_append(info->caption, sizeof info->caption, " Grey: cells no grain centre visited.");
+    for (int k = 0; k < def->kind_count; k++)
+        if (one_sided[k])
+            paper_append(info->caption, sizeof info->caption,
+                         " %s keeps one sign in the cells shown: a one-sided scale (the few "
+                         "cells of the other sign, below %.0f %% of the largest magnitude, show "
+                         "as zero).",
+                         sf_field_name(def->kinds[k]), 100 * ONE_SIDED);
     paper_provenance(d, NULL, all, nsel[0] + nsel[1], info);
     rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
 done:

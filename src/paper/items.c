@@ -137,8 +137,8 @@ static const paper_snapshots_def fig1_def = {3, {"disk", "triangle", "square"}, 
 
 static const paper_item items[SF_PAPER_ITEM_COUNT] = {
     {SF_PAPER_FIG1, "fig1", fig1_s,
-     "Snapshots of disks, triangles and squares of the same area during a discharge through "
-     "D = 10 d (mu = 0.5); only the lower part of each silo is shown, grains coloured by speed.",
+     "Snapshots of disks, triangles and squares of the same area in the middle of the measuring "
+     "window; the lower part of each silo, grains coloured by speed.",
      paper_draw_snapshots, false, NULL, NULL, &fig1_def},
     {SF_PAPER_FIG2, "fig2", fig2_s,
      "Mass flow rate Q against aperture D for every shape, same area (mass), μ = 0.5.",

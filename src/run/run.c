@@ -26,11 +26,11 @@
 #include "siloflow/flow_rate.h"
 #include "siloflow/io.h"
 
-const char *const sf_run_output_files[] = {"snapshot_open.png", "snapshot_mid.png", "exits.csv",
-                                           "fields.csv",        "fields.vtk",       "profiles.csv",
-                                           "fields_phi.png",    "fields_vx.png",    "fields_vy.png",
-                                           "fields_kt.png",     "fields_kr.png",    "summary.json",
-                                           NULL};
+const char *const sf_run_output_files[] = {
+    "snapshot_open.png", "snapshot_mid.png", "snapshot_mid.csv", "exits.csv",
+    "fields.csv",        "fields.vtk",       "profiles.csv",     "fields_phi.png",
+    "fields_vx.png",     "fields_vy.png",    "fields_kt.png",    "fields_kr.png",
+    "summary.json",      NULL};
 
 /*
  * Measurements every discharge makes, in call order. A new per-run output is one factory

@@ -29,6 +29,14 @@ static int draw(snapshots *s, const sf_run_context *ctx, const char *name, const
     s->def.title = title;
     int rc = sf_snapshot_write_png(ctx->silo, &s->def, path, msg, len);
     s->def.title = NULL;
+    /* The flow picture's grains also as outlines, for figures drawn as vectors. */
+    if (rc == SF_OK && strcmp(name, "snapshot_mid.png") == 0) {
+        if (sf_path_join(path, sizeof path, ctx->out_dir, "snapshot_mid.csv") != SF_OK) {
+            snprintf(msg, len, "output folder name too long");
+            return SF_ERR_INVALID;
+        }
+        rc = sf_snapshot_write_grains(ctx->silo, path, msg, len);
+    }
     return rc;
 }
 

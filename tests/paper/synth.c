@@ -144,6 +144,25 @@ static int write_run(const char *dir, int shape, const char *match, double mu, d
             snprintf(msg, len, "cannot write %s", path);
             return -1;
         }
+        /* The same grains as outlines (io.h: sf_snapshot_write_grains' format). */
+        snprintf(path, sizeof path, "%s/snapshot_mid.csv", name);
+        f = fopen(path, "w");
+        if (!f) {
+            snprintf(msg, len, "cannot write %s", path);
+            return -1;
+        }
+        fprintf(f, "grain,sides,speed,x,y,r\n");
+        const int sides = shape == 0 ? 0 : shape + 2;
+        for (int k = 0; k < 300; k++) {
+            double x = -9.5 + k % 20, y = 0.5 + k / 20, v = 0.02 * k;
+            if (sides == 0)
+                fprintf(f, "%d,0,%g,%g,%g,0.45\n", k, v, x, y);
+            for (int i = 0; i < sides; i++)
+                fprintf(f, "%d,%d,%g,%.6f,%.6f,\n", k, sides, v,
+                        x + 0.5 * cos(2 * M_PI * i / sides + 0.3),
+                        y + 0.5 * sin(2 * M_PI * i / sides + 0.3));
+        }
+        fclose(f);
     }
     return 0;
 }

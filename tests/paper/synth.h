@@ -14,8 +14,8 @@ double synth_rate_scale(void);
 /*
  * Writes DIR/table.csv (every condition the paper's items need, squares clogged at D <= 6),
  * DIR/runs/<name>/ with config.ini and summary.json for the same-area mu = 0.5 conditions,
- * fields.csv for disks and triangles at D = 10, snapshot_mid.png for disks, triangles and
- * squares. noise: relative scatter of the rates (deterministic), also their standard error.
+ * fields.csv for disks and triangles at D = 10, snapshot_mid.png and snapshot_mid.csv for
+ * disks, triangles and squares. noise: relative scatter of the rates (deterministic), also their standard error.
  * Returns 0 or -1 with the reason in msg.
  */
 int synth_study(const char *dir, double noise, char *msg, size_t msg_len);

@@ -1,3 +1,4 @@
+#define _GNU_SOURCE /* memmem */
 /* Paper layer: built-in studies, every item drawn from a synthetic study with known Beverloo
  * parameters, Table I recovering them, the provenance of each item, and the report. */
 #include <math.h>
@@ -234,8 +235,20 @@ static void every_item_draws_with_its_provenance(void **state)
         assert_int_equal(infos[i].runs, 6);
         assert_int_equal(infos[i].clogged, 0);
     }
-    /* Figure 1: one run per shape. */
+    /* Figure 1: one run per shape, at print quality: a PNG over 1600 px across, and a PDF of
+     * vector grains (paths, no embedded picture). */
     assert_int_equal(infos[1].runs, 3);
+    sf_png_info f1;
+    assert_int_equal(sf_png_inspect(path_in(out, "fig1.png"), &f1, msg, sizeof msg), SF_OK);
+    assert_true(f1.width >= 1600);
+    FILE *pdf = fopen(path_in(out, "fig1.pdf"), "rb");
+    assert_non_null(pdf);
+    static char pdf_text[1 << 22];
+    size_t pdf_len = fread(pdf_text, 1, sizeof pdf_text - 1, pdf);
+    fclose(pdf);
+    assert_true(pdf_len > 1000);
+    assert_null(memmem(pdf_text, pdf_len, "/Image", 6));
+    assert_non_null(strstr(infos[1].caption, "10 d"));
     /* Figure 1 has no SVG; the others do. */
     assert_non_null(strstr(infos[1].notes, "PNG and PDF only"));
     assert_non_null(strstr(infos[3].files, "fig3.svg"));

@@ -151,6 +151,22 @@ static void test_outputs_agree(void **state)
     }
     free(csv);
 
+    /* The flow picture's grains as outlines: one row per disk, radius d/2, inside the walls,
+     * the grains still in the silo at the middle of the window (fewer than all, most of them). */
+    csv = read_file(dir, "snapshot_mid.csv", NULL);
+    assert_int_equal(strncmp(csv, "grain,sides,speed,x,y,r\n", 24), 0);
+    int rows = 0;
+    for (p = strchr(csv, '\n') + 1; *p; p = strchr(p, '\n') + 1) {
+        double g, sides, speed, x, y, rad;
+        assert_int_equal(sscanf(p, "%lf,%lf,%lf,%lf,%lf,%lf", &g, &sides, &speed, &x, &y, &rad), 6);
+        assert_true(g == rows && sides == 0 && speed >= 0);
+        assert_true(fabs(rad - 0.5) < 1e-12 &&
+                    fabs(x) <= 7.0 - 0.5 + 0.01); /* contacts overlap a little */
+        rows++;
+    }
+    assert_true(rows > 50 && rows < 150);
+    free(csv);
+
     char *js = read_file(dir, "summary.json", NULL);
     cJSON *s = cJSON_Parse(js);
     assert_non_null(s);
