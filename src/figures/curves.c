@@ -25,9 +25,9 @@ static const char *const glyphs[] = {"●", "▲", "■", "⬟", "⬢", "◆", "
 /* The same markers hollow: a point from one run, a condition where every run clogged. */
 static const char *const open_glyphs[] = {"○", "△", "□", "⬠", "⬡", "◇", "▽", "☆"};
 #define GLYPH_COUNT ((int)(sizeof glyphs / sizeof glyphs[0]))
-/* Clogged marks: the first this far above the x axis, the next ones stacked, fractions of the
- * y range. */
-static const double MARK_LIFT = 0.045, MARK_STACK = 0.06;
+/* Clogged marks: this far above the x axis (a fraction of the y range), several at one x this
+ * far apart (a fraction of the x range). */
+static const double MARK_LIFT = 0.045, MARK_SPREAD = 0.025;
 /* The note's lowest line: this much above the marks (fraction of the y range). */
 static const double NOTE_LIFT = 0.03;
 
@@ -213,19 +213,23 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             if (n > 1)
                 plline(n, fx, fy);
         }
-        /* Conditions where every run clogged: open markers just above the x axis, stacked when
-         * several curves clogged at the same x. */
+        /* Conditions where every run clogged: open markers just above the x axis, side by side
+         * when several curves clogged at the same x. */
         plschr(0.0, 1.1 * ts);
         for (int i = 0; i < se->clogged_n; i++) {
             double px = se->clogged_x[i];
             if (!isfinite(px))
                 continue;
-            int below = 0;
-            for (int t = 0; t < s; t++)
+            int before = 0, all = 0;
+            for (int t = 0; t < p->series_count; t++)
                 for (int q = 0; q < p->series[t].clogged_n; q++)
-                    below += fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px));
-            double py = ymin + (MARK_LIFT + MARK_STACK * below) * (ymax - ymin);
-            plstring(1, &px, &py, series_open_glyph(se));
+                    if (fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px))) {
+                        before += t < s;
+                        all++;
+                    }
+            double mx = px + (before - 0.5 * (all - 1)) * MARK_SPREAD * (xmax - xmin);
+            double py = ymin + MARK_LIFT * (ymax - ymin);
+            plstring(1, &mx, &py, series_open_glyph(se));
         }
         plschr(0.0, ts);
         if (se->n <= 0)
@@ -299,19 +303,11 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         if (empty)
             plptex(0.5 * (xmin + xmax), 0.5 * (ymin + ymax), 1.0, 0.0, 0.5, p->note);
         else {
-            /* The highest stack of clogged marks at one x. */
-            int stack = 0;
+            /* Above the row of clogged marks, when there are any. */
+            bool marks = false;
             for (int s = 0; s < p->series_count; s++)
-                for (int i = 0; i < p->series[s].clogged_n; i++) {
-                    int at = 0;
-                    double px = p->series[s].clogged_x[i];
-                    for (int t = 0; t < p->series_count; t++)
-                        for (int q = 0; q < p->series[t].clogged_n; q++)
-                            at +=
-                                fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px));
-                    stack = at > stack ? at : stack;
-                }
-            double lift = stack > 0 ? MARK_LIFT + MARK_STACK * stack : 0.0;
+                marks = marks || p->series[s].clogged_n > 0;
+            double lift = marks ? 2.0 * MARK_LIFT : 0.0;
             draw_note(p->note, xmin, xmax, ymin, ymax, lift);
         }
         plschr(0.0, ts);
