@@ -72,80 +72,91 @@ static int split_fields(char *line, char **f, int max)
 /* The fits as a table for people: one line per series and model. */
 static void print_fit_table(FILE *out, const char *table, const char *csv)
 {
+    enum { MAXF = 64 };
+    typedef struct {
+        char *f[MAXF];      /* the CSV fields */
+        int nf;
+        char cell[MAXF][64]; /* what is printed */
+    } line_t;
     char *text = strdup(csv);
-    if (!text)
+    int lines = 1;
+    for (const char *c = csv; *c; c++)
+        lines += *c == '\n';
+    line_t *L = calloc((size_t)lines, sizeof *L);
+    if (!text || !L) {
+        free(text);
+        free(L);
         return;
-    enum { MAXF = 64, MAXR = 512 };
-    char *rows[MAXR][MAXF];
-    int nf[MAXR], nr = 0;
-    for (char *save = NULL, *line = strtok_r(text, "\n", &save); line && nr < MAXR;
+    }
+    int nr = 0;
+    for (char *save = NULL, *line = strtok_r(text, "\n", &save); line && nr < lines;
          line = strtok_r(NULL, "\n", &save)) {
-        nf[nr] = split_fields(line, rows[nr], MAXF);
+        L[nr].nf = split_fields(line, L[nr].f, MAXF);
         nr++;
     }
     int model = -1;
-    for (int i = 0; nr > 0 && i < nf[0]; i++)
-        if (strcmp(rows[0][i], "model") == 0)
+    for (int i = 0; nr > 0 && i < L[0].nf; i++)
+        if (strcmp(L[0].f[i], "model") == 0)
             model = i;
-    if (model < 0 || nf[0] != model + 13) {
+    if (model < 0 || L[0].nf != model + 13) {
         free(text);
+        free(L);
         return;
     }
     /* Cells: the series columns, model, points, C, k, exponent, chi2/dof (or the reason). */
     const int ncell = model + 6;
-    static char cell[MAXR][MAXF][64];
     int width[MAXF] = {0};
     static const char *const tail[] = {"model", "points", "C", "k", "exponent", "chi2/dof"};
     for (int r = 0; r < nr; r++) {
-        char **f = rows[r];
-        if (nf[r] != nf[0])
+        char **f = L[r].f;
+        if (L[r].nf != L[0].nf)
             continue;
         for (int c = 0; c < model; c++)
-            snprintf(cell[r][c], sizeof cell[r][c], "%s", f[c]);
+            snprintf(L[r].cell[c], sizeof L[r].cell[c], "%s", f[c]);
         if (r == 0) {
             for (int c = 0; c < 6; c++)
-                snprintf(cell[r][model + c], sizeof cell[r][model + c], "%s", tail[c]);
+                snprintf(L[r].cell[model + c], sizeof L[r].cell[model + c], "%s", tail[c]);
         } else {
             const char *const *x = (const char *const *)f + model; /* model, points, apertures, C.. */
-            snprintf(cell[r][model], sizeof cell[r][model], "%s", x[0]);
-            snprintf(cell[r][model + 1], sizeof cell[r][model + 1], "%s", x[1]);
+            snprintf(L[r].cell[model], sizeof L[r].cell[model], "%s", x[0]);
+            snprintf(L[r].cell[model + 1], sizeof L[r].cell[model + 1], "%s", x[1]);
             if (x[3][0]) {
-                value_pm(x[3], x[4], cell[r][model + 2], sizeof cell[r][model + 2]);
-                value_pm(x[5], x[6], cell[r][model + 3], sizeof cell[r][model + 3]);
+                value_pm(x[3], x[4], L[r].cell[model + 2], sizeof L[r].cell[model + 2]);
+                value_pm(x[5], x[6], L[r].cell[model + 3], sizeof L[r].cell[model + 3]);
                 if (strcmp(x[0], "beverloo") == 0)
-                    snprintf(cell[r][model + 4], sizeof cell[r][model + 4], "1.5 (fixed)");
+                    snprintf(L[r].cell[model + 4], sizeof L[r].cell[model + 4], "1.5 (fixed)");
                 else
-                    value_pm(x[7], x[8], cell[r][model + 4], sizeof cell[r][model + 4]);
-                snprintf(cell[r][model + 5], sizeof cell[r][model + 5], "%.3g",
+                    value_pm(x[7], x[8], L[r].cell[model + 4], sizeof L[r].cell[model + 4]);
+                snprintf(L[r].cell[model + 5], sizeof L[r].cell[model + 5], "%.3g",
                          strtod(x[10], NULL));
             } else {
                 for (int c = 2; c < 6; c++)
-                    cell[r][model + c][0] = '\0';
+                    L[r].cell[model + c][0] = '\0';
             }
         }
         for (int c = 0; c < ncell; c++) {
-            int w = (int)strlen(cell[r][c]);
-            if (w > width[c] && (rows[r][model + 3][0] || r == 0 || c < model + 2))
+            int w = (int)strlen(L[r].cell[c]);
+            if (w > width[c] && (L[r].f[model + 3][0] || r == 0 || c < model + 2))
                 width[c] = w;
         }
     }
     fprintf(out, "Beverloo fits of %s: Q / (rho g^1/2 d^3/2) = C (D/d - k)^exponent\n", table);
     for (int r = 0; r < nr; r++) {
-        if (nf[r] != nf[0])
+        if (L[r].nf != L[0].nf)
             continue;
-        bool fitted = r == 0 || rows[r][model + 3][0];
+        bool fitted = r == 0 || L[r].f[model + 3][0];
         int last = fitted ? ncell : model + 2;
         for (int c = 0; c < last; c++) {
             if (c == model + 1) /* points, right-aligned */
-                fprintf(out, "%*s", width[c], cell[r][c]);
+                fprintf(out, "%*s", width[c], L[r].cell[c]);
             else
-                fprintf(out, "%-*s", c + 1 < last ? width[c] : 0, cell[r][c]);
+                fprintf(out, "%-*s", c + 1 < last ? width[c] : 0, L[r].cell[c]);
             if (c + 1 < last)
                 fputs("  ", out);
         }
         if (!fitted) {
             /* The reason, with the commas the CSV could not hold. */
-            char *why = rows[r][nf[r] - 1];
+            char *why = L[r].f[L[r].nf - 1];
             for (char *c = why; *c; c++)
                 if (*c == ';')
                     *c = ',';
@@ -156,6 +167,7 @@ static void print_fit_table(FILE *out, const char *table, const char *csv)
         fputc('\n', out);
     }
     free(text);
+    free(L);
 }
 
 int sf_cmd_fit(int argc, char **argv)
