@@ -82,10 +82,22 @@ static soft make_soft(double hz, double zeta, double h)
 static inline double max2(double a, double b) { return a > b ? a : b; }
 static inline double min2(double a, double b) { return a < b ? a : b; }
 
+enum {
+    NV_COLORS = 64,
+    /*
+     * Contacts are coloured and solved in chunks of this many, in their order (the broad phase's
+     * cell order), so that the bodies one chunk touches stay in cache while its colours are
+     * swept; a pile of a few thousand grains is one chunk.
+     */
+    NV_CHUNK = 8192
+};
+
 static int grow_constraints(nv_world *w, int points, int contacts)
 {
-    /* Each colour's two point sets may leave one lane empty: room for that too. */
-    const int need = points / 2 + 2 * 64 + 2, need_order = 2 * contacts;
+    /* Each colour's two point sets of each chunk may leave one lane empty: room for that too.
+     * The order array holds a chunk's order and then, past it, every contact's colour. */
+    const int chunks = contacts / NV_CHUNK + 1;
+    const int need = points / 2 + chunks * 2 * NV_COLORS + 2, need_order = (contacts < NV_CHUNK ? contacts : NV_CHUNK) + contacts;
     if (need <= w->cap_wide && need_order <= 2 * w->cap_wide)
         return SF_OK;
     int cap = w->cap_wide ? w->cap_wide : 512;
@@ -107,22 +119,23 @@ static int grow_constraints(nv_world *w, int points, int contacts)
     return SF_OK;
 }
 
-enum { NV_COLORS = 64 };
 
 /*
- * Orders the contacts by a greedy colouring in which no two contacts of one colour share a moving
- * body; the last colour takes whatever does not fit in the others (its points are never paired).
- * Returns the colour starts in start[0..NV_COLORS].
+ * Orders the contacts c0..c1-1 by a greedy colouring in which no two contacts of one colour share
+ * a moving body; the last colour takes whatever does not fit in the others (its points are never
+ * paired). Kept contacts (frozen) are left out. Returns the colour starts in start[0..NV_COLORS],
+ * as offsets into order.
  */
-static void color_contacts(nv_world *w, int *order, int *start)
+static void color_contacts(nv_world *w, int c0, int c1, int *order, int *start)
 {
-    int *color = order + w->ncontacts;
+    /* each contact's colour, past the room for one chunk's order */
+    int *color = w->color_order + (w->ncontacts < NV_CHUNK ? w->ncontacts : NV_CHUNK);
     uint64_t *used = w->body_colors;
     for (int k = 0; k <= NV_COLORS; ++k)
         start[k] = 0;
-    for (int i = 0; i < w->n; ++i)
-        used[i] = 0;
-    for (int c = 0; c < w->ncontacts; ++c) {
+    for (int c = c0; c < c1; ++c)
+        used[w->contacts[c].a] = used[w->contacts[c].b] = 0;
+    for (int c = c0; c < c1; ++c) {
         if (w->contacts[c].frozen) {
             color[c] = -1;
             continue;
@@ -147,7 +160,7 @@ static void color_contacts(nv_world *w, int *order, int *start)
     int fill[NV_COLORS];
     for (int k = 0; k < NV_COLORS; ++k)
         fill[k] = start[k];
-    for (int c = 0; c < w->ncontacts; ++c)
+    for (int c = c0; c < c1; ++c)
         if (color[c] >= 0)
             order[fill[color[c]]++] = c;
 }
@@ -231,37 +244,40 @@ static int prepare(nv_world *w)
     memset(&w->state[w->n], 0, 2 * sizeof w->state[0]);
     int start[NV_COLORS + 1];
     int *order = w->color_order;
-    color_contacts(w, order, start);
     int q = 0;
-    for (int k = 0; k < NV_COLORS; ++k) {
-        const int pairable = k < NV_COLORS - 1;
-        for (int pt = 0; pt < 2; ++pt) {
-            const int q0 = q;
-            int lane = 0;
-            for (int o = start[k]; o < start[k + 1]; ++o) {
-                nv_contact *ct = &w->contacts[order[o]];
-                if (ct->count <= pt)
-                    continue;
-                fill_lane(w, ct, pt, q, lane);
-                if (lane == 1 || !pairable) {
-                    if (lane == 0)
-                        empty_lane(w, q, 1);
-                    q++;
-                    lane = 0;
-                } else {
-                    lane = 1;
+    for (int c0 = 0; c0 < w->ncontacts; c0 += NV_CHUNK) {
+        const int c1 = w->ncontacts - c0 > NV_CHUNK ? c0 + NV_CHUNK : w->ncontacts;
+        color_contacts(w, c0, c1, order, start);
+        for (int k = 0; k < NV_COLORS; ++k) {
+            const int pairable = k < NV_COLORS - 1;
+            for (int pt = 0; pt < 2; ++pt) {
+                const int q0 = q;
+                int lane = 0;
+                for (int o = start[k]; o < start[k + 1]; ++o) {
+                    nv_contact *ct = &w->contacts[order[o]];
+                    if (ct->count <= pt)
+                        continue;
+                    fill_lane(w, ct, pt, q, lane);
+                    if (lane == 1 || !pairable) {
+                        if (lane == 0)
+                            empty_lane(w, q, 1);
+                        q++;
+                        lane = 0;
+                    } else {
+                        lane = 1;
+                    }
                 }
+                if (lane == 1) {
+                    empty_lane(w, q, 1);
+                    q++;
+                }
+                /* The wides of one colour and point share no moving body: pair them up. */
+                for (int r = q0; r < q; ++r)
+                    w->wide[r].next_free = 0;
+                if (pairable)
+                    for (int r = q0; r + 1 < q; r += 2)
+                        w->wide[r].next_free = 1;
             }
-            if (lane == 1) {
-                empty_lane(w, q, 1);
-                q++;
-            }
-            /* The wides of one colour and point share no moving body: pair them up. */
-            for (int r = q0; r < q; ++r)
-                w->wide[r].next_free = 0;
-            if (pairable)
-                for (int r = q0; r + 1 < q; r += 2)
-                    w->wide[r].next_free = 1;
         }
     }
     w->nwide = q;
