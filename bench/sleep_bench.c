@@ -70,6 +70,7 @@ static int run_flow(int sides, uint64_t seed, bool sleep, flow_result *r)
     double cpu[2] = {0, 0};
     while (sf_silo_phase(s) != SF_PHASE_DONE) {
         const int ph = sf_silo_phase(s) == SF_PHASE_SETTLE ? 0 : 1;
+        const int asleep = sf_world_sleeping_count(sf_silo_world(s));
         const double c0 = cpu_now_s();
         rc = sf_silo_step(s);
         cpu[ph] += cpu_now_s() - c0;
@@ -80,7 +81,7 @@ static int run_flow(int sides, uint64_t seed, bool sleep, flow_result *r)
             return rc;
         }
         if (ph == 0 && sf_silo_phase(s) != SF_PHASE_SETTLE)
-            r->sleeping_at_open = sf_world_sleeping_count(sf_silo_world(s));
+            r->sleeping_at_open = asleep; /* before the step that opened (and woke the pile) */
     }
     sf_flow_rate fr;
     sf_flow_def fd = sf_default_flow_def();
