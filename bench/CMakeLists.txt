@@ -1,5 +1,5 @@
-add_executable(siloflow-bench siloflow_bench.c)
-target_link_libraries(siloflow-bench PRIVATE sf_measure sf_silo sf_analysis sf_engine PkgConfig::CJSON)
+add_executable(siloflow-bench siloflow_bench.c scaling.c)
+target_link_libraries(siloflow-bench PRIVATE sf_io sf_measure sf_silo sf_analysis sf_engine PkgConfig::CJSON)
 target_compile_definitions(siloflow-bench PRIVATE SILOFLOW_VERSION="${PROJECT_VERSION}")
 if(SILOFLOW_HAVE_BOX2D)
   target_compile_definitions(siloflow-bench PRIVATE SILOFLOW_BOX2D_VERSION="${BOX2D_VERSION}")

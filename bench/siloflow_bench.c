@@ -27,6 +27,8 @@
 #include "siloflow/engine.h"
 #include "siloflow/silo.h"
 
+#include "scaling.h"
+
 #ifndef SILOFLOW_VERSION
 #define SILOFLOW_VERSION "unknown"
 #endif
@@ -131,6 +133,8 @@ static void usage(FILE *f)
             "  --grains N        grains in the silo, 1..1000000 (default: 2000)\n"
             "  --repeats R       runs per combination, the median time is kept, 1..100 (default: 1)\n"
             "  --json FILE       write the results as a JSON array (atomically)\n"
+            "  --scaling LIST    instead: cost per grain and step of packed piles of these grain\n"
+            "                    counts (docs/benchmark.md); with --json FILE and --threads 1\n"
             "  --help            this text\n"
             "\n"
             "Exit status: 0 all runs succeeded, 1 some run failed, 2 bad arguments.\n");
@@ -819,6 +823,9 @@ static void print_table(const combo *c, int n)
 
 int main(int argc, char **argv)
 {
+    for (int i = 1; i < argc; ++i)
+        if (strcmp(argv[i], "--scaling") == 0)
+            return sf_bench_scaling_main(argc, argv);
     options o;
     bool help = false;
     const int prc = parse_args(argc, argv, &o, &help);
