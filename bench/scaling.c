@@ -18,12 +18,13 @@
 #define _POSIX_C_SOURCE 200809L
 #include "scaling.h"
 
+#include "bench_clock.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <time.h>
 
 #include <cjson/cJSON.h>
@@ -32,20 +33,6 @@
 #include "siloflow/io.h"
 
 enum { MAX_SIZES = 16, WARM = 100, STEPS = 200 };
-
-static double clock_s(clockid_t id)
-{
-    struct timespec ts;
-    clock_gettime(id, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double peak_rss_mb(void)
-{
-    struct rusage ru;
-    getrusage(RUSAGE_SELF, &ru);
-    return (double)ru.ru_maxrss / 1024.0;
-}
 
 static int add_wall(sf_world *w, double x, double y, double hx, double hy)
 {
@@ -108,10 +95,10 @@ static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
     const double dt = 0.025 * sqrt(d / 9.81);
     for (int s = 0; s < WARM && rc == SF_OK; ++s)
         rc = sf_world_step(w, dt);
-    const double c0 = clock_s(CLOCK_THREAD_CPUTIME_ID), t0 = clock_s(CLOCK_MONOTONIC);
+    const double c0 = bench_clock_s(CLOCK_THREAD_CPUTIME_ID), t0 = bench_clock_s(CLOCK_MONOTONIC);
     for (int s = 0; s < STEPS && rc == SF_OK; ++s)
         rc = sf_world_step(w, dt);
-    const double c1 = clock_s(CLOCK_THREAD_CPUTIME_ID), t1 = clock_s(CLOCK_MONOTONIC);
+    const double c1 = bench_clock_s(CLOCK_THREAD_CPUTIME_ID), t1 = bench_clock_s(CLOCK_MONOTONIC);
     if (rc != SF_OK) {
         snprintf(msg, len, "stepping the pile of %d grains: %s", n, sf_world_error(w));
         sf_world_destroy(w);
@@ -123,7 +110,7 @@ static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
     r->contacts = sf_world_contact_count(w);
     r->state_hash = sf_world_state_hash(w);
     sf_world_destroy(w);
-    r->rss_mb = peak_rss_mb();
+    r->rss_mb = bench_peak_rss_mb();
     return SF_OK;
 }
 

@@ -27,6 +27,7 @@
 #include "siloflow/engine.h"
 #include "siloflow/silo.h"
 
+#include "bench_clock.h"
 #include "scaling.h"
 
 #ifndef SILOFLOW_VERSION
@@ -271,27 +272,9 @@ static int parse_args(int argc, char **argv, options *o, bool *help)
     return 0;
 }
 
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double cpu_now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static double rss_mb(void)
-{
-    struct rusage ru;
-    if (getrusage(RUSAGE_SELF, &ru) != 0)
-        return NAN;
-    return (double)ru.ru_maxrss / 1024.0; /* Linux: kilobytes */
-}
+static double now_s(void) { return bench_clock_s(CLOCK_MONOTONIC); }
+static double cpu_now_s(void) { return bench_clock_s(CLOCK_PROCESS_CPUTIME_ID); }
+static double rss_mb(void) { return bench_peak_rss_mb(); }
 
 static sf_silo_def bench_def(const options *o, sf_engine_kind engine, int sides, double aperture)
 {

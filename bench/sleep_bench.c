@@ -21,17 +21,11 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_clock.h"
 #include "siloflow/flow_rate.h"
 #include "siloflow/silo.h"
 
 enum { MAX_LIST = 32 };
-
-static double cpu_now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 typedef struct flow_result {
     int status;
@@ -71,9 +65,9 @@ static int run_flow(int sides, uint64_t seed, bool sleep, flow_result *r)
     while (sf_silo_phase(s) != SF_PHASE_DONE) {
         const int ph = sf_silo_phase(s) == SF_PHASE_SETTLE ? 0 : 1;
         const int asleep = sf_world_sleeping_count(sf_silo_world(s));
-        const double c0 = cpu_now_s();
+        const double c0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
         rc = sf_silo_step(s);
-        cpu[ph] += cpu_now_s() - c0;
+        cpu[ph] += bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         steps[ph]++;
         if (rc != SF_OK) {
             fprintf(stderr, "siloflow-sleep-bench: %s\n", sf_silo_error(s));
@@ -136,10 +130,10 @@ static int run_second(int sides, double aperture, bool clogged, uint64_t seed, b
         if (!ready)
             continue;
         const int before = sf_silo_exit_count(s);
-        const double c0 = cpu_now_s();
+        const double c0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID);
         for (long k = 0; k < second && rc == SF_OK; ++k)
             rc = sf_silo_step(s);
-        *cpu_s = cpu_now_s() - c0;
+        *cpu_s = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID) - c0;
         *sleeping = sf_world_sleeping_count(sf_silo_world(s));
         const int moved = sf_silo_exit_count(s) - before;
         *state = clogged ? (moved == 0 ? "clogged" : "unclogged") : (moved > 0 ? "flowing" : "stopped");
