@@ -253,6 +253,42 @@ static void test_fast_grain_stopped_by_wall(void **state)
     }
 }
 
+/*
+ * A pile with more contacts than one solver chunk (8192): 3600 disks packed on a triangular
+ * lattice in a box 60 wide carry their weight without sinking or escaping.
+ */
+static void test_pile_beyond_one_chunk(void **state)
+{
+    (void)state;
+    sf_world *w = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    const double width = 60.0, pitch = 1.01, rise = pitch * sqrt(3.0) / 2.0;
+    scene_box(w, 0, -0.5, 0.5 * width + 1, 0.5, 0, 0.5, 0.01);
+    scene_box(w, -0.5 * width - 0.5, 60, 0.5, 60.5, 0, 0.5, 0.01);
+    scene_box(w, 0.5 * width + 0.5, 60, 0.5, 60.5, 0, 0.5, 0.01);
+    const int per_row = 59, n = 3600;
+    for (int i = 0; i < n; ++i) {
+        sf_body_def d = sf_default_body_def();
+        d.density = 0.01;
+        d.restitution = 0.01;
+        const int row = i / per_row, col = i % per_row;
+        d.position = (sf_vec2){-0.5 * width + 0.5 * pitch + col * pitch + 0.5 * pitch * (row % 2),
+                               0.5 * pitch + row * rise};
+        assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+    }
+    for (int s = 0; s < 150; ++s)
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+    assert_true(sf_world_contact_count(w) > 8192);
+    check_contacts(w);
+    assert_true(scene_max_overlap(w) < 0.02);
+    for (int i = 0; i < sf_world_body_count(w); ++i) {
+        sf_body_view b;
+        sf_world_get_body(w, i, &b);
+        if (!b.is_static)
+            assert_true(fabs(b.position.x) < 0.5 * width && b.position.y > 0.0);
+    }
+    sf_world_destroy(w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -262,6 +298,7 @@ int main(void)
         cmocka_unit_test(test_worlds_independent),
         cmocka_unit_test(test_many_sided_polygons),
         cmocka_unit_test(test_fast_grain_stopped_by_wall),
+        cmocka_unit_test(test_pile_beyond_one_chunk),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
