@@ -24,7 +24,7 @@ void sf_cmd_plot_help(FILE *out)
             "size matching, friction, aperture) from every folder given, so pass all the\n"
             "folders an item needs, e.g. for fig3 the mu = 0.5 study and the other frictions:\n"
             "\n"
-            "  fig1        snapshot_mid.png of disk, triangle and square runs\n"
+            "  fig1        snapshot_mid.csv (else .png) of disk, triangle and square runs\n"
             "  fig2        same area, mu = 0.5, every shape, with Beverloo fits\n"
             "  fig3        same area, every friction, one panel per shape\n"
             "  fig4-fig6   fields.csv of disk and triangle runs, same area, mu = 0.5, D = 10 d\n"

@@ -357,6 +357,30 @@ static void clogged_conditions_are_marked(void **state)
     assert_null(strstr(a.caption, "Dashed"));
 }
 
+/* Runs made before snapshot_mid.csv: Figure 1 shows their pictures and says so. */
+static void figure1_without_outlines_uses_the_pictures(void **state)
+{
+    (void)state;
+    char msg[512], study[300], out[300], cmd[700];
+    snprintf(study, sizeof study, "%s/old_runs", root);
+    snprintf(out, sizeof out, "%s/old_runs_out", root);
+    assert_int_equal(synth_study(study, 0.01, msg, sizeof msg), 0);
+    make_dir(out);
+    snprintf(cmd, sizeof cmd, "rm '%s'/runs/square_*/snapshot_mid.csv", study);
+    assert_int_equal(system(cmd), 0);
+    const char *dirs[1] = {study};
+    sf_paper_item_info info;
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG1, dirs, 1, out, NULL, &info, msg, sizeof msg),
+                     SF_OK);
+    assert_non_null(strstr(info.notes, "no snapshot_mid.csv"));
+    FILE *pdf = fopen(path_in(out, "fig1.pdf"), "rb");
+    assert_non_null(pdf);
+    static char text[1 << 22];
+    size_t n = fread(text, 1, sizeof text - 1, pdf);
+    fclose(pdf);
+    assert_non_null(memmem(text, n, "/Image", 6));
+}
+
 static void missing_studies_are_reported(void **state)
 {
     (void)state;
@@ -385,6 +409,7 @@ int main(void)
         cmocka_unit_test(table1_recovers_known_parameters),
         cmocka_unit_test(every_item_draws_with_its_provenance),
         cmocka_unit_test(clogged_conditions_are_marked),
+        cmocka_unit_test(figure1_without_outlines_uses_the_pictures),
         cmocka_unit_test(missing_studies_are_reported),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
