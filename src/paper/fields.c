@@ -12,12 +12,16 @@
  * drawn on a one-sided scale. */
 static const double ONE_SIDED = 0.05;
 
+/* Shown above the highest cell with grains, units of d; a packing fraction below this is no
+ * grain there. */
+static const double ABOVE_GRAINS = 2.0, PHI_TRACE = 0.05;
+
 /* The two shapes compared. */
 static const char *const pair_shapes[2] = {"disk", "triangle"};
 
 /* Page layout: pixels per panel column, page height, text size (four panels, or fewer). */
 static const int PANEL_WIDTH = 430;
-static const int HEIGHT_FOUR = 720, HEIGHT_FEW = 760;
+static const int HEIGHT_FOUR = 720, HEIGHT_FEW = 760; /* for the full PAPER_SHOWN_HEIGHT */
 static const double TEXT_FOUR = 0.7, TEXT_FEW = 0.9;
 
 static bool field_run(const paper_run *run, const char *shape)
@@ -105,6 +109,23 @@ static void shown_range(const sf_field_grid *const *gs, int ng, bool diverging, 
     *hi_out = hi;
 }
 
+/* The height the grains fill: the top of the highest cell with a value (a packing fraction above
+ * a trace), units of d. */
+static double filled_height(const sf_field_grid *grids, const sf_field_kind *kinds, int n)
+{
+    double top = 0;
+    for (int g = 0; g < n; g++) {
+        const bool phi = kinds[g] == SF_FIELD_PHI;
+        for (int jy = 0; jy < grids[g].ny; jy++)
+            for (int ix = 0; ix < grids[g].nx; ix++) {
+                double v = grids[g].values[(long)jy * grids[g].nx + ix];
+                if (isfinite(v) && (!phi || v > PHI_TRACE))
+                    top = fmax(top, grids[g].y0 + (jy + 0.5) * grids[g].cell);
+            }
+    }
+    return top;
+}
+
 /* Averages one quantity over the runs sel of a shape. */
 static int average(const paper_data *d, const int *sel, int n, sf_field_kind kind,
                    sf_field_grid *grid, char *msg, size_t len)
@@ -173,17 +194,16 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
     for (int s = 0; s < 2; s++)
         if (nsel[s] > 0)
             width = d->runs[sel[s][0]].width;
-    const double ymax_shown = fmin(2.0 * width, PAPER_SHOWN_HEIGHT);
+    int first[2] = {0, 0};
+    sf_field_kind panel_kind[4];
     for (int k = 0; k < def->kind_count; k++) {
-        const sf_field_grid *gs[2];
-        int ng = 0, first = np;
+        first[k] = np;
         for (int s = 0; s < 2; s++) {
             if (nsel[s] == 0)
                 continue;
             rc = average(d, sel[s], nsel[s], def->kinds[k], &grids[np], msg, len);
             if (rc != SF_OK)
                 goto done;
-            gs[ng++] = &grids[np];
             if (paper_near(ap[s], PAPER_APERTURE))
                 snprintf(titles[np], sizeof titles[np], "(%c) %s", letters[np],
                          paper_shape_label(pair_shapes[s]));
@@ -198,13 +218,25 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
             fp->silo_width = width;
             fp->aperture = ap[s];
             fp->ymin = NAN;
-            fp->ymax = ymax_shown;
+            panel_kind[np] = def->kinds[k];
             np++;
+        }
+    }
+    /* The lowest PAPER_SHOWN_HEIGHT of the silo, or less when the grains fill less of it. */
+    const double ymax_shown = fmin(fmin(2.0 * width, PAPER_SHOWN_HEIGHT),
+                                   filled_height(grids, panel_kind, np) + ABOVE_GRAINS);
+    for (int k = 0; k < def->kind_count; k++) {
+        const int last = k + 1 < def->kind_count ? first[k + 1] : np;
+        const sf_field_grid *gs[2];
+        int ng = 0;
+        for (int i = first[k]; i < last; i++) {
+            j.panels[i].ymax = ymax_shown;
+            gs[ng++] = &grids[i];
         }
         /* Shared colour range for the pair, so disks and triangles compare by colour. */
         double lo, hi;
         shown_range(gs, ng, def->diverging[k], def->kinds[k] != SF_FIELD_PHI, ymax_shown, &lo, &hi);
-        for (int i = first; i < np; i++) {
+        for (int i = first[k]; i < last; i++) {
             j.panels[i].vmin = lo;
             j.panels[i].vmax = hi;
         }
@@ -215,7 +247,10 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
     j.page.cols = np;
     j.page.rows = 1;
     j.page.width = np * PANEL_WIDTH;
-    j.page.height = np > 2 ? HEIGHT_FOUR : HEIGHT_FEW;
+    /* A lower shown height gets a lower page: the maps keep their scale, the margins theirs. */
+    const int full = np > 2 ? HEIGHT_FOUR : HEIGHT_FEW, margins = full / 3;
+    j.page.height = margins + (int)lround((full - margins) * ymax_shown /
+                                          fmin(2.0 * width, PAPER_SHOWN_HEIGHT));
     j.page.text_scale = np > 2 ? TEXT_FOUR : TEXT_FEW;
     j.page.title = def->page_title;
     for (int s = 0; s < 2; s++)
@@ -232,8 +267,9 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
                 paper_append(info->caption, sizeof info->caption, " %s: D = %g d.",
                              paper_shape_label(pair_shapes[s]), ap[s]);
     paper_append(info->caption, sizeof info->caption,
-                 " Averaged over %d disk and %d triangle runs that did not clog.", nsel[0],
-                 nsel[1]);
+                 " Averaged over %d disk and %d triangle runs that did not clog. Shown: 0 to %g d "
+                 "above the base.",
+                 nsel[0], nsel[1], ymax_shown);
     if (def->kinds[0] != SF_FIELD_PHI)
         paper_append(info->caption, sizeof info->caption, " Grey: cells no grain centre visited.");
     for (int k = 0; k < def->kind_count; k++)

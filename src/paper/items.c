@@ -149,15 +149,15 @@ static const paper_item items[SF_PAPER_ITEM_COUNT] = {
      paper_draw_curves, true, &fig3_def, NULL, NULL},
     {SF_PAPER_FIG4, "fig4", fig2_s,
      "Mean packing fraction during the discharge, disks (a) and triangles (b), μ = 0.5, same "
-     "area, over the lowest 40 d of the silo; 1 d x 1 d cells, exact grain/cell overlaps.",
+     "area, over the lowest part of the silo; 1 d x 1 d cells, exact grain/cell overlaps.",
      paper_draw_fields, false, NULL, &fig4_def, NULL},
     {SF_PAPER_FIG5, "fig5", fig2_s,
      "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, (d) vy triangles; "
-     "μ = 0.5, same area, over the lowest 40 d of the silo; m/s.",
+     "μ = 0.5, same area, over the lowest part of the silo; m/s.",
      paper_draw_fields, false, NULL, &fig5_def, NULL},
     {SF_PAPER_FIG6, "fig6", fig2_s,
      "Mean kinetic energy per grain: translational (a) disks, (b) triangles; rotational "
-     "(c) disks, (d) triangles; μ = 0.5, same area, over the lowest 40 d of the silo; J.",
+     "(c) disks, (d) triangles; μ = 0.5, same area, over the lowest part of the silo; J.",
      paper_draw_fields, false, NULL, &fig6_def, NULL},
     {SF_PAPER_FIG7, "fig7", fig7_s,
      "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
