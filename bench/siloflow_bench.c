@@ -25,6 +25,7 @@
 #include <cjson/cJSON.h>
 
 #include "siloflow/engine.h"
+#include "siloflow/flow_rate.h"
 #include "siloflow/silo.h"
 
 #include "bench_clock.h"
@@ -44,10 +45,9 @@
  * have left, clogged when none has left for 20 s. */
 #define BENCH_STOP_FRACTION 0.9
 #define BENCH_CLOG_TIMEOUT 20.0
-/* The flow rate is fitted between these fractions of the grains discharged. */
+/* The flow rate is measured between these fractions of the grains discharged. */
 #define FIT_FROM 0.10
 #define FIT_TO 0.70
-#define FIT_MIN_POINTS 10
 
 typedef struct options {
     sf_engine_kind engines[MAX_LIST];
@@ -318,44 +318,20 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* Least-squares slope of exit rank against exit time for ranks in [FIT_FROM, FIT_TO] of the
- * grains; if the discharge stopped earlier, up to the last exit. */
-static double flow_rate(const sf_exit_event *ev, int n, int grains, int *first, int *last)
+/* The particle rate over the window [FIT_FROM, FIT_TO] of the grains, measured as every run
+ * measures it (flow_rate.h); a run that ended inside the window gives the rate of the exits it
+ * had there. The ranks bounding the window measured go to first and last (0 if none). */
+static double flow_rate(const sf_silo *silo, int *first, int *last)
 {
+    sf_flow_def def = sf_default_flow_def();
+    def.window_start = FIT_FROM;
+    def.window_end = FIT_TO;
+    sf_flow_rate fr;
     *first = *last = 0;
-    if (n <= 0)
+    if (sf_flow_rate_of_silo(silo, &def, &fr, NULL, 0) != SF_OK || fr.status == SF_FLOW_NOT_MEASURED)
         return NAN;
-    double *t = malloc((size_t)n * sizeof *t);
-    if (!t)
-        return NAN;
-    for (int i = 0; i < n; ++i)
-        t[i] = ev[i].t;
-    qsort(t, (size_t)n, sizeof *t, cmp_double);
-    int lo = (int)ceil(FIT_FROM * grains), hi = (int)floor(FIT_TO * grains);
-    if (lo < 1)
-        lo = 1;
-    if (hi > n)
-        hi = n;
-    double slope = NAN;
-    if (hi - lo + 1 >= FIT_MIN_POINTS) {
-        double st = 0.0, sk = 0.0;
-        const int m = hi - lo + 1;
-        for (int k = lo; k <= hi; ++k)
-            st += t[k - 1], sk += k;
-        st /= m, sk /= m;
-        double stt = 0.0, stk = 0.0;
-        for (int k = lo; k <= hi; ++k) {
-            const double dt = t[k - 1] - st;
-            stt += dt * dt;
-            stk += dt * (k - sk);
-        }
-        if (stt > 0.0) {
-            slope = stk / stt;
-            *first = lo, *last = hi;
-        }
-    }
-    free(t);
-    return slope;
+    *first = fr.rank_start, *last = fr.rank_end;
+    return fr.particle_rate;
 }
 
 static void fail_result(run_result *r, int status, const char *what, const char *detail)
@@ -433,8 +409,7 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
     r->end_reason = (int)sf_silo_end_reason(silo);
     r->settle_forced = sf_silo_settle_forced(silo);
     r->target_exits = sf_silo_target_exits(silo);
-    r->grains_per_second = flow_rate(sf_silo_exits(silo), r->grains_exited, r->def.grain_count,
-                                     &r->fit_first, &r->fit_last);
+    r->grains_per_second = flow_rate(silo, &r->fit_first, &r->fit_last);
     sf_silo_destroy(silo);
     r->peak_rss_mb = rss_mb();
 }

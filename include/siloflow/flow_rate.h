@@ -36,20 +36,29 @@ typedef struct sf_flow_def {
 sf_flow_def sf_default_flow_def(void);
 
 typedef enum sf_flow_status {
-    SF_FLOW_OK = 0,           /**< rates and errors are valid */
-    SF_FLOW_TOO_FEW_EXITS = 1 /**< the window end was not reached, or the window holds fewer
-                                   than 2 exits per batch: rates are NaN */
+    SF_FLOW_OK = 0,          /**< the whole window was measured */
+    SF_FLOW_PARTIAL = 1,     /**< the run ended inside the window (it clogged or hit its time
+                                  limit) after at least 2 exits per batch: the rates are those of
+                                  the exits from i0 to the last one, and the window says so */
+    SF_FLOW_NOT_MEASURED = 2 /**< too few exits inside the window for an error bar (the run ended
+                                  before, or the window holds fewer than 2 exits per batch):
+                                  rates are NaN */
 } sf_flow_status;
 
-/** "ok", "too_few_exits". */
+/** "ok", "partial", "not_measured". */
 const char *sf_flow_status_name(sf_flow_status s);
+/** Parses a name of sf_flow_status_name (and "too_few_exits", the name of not_measured in files
+ * of earlier versions); SF_ERR_INVALID for anything else. */
+int sf_flow_status_parse(const char *name, sf_flow_status *out);
 
 typedef struct sf_flow_rate {
     sf_flow_status status;
-    int rank_start, rank_end; /**< i0 and i1: ranks (from 1) of the exits bounding the window */
-    int exits_needed;         /**< exits a run needs for this window (i1) */
-    int exits_in_window;      /**< i1 - i0 */
-    double t0, t1;            /**< the window, s since opening (NaN if not reached) */
+    int rank_start, rank_end; /**< ranks (from 1) of the exits bounding the window measured: i0
+                                   and i1, or i0 and the last exit for a partial window; for a
+                                   window not measured, i0 and the last exit inside it (>= i0) */
+    int exits_needed;         /**< exits a run needs for the whole window (i1) */
+    int exits_in_window;      /**< rank_end - rank_start: exits that happened inside the window */
+    double t0, t1;            /**< the window measured, s since opening (NaN if not measured) */
     double mass_in_window;    /**< kg */
     double mass_rate, mass_rate_se;         /**< Q, kg/s */
     double particle_rate, particle_rate_se; /**< Q_p, grains/s */
@@ -62,7 +71,8 @@ typedef struct sf_flow_rate {
  * Measures the rates from `count` exit events in time order (as sf_silo_exits gives them) of a
  * run that started with initial_grains grains of material density rho (kg/m^2), reference
  * diameter d (m) and gravity g (m/s^2). Returns SF_OK with out->status telling whether the rates
- * are valid (a run with too few exits is a result, not an error; msg says why), or
+ * are of the whole window, of its part before the run ended, or missing (a run with too few
+ * exits is a result, not an error; msg says why), or
  * SF_ERR_INVALID / SF_ERR_NONFINITE with a message for bad arguments (window fractions, batches,
  * times that are not finite or not in order).
  */

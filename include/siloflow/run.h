@@ -22,6 +22,7 @@
 #include <cjson/cJSON.h>
 
 #include "siloflow/config.h"
+#include "siloflow/run_record.h"
 #include "siloflow/silo.h"
 
 #ifdef __cplusplus
@@ -55,15 +56,16 @@ typedef struct sf_run_context {
 /**
  * A per-run measurement. Every callback may be NULL; a non-OK return ends the run with that
  * status and the message. `finish` is called only for runs that reached their end, before
- * summary.json is written: it writes its own files (atomically, into out_dir) and may add its
- * keys to the summary. `destroy` is always called last.
+ * summary.json is written: it writes its own files (atomically, into out_dir) and may fill its
+ * part of the run record (run_record.h), which becomes summary.json. `destroy` is always
+ * called last.
  */
 typedef struct sf_run_observer {
     const char *name;
     void *user;
     int (*begin)(void *user, const sf_run_context *ctx, char *msg, size_t msg_len);
     int (*step)(void *user, const sf_run_context *ctx, char *msg, size_t msg_len);
-    int (*finish)(void *user, const sf_run_context *ctx, cJSON *summary, char *msg,
+    int (*finish)(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,
                   size_t msg_len);
     void (*destroy)(void *user);
 } sf_run_observer;
@@ -88,7 +90,7 @@ sf_run_options sf_default_run_options(void);
 
 /** The flow rate of a run over its steady window. */
 typedef struct sf_run_flow {
-    bool valid;                    /**< false when too few grains left to measure */
+    sf_flow_status status;         /**< ok, partial (ended inside the window) or not_measured */
     double mass_rate;              /**< Q, kg/s */
     double mass_rate_stderr;       /**< kg/s */
     double particle_rate;          /**< Q_p, grains/s */
@@ -96,7 +98,7 @@ typedef struct sf_run_flow {
     double mass_rate_dimensionless;        /**< Q / (rho sqrt(g) d^(3/2)) */
     double mass_rate_dimensionless_stderr;
     double t0, t1;                 /**< window, s since opening */
-    int n0, n1;                    /**< exits at the window's ends (counts, 1-based) */
+    int n0, n1;                    /**< exits at the ends of the window measured (1-based) */
     int batches;                   /**< batches used for the standard errors */
 } sf_run_flow;
 

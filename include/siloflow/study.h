@@ -173,6 +173,24 @@ int sf_sweep(const sf_study *study, const char *dir, const sf_sweep_options *opt
  */
 int sf_study_table(const char *dir, int *rows, char *msg, size_t msg_len);
 
+/** What sf_study_table_report found besides the rows. */
+typedef struct sf_table_report {
+    int rows;          /**< conditions written */
+    int problem_runs;  /**< runs whose files are broken: counted as failed in their row, or in
+                            no row when even their condition is unknown */
+    char *problems;    /**< one line per such run, "runs/NAME: what is wrong" (malloc'ed; NULL
+                            when there are none) */
+} sf_table_report;
+
+/**
+ * sf_study_table, and names the runs it could not read whole: a summary.json that is truncated
+ * or not JSON, a study.json or config.ini that is missing or corrupt. Such runs are counted as
+ * failed in their row (their condition from config.ini, or from the configuration in
+ * summary.json when config.ini is lost). Free the report with sf_table_report_free.
+ */
+int sf_study_table_report(const char *dir, sf_table_report *rep, char *msg, size_t msg_len);
+void sf_table_report_free(sf_table_report *rep);
+
 /** Which rows of a table enter a Beverloo fit. */
 typedef struct sf_fit_table_options {
     double min_aperture; /**< rows with a smaller aperture (units of d) are left out (0) */

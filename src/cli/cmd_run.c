@@ -138,7 +138,11 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
            sf_end_reason_name(r->end), r->grains_exited, d->grain_count, r->target_exits,
            (unsigned long long)d->seed,
            sf_engine_name(d->engine));
-    if (r->flow.valid) {
+    if (r->flow.status != SF_FLOW_NOT_MEASURED) {
+        if (r->flow.status == SF_FLOW_PARTIAL)
+            printf("  flow rate            partial: the run ended inside the window (%.0f %% to "
+                   "%.0f %% of the grains); measured over the exits it had there\n",
+                   100.0 * cfg->window_start, 100.0 * cfg->window_end);
         printf("  mass flow rate       Q   = %.6g +/- %.2g kg/s\n", r->flow.mass_rate,
                r->flow.mass_rate_stderr);
         printf("  dimensionless        Q / (rho g^1/2 d^3/2) = %.5g +/- %.2g\n",
@@ -148,9 +152,9 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
         printf("  window               exits %d to %d, t = %.3f to %.3f s after opening\n",
                r->flow.n0, r->flow.n1, r->flow.t0, r->flow.t1);
     } else {
-        printf("  flow rate            not measured: the run ended before %.0f %% of the grains "
-               "had left\n",
-               100.0 * cfg->window_end);
+        printf("  flow rate            not measured: the run ended with too few exits inside the "
+               "window (%.0f %% to %.0f %% of the grains) for an error bar\n",
+               100.0 * cfg->window_start, 100.0 * cfg->window_end);
     }
     printf("  time                 %.3f s simulated (outlet opened at %.3f s%s), %ld steps, "
            "%.2f s wall\n",

@@ -43,11 +43,26 @@ int sf_cmd_table(int argc, char **argv)
     }
     char msg[2048];
     int rows = 0;
-    int rc = sf_study_table(dir, &rows, msg, sizeof msg);
+    sf_table_report rep;
+    int rc = sf_study_table_report(dir, &rep, msg, sizeof msg);
+    rows = rep.rows;
+    /* Runs with broken files are named, never dropped in silence. */
+    for (const char *p = rep.problems; p && *p;) {
+        size_t n = strcspn(p, "\n");
+        fprintf(stderr, "siloflow table: %.*s\n", (int)n, p);
+        p += n + (p[n] == '\n');
+    }
+    int problems = rep.problem_runs;
+    sf_table_report_free(&rep);
     if (rc != 0) {
         fprintf(stderr, "siloflow table: %s\n", msg);
         return SF_EXIT_FAILURE;
     }
-    printf("%s/table.csv: %d condition(s)\n", dir, rows);
+    if (problems > 0)
+        printf("%s/table.csv: %d condition(s); %d run(s) with broken files counted as failed "
+               "(named above)\n",
+               dir, rows, problems);
+    else
+        printf("%s/table.csv: %d condition(s)\n", dir, rows);
     return SF_EXIT_OK;
 }

@@ -67,7 +67,8 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
     return sf_movie_add_frame(o->movie, ctx->silo, title, msg, len);
 }
 
-static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *msg, size_t len)
+static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,
+                  size_t len)
 {
     movie_obs *o = user;
     if (!o->movie)
@@ -87,13 +88,12 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
     }
     if (rc != SF_OK)
         return rc;
-    cJSON *m = cJSON_AddObjectToObject(summary, "movie");
-    if (m) {
-        cJSON_AddStringToObject(m, "file", "movie.mp4");
-        cJSON_AddNumberToObject(m, "frames", frames);
-        cJSON_AddNumberToObject(m, "fps", MOVIE_FPS);
-        cJSON_AddNumberToObject(m, "frame_interval", o->interval);
-    }
+    sf_run_record_movie *m = &record->movie;
+    m->present = true;
+    snprintf(m->file, sizeof m->file, "movie.mp4");
+    m->frames = frames;
+    m->fps = MOVIE_FPS;
+    m->frame_interval = o->interval;
     return SF_OK;
 }
 

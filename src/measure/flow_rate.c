@@ -3,6 +3,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "siloflow/analysis.h"
 #include "siloflow/flow_rate.h"
@@ -20,10 +21,28 @@ const char *sf_flow_status_name(sf_flow_status s)
     switch (s) {
     case SF_FLOW_OK:
         return "ok";
-    case SF_FLOW_TOO_FEW_EXITS:
-        return "too_few_exits";
+    case SF_FLOW_PARTIAL:
+        return "partial";
+    case SF_FLOW_NOT_MEASURED:
+        return "not_measured";
     }
     return "unknown";
+}
+
+int sf_flow_status_parse(const char *name, sf_flow_status *out)
+{
+    if (!name || !out)
+        return SF_ERR_INVALID;
+    for (int s = SF_FLOW_OK; s <= SF_FLOW_NOT_MEASURED; s++)
+        if (strcmp(name, sf_flow_status_name((sf_flow_status)s)) == 0) {
+            *out = (sf_flow_status)s;
+            return SF_OK;
+        }
+    if (strcmp(name, "too_few_exits") == 0) {
+        *out = SF_FLOW_NOT_MEASURED;
+        return SF_OK;
+    }
+    return SF_ERR_INVALID;
 }
 
 static int say(char *msg, size_t len, int status, const char *fmt, ...)
@@ -44,7 +63,7 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     const sf_flow_def def = def_in ? *def_in : sf_default_flow_def();
     if (!out)
         return say(msg, msg_len, SF_ERR_INVALID, "no output given");
-    *out = (sf_flow_rate){.status = SF_FLOW_TOO_FEW_EXITS,
+    *out = (sf_flow_rate){.status = SF_FLOW_NOT_MEASURED,
                           .t0 = NAN,
                           .t1 = NAN,
                           .mass_in_window = NAN,
@@ -99,15 +118,33 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
             i0, i1, initial_grains, i1 - i0, def.batches, 2 * def.batches);
         return SF_OK;
     }
+    /* A run that ended inside the window is measured over the exits it had there, when they
+     * are enough for an error bar; the window then ends at its last exit. */
+    sf_flow_status measured = SF_FLOW_OK;
+    char partial_note[256] = "";
     if (count < i1) {
-        say(msg, msg_len, SF_OK,
-            "only %d grains left; the flow window (%g to %g of %d grains) needs %d exits", count,
-            def.window_start, def.window_end, initial_grains, i1);
-        return SF_OK;
+        const int last = count >= i0 ? count : i0;
+        out->rank_end = last;
+        out->exits_in_window = last - i0;
+        if (last - i0 < 2 * def.batches) {
+            say(msg, msg_len, SF_OK,
+                "only %d grains left; the flow window (%g to %g of %d grains, exits %d to %d) "
+                "holds %d of them, and %d batches need at least %d",
+                count, def.window_start, def.window_end, initial_grains, i0, i1, last - i0,
+                def.batches, 2 * def.batches);
+            return SF_OK;
+        }
+        snprintf(partial_note, sizeof partial_note,
+                 "the run ended after %d grains, inside the flow window (exits %d to %d): rates "
+                 "over exits %d to %d",
+                 count, i0, i1, i0, count);
+        i1 = count;
+        measured = SF_FLOW_PARTIAL;
     }
     out->t0 = exits[i0 - 1].t;
     out->t1 = exits[i1 - 1].t;
     if (!(out->t1 > out->t0)) {
+        out->t0 = out->t1 = NAN;
         say(msg, msg_len, SF_OK, "the flow window has zero duration");
         return SF_OK;
     }
@@ -139,7 +176,7 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     if (rc != SF_OK)
         return say(msg, msg_len, rc, "flow rate batches are degenerate");
     const double unit = rho * sqrt(g) * pow(d, 1.5);
-    out->status = SF_FLOW_OK;
+    out->status = measured;
     out->mass_in_window = total_mass;
     out->particle_rate = pr.mean;
     out->particle_rate_se = pr.se;
@@ -147,7 +184,7 @@ int sf_flow_rate_measure(const sf_exit_event *exits, int count, int initial_grai
     out->mass_rate_se = mr.se;
     out->mass_rate_dimensionless = mr.mean / unit;
     out->mass_rate_dimensionless_se = mr.se / unit;
-    say(msg, msg_len, SF_OK, "ok");
+    say(msg, msg_len, SF_OK, "%s", measured == SF_FLOW_OK ? "ok" : partial_note);
     return SF_OK;
 }
 

@@ -1,5 +1,4 @@
 /* The conditions (table.csv) and runs (runs/<name>/) of study folders, merged. */
-#include <cjson/cJSON.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -12,6 +11,7 @@
 #include "paper/paper_internal.h"
 #include "siloflow/config.h"
 #include "siloflow/engine.h"
+#include "siloflow/run_record.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {
@@ -123,68 +123,19 @@ static int add_rows(paper_data *d, const sf_table *t)
     return SF_OK;
 }
 
-static cJSON *read_json(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    if (fseek(f, 0, SEEK_END) != 0) {
-        fclose(f);
-        return NULL;
-    }
-    long n = ftell(f);
-    rewind(f);
-    if (n <= 0 || n > (64L << 20)) {
-        fclose(f);
-        return NULL;
-    }
-    char *buf = malloc((size_t)n + 1);
-    if (!buf) {
-        fclose(f);
-        return NULL;
-    }
-    size_t got = fread(buf, 1, (size_t)n, f);
-    fclose(f);
-    buf[got] = '\0';
-    cJSON *doc = cJSON_Parse(buf);
-    free(buf);
-    return doc;
-}
-
+/* A run is complete when its summary.json reads back as a whole run record. */
 static void read_summary(paper_run *run, const char *path)
 {
-    cJSON *doc = read_json(path);
-    if (!doc)
+    sf_run_record rec;
+    if (sf_run_record_read(path, &rec, NULL, 0) != SF_OK)
         return;
     run->complete = true;
-    /* summary.json's "status" is the end reason (completed, clogged, time_limit). */
-    static const char *const end_keys[] = {"status", "end_reason", "end"};
-    const cJSON *v = NULL;
-    for (size_t i = 0; i < sizeof end_keys / sizeof end_keys[0]; i++) {
-        v = cJSON_GetObjectItemCaseSensitive(doc, end_keys[i]);
-        if (cJSON_IsString(v)) {
-            run->clogged = strcmp(v->valuestring, "clogged") == 0;
-            break;
-        }
-    }
-    v = cJSON_GetObjectItemCaseSensitive(doc, "clogged");
-    if (cJSON_IsBool(v))
-        run->clogged = cJSON_IsTrue(v);
-    static const char *const wall_keys[] = {"wall_seconds", "wall_time", "wall_time_s"};
-    for (size_t i = 0; i < sizeof wall_keys / sizeof wall_keys[0]; i++) {
-        v = cJSON_GetObjectItemCaseSensitive(doc, wall_keys[i]);
-        if (cJSON_IsNumber(v)) {
-            run->wall_time = v->valuedouble;
-            break;
-        }
-    }
-    v = cJSON_GetObjectItemCaseSensitive(doc, "version");
-    if (cJSON_IsString(v))
-        copy_text(run->version, sizeof run->version, v->valuestring);
-    v = cJSON_GetObjectItemCaseSensitive(doc, "engine");
-    if (cJSON_IsString(v))
-        copy_text(run->engine, sizeof run->engine, v->valuestring);
-    cJSON_Delete(doc);
+    run->clogged = rec.end == SF_END_CLOGGED;
+    run->wall_time = rec.wall_seconds;
+    copy_text(run->version, sizeof run->version, rec.version);
+    if (rec.engine[0])
+        copy_text(run->engine, sizeof run->engine, rec.engine);
+    sf_run_record_free(&rec);
 }
 
 static int cmp_name(const void *a, const void *b)

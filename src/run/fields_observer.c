@@ -57,14 +57,6 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
     return SF_OK;
 }
 
-static void add_number(cJSON *obj, const char *name, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(obj, name, v);
-    else
-        cJSON_AddNullToObject(obj, name);
-}
-
 static int write_outputs(fields_obs *o, const sf_run_context *ctx, const sf_outlet_fit *fit,
                          char *msg, size_t len)
 {
@@ -100,21 +92,21 @@ static int write_outputs(fields_obs *o, const sf_run_context *ctx, const sf_outl
     return SF_OK;
 }
 
-static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *msg, size_t len)
+static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,
+                  size_t len)
 {
     fields_obs *o = user;
-    cJSON *fj = cJSON_AddObjectToObject(summary, "fields");
-    if (fj == NULL)
-        return SF_ERR_NOMEM;
-    cJSON_AddBoolToObject(fj, "enabled", o->enabled);
+    sf_run_record_fields *fj = &record->fields;
+    fj->present = true;
+    fj->enabled = o->enabled;
     if (!o->enabled)
         return SF_OK;
     const sf_fields_grid *g = sf_fields_get_grid(o->fields);
-    cJSON_AddNumberToObject(fj, "cell", o->fdef.cell);
-    cJSON_AddNumberToObject(fj, "every", o->fdef.every);
-    cJSON_AddNumberToObject(fj, "nx", g->nx);
-    cJSON_AddNumberToObject(fj, "ny", g->ny);
-    cJSON_AddNumberToObject(fj, "samples", (double)sf_fields_samples(o->fields));
+    fj->cell = o->fdef.cell;
+    fj->every = o->fdef.every;
+    fj->nx = g->nx;
+    fj->ny = g->ny;
+    fj->samples = (long)sf_fields_samples(o->fields);
 
     /* Flux density over the same window as the flow rate: exits of ranks i0 .. i1 - 1. */
     const sf_exit_event *ev = sf_silo_exits(ctx->silo);
@@ -138,27 +130,25 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
     if (rc != SF_OK)
         return rc;
 
-    cJSON *out = cJSON_AddObjectToObject(summary, "outlet");
-    if (out == NULL)
-        return SF_ERR_NOMEM;
-    cJSON_AddStringToObject(out, "velocity_fit", fit.velocity_ok ? "ok" : "failed");
-    cJSON_AddStringToObject(out, "phi_fit", fit.phi_ok ? "ok" : "failed");
-    add_number(out, "v0", fit.v0);
-    add_number(out, "v0_stderr", fit.v0_stderr);
-    add_number(out, "velocity_r2", fit.velocity_r2);
-    add_number(out, "phi0", fit.phi0);
-    add_number(out, "phi0_stderr", fit.phi0_stderr);
-    add_number(out, "nu", fit.nu);
-    add_number(out, "nu_stderr", fit.nu_stderr);
-    add_number(out, "phi_r2", fit.phi_r2);
-    cJSON_AddNumberToObject(out, "bins", sf_profiles_bin_count(o->profiles));
-    cJSON_AddNumberToObject(out, "strip", o->pdef.strip);
-    cJSON_AddNumberToObject(out, "bin", o->pdef.bin);
-    cJSON_AddNumberToObject(out, "samples", (double)sf_profiles_samples(o->profiles));
-    add_number(out, "t0", t0);
-    add_number(out, "t1", t1);
-    if (why[0] != '\0')
-        cJSON_AddStringToObject(out, "note", why);
+    sf_run_record_outlet *out = &record->outlet;
+    out->present = true;
+    snprintf(out->velocity_fit, sizeof out->velocity_fit, "%s", fit.velocity_ok ? "ok" : "failed");
+    snprintf(out->phi_fit, sizeof out->phi_fit, "%s", fit.phi_ok ? "ok" : "failed");
+    out->v0 = fit.v0;
+    out->v0_stderr = fit.v0_stderr;
+    out->velocity_r2 = fit.velocity_r2;
+    out->phi0 = fit.phi0;
+    out->phi0_stderr = fit.phi0_stderr;
+    out->nu = fit.nu;
+    out->nu_stderr = fit.nu_stderr;
+    out->phi_r2 = fit.phi_r2;
+    out->bins = sf_profiles_bin_count(o->profiles);
+    out->strip = o->pdef.strip;
+    out->bin = o->pdef.bin;
+    out->samples = (long)sf_profiles_samples(o->profiles);
+    out->t0 = t0;
+    out->t1 = t1;
+    snprintf(out->note, sizeof out->note, "%s", why);
     return SF_OK;
 }
 

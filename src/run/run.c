@@ -254,7 +254,7 @@ static int measure_flow(const sf_config *cfg, const sf_silo *silo, sf_run_flow *
     memset(out, 0, sizeof *out);
     if (rc != SF_OK)
         return rc;
-    out->valid = fr->status == SF_FLOW_OK;
+    out->status = fr->status;
     out->mass_rate = fr->mass_rate;
     out->mass_rate_stderr = fr->mass_rate_se;
     out->particle_rate = fr->particle_rate;
@@ -301,79 +301,66 @@ cJSON *sf_config_json(const sf_config *cfg)
     return root;
 }
 
-static cJSON *build_summary(const sf_config *cfg, const sf_silo *silo, const sf_run_result *r,
-                            const sf_flow_rate *fr, const char *flow_note)
+/* The record of a finished run, before the observers add theirs. */
+static int build_record(const sf_config *cfg, const sf_silo *silo, const sf_run_result *r,
+                        const sf_flow_rate *fr, const char *flow_note, sf_run_record *rec)
 {
     const sf_silo_def *def = sf_silo_get_def(silo);
-    cJSON *s = cJSON_CreateObject();
-    if (!s)
-        return NULL;
-    cJSON_AddStringToObject(s, "status", sf_end_reason_name(r->end));
-    cJSON_AddNumberToObject(s, "grains_exited", r->grains_exited);
-    cJSON_AddNumberToObject(s, "grain_count", def->grain_count);
-    cJSON_AddNumberToObject(s, "target_exits", sf_silo_target_exits(silo));
-    cJSON_AddNumberToObject(s, "escaped", r->escaped);
-    /* A 64-bit seed as exact JSON digits: a double would round seeds above 2^53. */
-    char seed[32];
-    snprintf(seed, sizeof seed, "%llu", (unsigned long long)def->seed);
-    cJSON_AddRawToObject(s, "seed", seed);
-    add_num(s, "wall_seconds", r->wall_seconds);
-    cJSON_AddNumberToObject(s, "steps", (double)r->steps);
-    add_num(s, "dt", sf_silo_dt(silo));
-    add_num(s, "sim_time", r->sim_time);
-    add_num(s, "discharge_time", r->sim_time - r->open_time);
-    cJSON_AddStringToObject(s, "version", sf_version());
-    cJSON_AddStringToObject(s, "revision", sf_revision());
-    cJSON_AddStringToObject(s, "engine", sf_engine_name(def->engine));
-    cJSON *grain = cJSON_AddObjectToObject(s, "grain");
+    sf_run_record_init(rec);
+    rec->end = r->end;
+    rec->grains_exited = r->grains_exited;
+    rec->grain_count = def->grain_count;
+    rec->target_exits = sf_silo_target_exits(silo);
+    rec->escaped = r->escaped;
+    rec->seed = def->seed;
+    rec->wall_seconds = r->wall_seconds;
+    rec->steps = r->steps;
+    rec->dt = sf_silo_dt(silo);
+    rec->sim_time = r->sim_time;
+    rec->discharge_time = r->sim_time - r->open_time;
+    snprintf(rec->version, sizeof rec->version, "%s", sf_version());
+    snprintf(rec->revision, sizeof rec->revision, "%s", sf_revision());
+    snprintf(rec->engine, sizeof rec->engine, "%s", sf_engine_name(def->engine));
+
     const sf_grain_geometry *g = sf_silo_grain(silo);
-    cJSON_AddStringToObject(grain, "kind", sf_grain_kind_name(g->sides));
-    cJSON_AddNumberToObject(grain, "sides", g->sides);
-    add_num(grain, "area", g->area);
-    add_num(grain, "mass", sf_silo_grain_mass(silo));
-    add_num(grain, "circumradius", g->circumradius);
-    add_num(grain, "inradius", g->inradius);
-    add_num(grain, "side", g->side);
-    add_num(grain, "perimeter", g->perimeter);
+    snprintf(rec->grain.kind, sizeof rec->grain.kind, "%s", sf_grain_kind_name(g->sides));
+    rec->grain.sides = g->sides;
+    rec->grain.area = g->area;
+    rec->grain.mass = sf_silo_grain_mass(silo);
+    rec->grain.circumradius = g->circumradius;
+    rec->grain.inradius = g->inradius;
+    rec->grain.side = g->side;
+    rec->grain.perimeter = g->perimeter;
 
-    cJSON *settle = cJSON_AddObjectToObject(s, "settle");
-    add_num(settle, "open_time", r->open_time);
-    cJSON_AddNumberToObject(settle, "steps", (double)sf_silo_settle_steps(silo));
-    cJSON_AddBoolToObject(settle, "forced", r->settle_forced);
-    add_num(settle, "kinetic_energy", r->settle_ke);
-    add_num(settle, "criterion_ke", def->settle_ke);
-    add_num(settle, "hold", def->settle_hold);
+    rec->settle.open_time = r->open_time;
+    rec->settle.steps = sf_silo_settle_steps(silo);
+    rec->settle.forced = r->settle_forced;
+    rec->settle.kinetic_energy = r->settle_ke;
+    rec->settle.criterion_ke = def->settle_ke;
+    rec->settle.hold = def->settle_hold;
 
-    cJSON *flow = cJSON_AddObjectToObject(s, "flow");
-    cJSON_AddStringToObject(flow, "status", sf_flow_status_name(fr->status));
-    if (fr->status != SF_FLOW_OK && flow_note && flow_note[0])
-        cJSON_AddStringToObject(flow, "note", flow_note);
-    add_num(flow, "mass_rate", r->flow.mass_rate);
-    add_num(flow, "mass_rate_stderr", r->flow.mass_rate_stderr);
-    add_num(flow, "particle_rate", r->flow.particle_rate);
-    add_num(flow, "particle_rate_stderr", r->flow.particle_rate_stderr);
-    add_num(flow, "mass_rate_dimensionless", r->flow.mass_rate_dimensionless);
-    add_num(flow, "mass_rate_dimensionless_stderr", r->flow.mass_rate_dimensionless_stderr);
-    cJSON *window = cJSON_AddObjectToObject(flow, "window");
-    add_num(window, "t0", fr->t0);
-    add_num(window, "t1", fr->t1);
-    add_num(window, "start_fraction", cfg->window_start);
-    add_num(window, "end_fraction", cfg->window_end);
-    cJSON_AddNumberToObject(window, "rank_start", fr->rank_start);
-    cJSON_AddNumberToObject(window, "rank_end", fr->rank_end);
-    cJSON_AddNumberToObject(window, "exits", fr->exits_in_window);
-    add_num(window, "mass", fr->mass_in_window);
-    cJSON *method = cJSON_AddObjectToObject(flow, "method");
-    cJSON_AddStringToObject(method, "name", "batch_ratio");
-    cJSON_AddStringToObject(method, "description",
-                            "rate = exits (mass) in the window / its duration; standard error "
-                            "from consecutive batches of equal exit counts (ratio estimator)");
-    cJSON_AddNumberToObject(method, "batches", fr->batches);
+    sf_run_record_flow *f = &rec->flow;
+    f->status = fr->status;
+    if (fr->status != SF_FLOW_OK && flow_note)
+        snprintf(f->note, sizeof f->note, "%s", flow_note);
+    f->mass_rate = r->flow.mass_rate;
+    f->mass_rate_stderr = r->flow.mass_rate_stderr;
+    f->particle_rate = r->flow.particle_rate;
+    f->particle_rate_stderr = r->flow.particle_rate_stderr;
+    f->mass_rate_dimensionless = r->flow.mass_rate_dimensionless;
+    f->mass_rate_dimensionless_stderr = r->flow.mass_rate_dimensionless_stderr;
+    f->t0 = fr->t0;
+    f->t1 = fr->t1;
+    f->start_fraction = cfg->window_start;
+    f->end_fraction = cfg->window_end;
+    f->rank_start = fr->rank_start;
+    f->rank_end = fr->rank_end;
+    f->exits = fr->exits_in_window;
+    f->mass = fr->mass_in_window;
+    f->batches = fr->batches;
 
-    cJSON *conf = sf_config_json(cfg);
-    if (conf)
-        cJSON_AddItemToObject(s, "config", conf);
-    return s;
+    rec->config = sf_config_json(cfg);
+    return rec->config ? SF_OK : SF_ERR_NOMEM;
 }
 
 static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
@@ -538,27 +525,28 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         goto done;
 
     r->wall_seconds = now_seconds() - wall0;
-    cJSON *summary = build_summary(cfg, silo, r, &fr, note);
-    if (!summary) {
+    sf_run_record record;
+    if (build_record(cfg, silo, r, &fr, note, &record) != SF_OK) {
+        sf_run_record_free(&record);
         rc = fail(msg, msg_len, SF_ERR_NOMEM, "out of memory");
         goto done;
     }
     for (int i = 0; i < made; i++) {
-        if (obs[i].finish && (rc = obs[i].finish(obs[i].user, &ctx, summary, msg, msg_len)) != SF_OK) {
-            cJSON_Delete(summary);
+        if (obs[i].finish && (rc = obs[i].finish(obs[i].user, &ctx, &record, msg, msg_len)) != SF_OK) {
+            sf_run_record_free(&record);
             goto done;
         }
     }
     /* The observers' time is part of the run's cost. */
     r->wall_seconds = now_seconds() - wall0;
-    cJSON_ReplaceItemInObjectCaseSensitive(summary, "wall_seconds", sf_json_number(r->wall_seconds));
+    record.wall_seconds = r->wall_seconds;
     if (sf_path_join(path, sizeof path, opt.out_dir, "summary.json") != SF_OK) {
-        cJSON_Delete(summary);
+        sf_run_record_free(&record);
         rc = fail(msg, msg_len, SF_ERR_INVALID, "output folder name too long");
         goto done;
     }
-    rc = sf_json_write(path, summary, msg, msg_len);
-    cJSON_Delete(summary);
+    rc = sf_run_record_write(path, &record, msg, msg_len);
+    sf_run_record_free(&record);
 
 done:
     if (obs) {

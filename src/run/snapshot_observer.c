@@ -58,7 +58,8 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
     return SF_OK;
 }
 
-static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *msg, size_t len)
+static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,
+                  size_t len)
 {
     snapshots *s = user;
     if (!s->enabled)
@@ -70,9 +71,9 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
         int rc = draw(s, ctx, "snapshot_mid.png", "end", msg, len);
         if (rc != SF_OK)
             return rc;
-        cJSON_AddStringToObject(summary, "snapshot_mid", "end of run");
+        snprintf(record->snapshot_mid, sizeof record->snapshot_mid, "end of run");
     } else {
-        cJSON_AddStringToObject(summary, "snapshot_mid", "window middle");
+        snprintf(record->snapshot_mid, sizeof record->snapshot_mid, "window middle");
     }
     return SF_OK;
 }

@@ -19,30 +19,6 @@
 #include "siloflow/silo.h"
 #include "study_internal.h"
 
-uint64_t sf_study_config_hash(const char *text)
-{
-    uint64_t h = UINT64_C(0xcbf29ce484222325);
-    const char *p = text;
-    while (p && *p) {
-        const char *e = strchr(p, '\n');
-        size_t n = e ? (size_t)(e - p) : strlen(p);
-        size_t k = 0;
-        while (k < n && (p[k] == ' ' || p[k] == '\t'))
-            k++;
-        int skip = k == n || p[k] == '#' || p[k] == ';' || (k + 1 == n && p[k] == '\r');
-        if (!skip) {
-            for (size_t i = k; i < n; i++) {
-                h ^= (unsigned char)p[i];
-                h *= UINT64_C(0x100000001b3);
-            }
-            h ^= '\n';
-            h *= UINT64_C(0x100000001b3);
-        }
-        p = e ? e + 1 : NULL;
-    }
-    return h;
-}
-
 /* A run folder's config.ini (old) holds the configuration cfg (printed as ini): the same text,
  * or text of another printing of the same values (a file written before keys that follow
  * another were printed commented out pins them to the value they followed). */
@@ -59,40 +35,6 @@ static int same_config(const char *ini, const char *old, const sf_config *cfg)
     return sf_config_same_values(&prev, cfg);
 }
 
-char *sf_study_read_text(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    size_t cap = 4096, n = 0;
-    char *buf = malloc(cap);
-    while (buf) {
-        if (n + 1 >= cap) {
-            char *b = realloc(buf, cap * 2);
-            if (!b) {
-                free(buf);
-                buf = NULL;
-                break;
-            }
-            buf = b;
-            cap *= 2;
-        }
-        size_t r = fread(buf + n, 1, cap - n - 1, f);
-        n += r;
-        if (r == 0)
-            break;
-    }
-    int err = ferror(f);
-    fclose(f);
-    if (!buf || err) {
-        free(buf);
-        return NULL;
-    }
-    buf[n] = '\0';
-    if (len)
-        *len = n;
-    return buf;
-}
 
 sf_sweep_options sf_default_sweep_options(void)
 {
@@ -120,15 +62,11 @@ static void summary_status(const char *run_dir, char *status, size_t len)
     status[0] = '\0';
     if (sf_path_join(path, sizeof path, run_dir, "summary.json") != SF_OK)
         return;
-    char *text = sf_study_read_text(path, NULL);
-    if (!text)
+    sf_run_record rec;
+    if (sf_run_record_read(path, &rec, NULL, 0) != SF_OK)
         return;
-    cJSON *root = cJSON_Parse(text);
-    free(text);
-    const cJSON *s = cJSON_GetObjectItemCaseSensitive(root, "status");
-    if (cJSON_IsString(s) && s->valuestring[0])
-        snprintf(status, len, "%s", s->valuestring);
-    cJSON_Delete(root);
+    snprintf(status, len, "%s", sf_end_reason_name(rec.end));
+    sf_run_record_free(&rec);
 }
 
 /* The first key=value line where two configurations differ, for the refusal message. */

@@ -13,12 +13,25 @@
 #include <sys/file.h>
 #include <unistd.h>
 
-#include "siloflow/status.h"
+#include "siloflow/analysis.h"
 #include "siloflow/io.h"
+#include "siloflow/run_record.h"
+#include "siloflow/status.h"
 #include "study_internal.h"
 
 #define MAX_EXTRA 32
-#define NQ 3 /* mass_rate, particle_rate, mass_rate_dimensionless */
+
+/* The quantities averaged per condition: numbers of the run record (run_record.h), each with
+ * its standard error over the runs. The column is the record's key, prefixed with its section
+ * outside "flow" ("outlet_v0"). A new column is one line here and one in docs/outputs.md. */
+static const size_t quantity_offsets[] = {
+    offsetof(sf_run_record, flow.mass_rate),
+    offsetof(sf_run_record, flow.particle_rate),
+    offsetof(sf_run_record, flow.mass_rate_dimensionless),
+    offsetof(sf_run_record, outlet.v0),
+    offsetof(sf_run_record, outlet.phi0),
+};
+#define NQ ((int)(sizeof quantity_offsets / sizeof quantity_offsets[0]))
 
 typedef struct run_rec {
     char *key;                  /* grouping key: the column values joined by '\x1f' */
@@ -26,6 +39,7 @@ typedef struct run_rec {
     uint64_t hash;
     int ncols; /* condition columns in use, for sorting */
     int complete, clogged, failed;
+    int measured;               /* the flow window was measured whole (flow.status ok) */
     double q[NQ];               /* NaN when absent */
 } run_rec;
 
@@ -34,10 +48,38 @@ typedef struct table {
     int n, cap;
     char *extra[MAX_EXTRA];
     int nextra;
+    sf_text problems;           /* "runs/NAME: why" lines of runs counted as failed */
+    int nproblems;
 } table;
 
-static const char *const quantity_keys[NQ] = {"mass_rate", "particle_rate",
-                                              "mass_rate_dimensionless"};
+/* The column name of quantity q. */
+static void quantity_name(int q, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    for (int i = 0; i < sf_run_record_field_count(); i++) {
+        const sf_record_field *f = sf_run_record_field_at(i);
+        if (f->offset != quantity_offsets[q] || f->type != SF_RECORD_DOUBLE)
+            continue;
+        if (strcmp(f->section, "flow") == 0)
+            snprintf(buf, len, "%s", f->key);
+        else
+            snprintf(buf, len, "%s_%s", f->section, f->key);
+        return;
+    }
+}
+
+/* One CSV field: quoted (RFC 4180) when it holds a comma, a quote or a line break. */
+static void csv_field(sf_text *b, const char *sep, const char *v)
+{
+    if (strpbrk(v, ",\"\r\n") == NULL) {
+        sf_text_printf(b, "%s%s", sep, v);
+        return;
+    }
+    sf_text_printf(b, "%s\"", sep);
+    for (const char *p = v; *p; p++)
+        sf_text_printf(b, *p == '"' ? "\"\"" : "%c", *p);
+    sf_text_printf(b, "\"");
+}
 
 static int add_extra(table *t, const char *key)
 {
@@ -48,12 +90,6 @@ static int add_extra(table *t, const char *key)
         return 0;
     t->extra[t->nextra] = strdup(key);
     return t->extra[t->nextra] ? (t->nextra++, 0) : -1;
-}
-
-static double json_number(const cJSON *obj, const char *name)
-{
-    const cJSON *v = cJSON_GetObjectItemCaseSensitive(obj, name);
-    return cJSON_IsNumber(v) && isfinite(v->valuedouble) ? v->valuedouble : NAN;
 }
 
 static cJSON *read_json(const char *dir, const char *name)
@@ -99,59 +135,129 @@ static void free_table(table *t)
     free(t->r);
     for (int i = 0; i < t->nextra; i++)
         free(t->extra[i]);
+    free(t->problems.s);
 }
 
-/* ",x" with 10 significant digits, or "," for a value that is not finite. */
-void sf_study_csv_number(sf_text *b, double x)
+
+/* Names a run counted as failed (or left out) for a reason the sweep did not record. */
+static void problem(table *t, const char *name, const char *fmt, ...)
 {
-    if (isfinite(x))
-        sf_text_printf(b, ",%.10g", x);
-    else
-        sf_text_printf(b, ",");
+    char line[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(line, sizeof line, fmt, ap);
+    va_end(ap);
+    sf_text_printf(&t->problems, "runs/%s: %s\n", name, line);
+    t->nproblems++;
 }
 
-/* Reads one run folder into t (complete or failed runs; anything else is ignored). */
+/* The configuration of a run from the copy in its summary.json (when its config.ini is lost). */
+static int config_from_json(const cJSON *conf, sf_config *cfg, char *m, size_t len)
+{
+    sf_config_default(cfg);
+    const cJSON *section, *item;
+    cJSON_ArrayForEach(section, conf)
+    {
+        if (!cJSON_IsObject(section) || !section->string)
+            return SF_ERR_INVALID;
+        cJSON_ArrayForEach(item, section)
+        {
+            char key[128], value[64];
+            if (!item->string)
+                return SF_ERR_INVALID;
+            snprintf(key, sizeof key, "%s.%s", section->string, item->string);
+            if (cJSON_IsBool(item))
+                snprintf(value, sizeof value, "%s", cJSON_IsTrue(item) ? "true" : "false");
+            else if (cJSON_IsNumber(item) && item->valuedouble == floor(item->valuedouble) &&
+                     fabs(item->valuedouble) < 1.8e19)
+                snprintf(value, sizeof value, "%.0f", item->valuedouble); /* counts, seeds */
+            else if (cJSON_IsNumber(item))
+                sf_study_format_number(item->valuedouble, value, sizeof value);
+            else if (cJSON_IsString(item))
+                snprintf(value, sizeof value, "%s", item->valuestring);
+            else
+                return SF_ERR_INVALID;
+            int rc = sf_config_set_value(cfg, key, value, "summary.json", m, len);
+            if (rc != SF_OK)
+                return rc;
+        }
+    }
+    return sf_config_resolve(cfg, m, len);
+}
+
+static bool has_file(const char *dir, const char *name)
+{
+    char path[8192];
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    return access(path, F_OK) == 0;
+}
+
+/* Reads one run folder into t: complete runs, runs that failed (an error.txt) and runs whose
+ * files are broken (counted as failed and named in t->problems). A folder without a result yet
+ * (in flight or interrupted) is left out. */
 static int read_run(table *t, const char *run_dir, const char *name)
 {
     char path[8192];
+    const bool has_ini = has_file(run_dir, "config.ini"), has_study = has_file(run_dir, "study.json");
+    snprintf(path, sizeof path, "%s/summary.json", run_dir);
+    sf_run_record record;
+    char why[1024] = "";
+    const int src = sf_run_record_read(path, &record, why, sizeof why);
+    const bool has_summary = src != SF_ERR_NOT_FOUND;
+    const bool has_error = has_file(run_dir, "error.txt");
+    if ((!has_ini && !has_study && !has_summary) || (!has_summary && !has_error)) {
+        sf_run_record_free(&record);
+        return 0; /* not a run, or no result yet */
+    }
+    /* Why this run counts as failed although the sweep did not say so ("" when it is sound). */
+    char reason[1400] = "";
+    int failed = !has_summary;
+    if (has_summary && src != SF_OK) {
+        const char *w = strstr(why, "summary.json");
+        snprintf(reason, sizeof reason, "%s", w ? w : why);
+        failed = 1;
+    }
     snprintf(path, sizeof path, "%s/config.ini", run_dir);
     char *ini = sf_study_read_text(path, NULL);
     cJSON *study = read_json(run_dir, "study.json");
-    if (!ini || !study) {
-        free(ini);
-        cJSON_Delete(study);
-        return 0; /* not a run of a sweep */
-    }
-    cJSON *summary = read_json(run_dir, "summary.json");
-    const cJSON *status = cJSON_GetObjectItemCaseSensitive(summary, "status");
-    snprintf(path, sizeof path, "%s/error.txt", run_dir);
-    int failed = !cJSON_IsString(status) && access(path, F_OK) == 0;
-    if (!cJSON_IsString(status) && !failed) {
-        free(ini);
-        cJSON_Delete(study);
-        cJSON_Delete(summary);
-        return 0; /* in flight or interrupted */
+    if (!study) {
+        snprintf(reason + strlen(reason), sizeof reason - strlen(reason), "%s%s",
+                 reason[0] ? "; " : "",
+                 has_study ? "study.json is not valid JSON" : "study.json is missing");
+        failed = 1;
     }
     sf_config cfg;
     sf_config_default(&cfg);
-    char m[1024];
-    int rc = sf_config_load_string(&cfg, ini, name, m, sizeof m);
+    char m[1024] = "";
+    int rc = ini ? sf_config_load_string(&cfg, ini, name, m, sizeof m) : SF_ERR_NOT_FOUND;
     if (rc == SF_OK)
         rc = sf_config_resolve(&cfg, m, sizeof m);
-    uint64_t hash = sf_study_config_hash(ini);
-    free(ini);
     if (rc != SF_OK) {
-        cJSON_Delete(study);
-        cJSON_Delete(summary);
-        return 0; /* a configuration this version cannot read: leave it out */
+        snprintf(reason + strlen(reason), sizeof reason - strlen(reason), "%sconfig.ini %s",
+                 reason[0] ? "; " : "", !ini ? "is missing" : m[0] ? m : "cannot be read");
+        failed = 1;
+        /* Its condition from the copy in summary.json, when that is sound. */
+        char m2[512];
+        if (src != SF_OK || !record.config ||
+            config_from_json(record.config, &cfg, m2, sizeof m2) != SF_OK) {
+            problem(t, name, "%s; its condition is unknown, so it is in no row", reason);
+            free(ini);
+            cJSON_Delete(study);
+            sf_run_record_free(&record);
+            return 0;
+        }
     }
+    if (reason[0])
+        problem(t, name, "%s: counted as failed", reason);
+    uint64_t hash = sf_study_config_hash(ini ? ini : name);
+    free(ini);
     const cJSON *varied = cJSON_GetObjectItemCaseSensitive(study, "varied");
     const cJSON *item;
     cJSON_ArrayForEach(item, varied)
     {
         if (cJSON_IsString(item) && add_extra(t, item->valuestring) != 0) {
             cJSON_Delete(study);
-            cJSON_Delete(summary);
+            sf_run_record_free(&record);
             return SF_ERR_NOMEM;
         }
     }
@@ -160,7 +266,7 @@ static int read_run(table *t, const char *run_dir, const char *name)
         int cap = t->cap ? 2 * t->cap : 64;
         run_rec *r = realloc(t->r, (size_t)cap * sizeof *r);
         if (!r) {
-            cJSON_Delete(summary);
+            sf_run_record_free(&record);
             return SF_ERR_NOMEM;
         }
         t->r = r;
@@ -171,11 +277,11 @@ static int read_run(table *t, const char *run_dir, const char *name)
     rec->hash = hash;
     rec->failed = failed;
     rec->complete = !failed;
-    rec->clogged = !failed && strcmp(status->valuestring, "clogged") == 0;
-    const cJSON *flow = cJSON_GetObjectItemCaseSensitive(summary, "flow");
+    rec->clogged = !failed && record.end == SF_END_CLOGGED;
+    rec->measured = !failed && record.flow.status == SF_FLOW_OK;
     for (int q = 0; q < NQ; q++)
-        rec->q[q] = failed ? NAN : json_number(flow, quantity_keys[q]);
-    cJSON_Delete(summary);
+        rec->q[q] = failed ? NAN : *(const double *)((const char *)&record + quantity_offsets[q]);
+    sf_run_record_free(&record);
     /* The condition columns are filled once every run is read (the extra columns are the union
      * of all runs' varied keys); keep the configuration's values now. */
     char v[256];
@@ -274,13 +380,19 @@ static char *render(table *t, int *rows)
     sf_text b = {0};
     sf_text_printf(&b, "shape,size_match,friction,aperture");
     for (int e = 0; e < t->nextra; e++)
-        sf_text_printf(&b, ",%s", t->extra[e]);
+        csv_field(&b, ",", t->extra[e]);
     sf_text_printf(&b, ",runs,clogged,failed,averaged");
-    for (int q = 0; q < NQ; q++)
-        sf_text_printf(&b, ",%s,%s_stderr", quantity_keys[q], quantity_keys[q]);
+    for (int q = 0; q < NQ; q++) {
+        char name[96];
+        quantity_name(q, name, sizeof name);
+        sf_text_printf(&b, ",%s,%s_stderr", name, name);
+    }
     sf_text_printf(&b, "\n");
     int *use = malloc(((size_t)t->n + 1) * sizeof *use);
-    if (!use) {
+    double *vals = malloc(((size_t)t->n + 1) * sizeof *vals);
+    if (!use || !vals) {
+        free(use);
+        free(vals);
         free(b.s);
         return NULL;
     }
@@ -310,29 +422,24 @@ static char *render(table *t, int *rows)
                 else if (rec->clogged)
                     runs++, clogged++;
                 else
-                    runs++, avg++;
+                    runs++, avg += rec->measured;
             }
         }
+        /* Means and standard errors over the runs that measured their whole window (clogged
+         * runs are counted, not averaged, as in the paper). */
         double mean[NQ], se[NQ];
         for (int q = 0; q < NQ; q++) {
-            double sum = 0.0;
-            int cnt = 0;
+            size_t cnt = 0;
             for (int u = 0; u < nseen; u++) {
                 const run_rec *rec = &t->r[use[u]];
-                if (rec->complete && !rec->clogged && isfinite(rec->q[q]))
-                    sum += rec->q[q], cnt++;
+                if (rec->complete && !rec->clogged && rec->measured && isfinite(rec->q[q]))
+                    vals[cnt++] = rec->q[q];
             }
-            mean[q] = cnt ? sum / cnt : NAN;
-            double ss = 0.0;
-            for (int u = 0; u < nseen; u++) {
-                const run_rec *rec = &t->r[use[u]];
-                if (rec->complete && !rec->clogged && isfinite(rec->q[q]))
-                    ss += (rec->q[q] - mean[q]) * (rec->q[q] - mean[q]);
-            }
-            se[q] = cnt >= 2 ? sqrt(ss / (cnt - 1) / cnt) : NAN;
+            mean[q] = sf_mean(vals, cnt);
+            se[q] = sf_stderr_mean(vals, cnt);
         }
         for (int c = 0; c < 4 + t->nextra; c++)
-            sf_text_printf(&b, "%s%s", c ? "," : "", t->r[i].cols[c]);
+            csv_field(&b, c ? "," : "", t->r[i].cols[c]);
         sf_text_printf(&b, ",%d,%d,%d,%d", runs, clogged, failed, avg);
         for (int q = 0; q < NQ; q++) {
             sf_study_csv_number(&b, mean[q]);
@@ -343,6 +450,7 @@ static char *render(table *t, int *rows)
         i = j;
     }
     free(use);
+    free(vals);
     if (b.oom) {
         free(b.s);
         return NULL;
@@ -353,6 +461,25 @@ static char *render(table *t, int *rows)
 
 int sf_study_table(const char *dir, int *rows, char *msg, size_t msg_len)
 {
+    sf_table_report rep;
+    int rc = sf_study_table_report(dir, &rep, msg, msg_len);
+    if (rows)
+        *rows = rep.rows;
+    sf_table_report_free(&rep);
+    return rc;
+}
+
+void sf_table_report_free(sf_table_report *rep)
+{
+    if (!rep)
+        return;
+    free(rep->problems);
+    memset(rep, 0, sizeof *rep);
+}
+
+int sf_study_table_report(const char *dir, sf_table_report *rep, char *msg, size_t msg_len)
+{
+    memset(rep, 0, sizeof *rep);
     char dummy[1];
     if (!msg || !msg_len) {
         msg = dummy;
@@ -393,9 +520,11 @@ int sf_study_table(const char *dir, int *rows, char *msg, size_t msg_len)
     if (rc == SF_OK)
         rc = sf_atomic_write(out, text, strlen(text), msg, msg_len);
     free(text);
+    rep->rows = nrows;
+    rep->problem_runs = t.nproblems;
+    rep->problems = t.problems.s; /* owned by the report now */
+    t.problems.s = NULL;
     free_table(&t);
     close(fd);
-    if (rows)
-        *rows = nrows;
     return rc;
 }

@@ -207,18 +207,43 @@ static void test_too_few_exits(void **state)
     fill(e, N, t);
     sf_flow_rate f;
     char msg[256] = "";
-    /* a run that clogged after 1000 of 2000 grains never reaches exit 1400 */
+    /* A run that clogged after 1000 of 2000 grains never reaches exit 1400: the rate is that of
+     * exits 200 to 1000, one every 0.01 s, and the window says so. */
     assert_int_equal(sf_flow_rate_measure(e, 1000, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
-    assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
-    assert_true(isnan(f.mass_rate) && isnan(f.particle_rate) && isnan(f.t1));
+    assert_int_equal(f.status, SF_FLOW_PARTIAL);
+    assert_string_equal(sf_flow_status_name(f.status), "partial");
     assert_int_equal(f.exits_needed, 1400);
+    assert_int_equal(f.rank_start, 200);
+    assert_int_equal(f.rank_end, 1000);
+    assert_int_equal(f.exits_in_window, 800);
+    assert_true(f.t0 == t[199] && f.t1 == t[999]);
+    assert_true(fabs(f.particle_rate - 800.0 / (t[999] - t[199])) < 1e-9 * f.particle_rate);
+    assert_true(fabs(f.mass_rate - 800.0 * grain_mass / (t[999] - t[199])) < 1e-9 * f.mass_rate);
+    assert_non_null(strstr(msg, "1000"));
+    /* After 205 grains the window holds 5 exits, fewer than 2 per batch: not measured, and the
+     * window claims only the 5 exits that happened. */
+    assert_int_equal(sf_flow_rate_measure(e, 205, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
+    assert_int_equal(f.status, SF_FLOW_NOT_MEASURED);
+    assert_string_equal(sf_flow_status_name(f.status), "not_measured");
+    assert_true(isnan(f.mass_rate) && isnan(f.particle_rate) && isnan(f.t1));
+    assert_int_equal(f.exits_in_window, 5);
     assert_non_null(strstr(msg, "1400"));
-    assert_string_equal(sf_flow_status_name(f.status), "too_few_exits");
+    /* Before the window starts: no exit in it. */
+    assert_int_equal(sf_flow_rate_measure(e, 150, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
+    assert_int_equal(f.status, SF_FLOW_NOT_MEASURED);
+    assert_int_equal(f.exits_in_window, 0);
     /* 15 grains: the window (exits 2 to 10) holds 8 exits, fewer than 2 per batch */
     assert_int_equal(sf_flow_rate_measure(e, 15, 15, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
-    assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
+    assert_int_equal(f.status, SF_FLOW_NOT_MEASURED);
     assert_int_equal(sf_flow_rate_measure(NULL, 0, N, RHO, D, G, NULL, &f, msg, sizeof msg), SF_OK);
-    assert_int_equal(f.status, SF_FLOW_TOO_FEW_EXITS);
+    assert_int_equal(f.status, SF_FLOW_NOT_MEASURED);
+    /* Names read back, and the name of earlier files. */
+    sf_flow_status st;
+    assert_int_equal(sf_flow_status_parse("partial", &st), SF_OK);
+    assert_int_equal(st, SF_FLOW_PARTIAL);
+    assert_int_equal(sf_flow_status_parse("too_few_exits", &st), SF_OK);
+    assert_int_equal(st, SF_FLOW_NOT_MEASURED);
+    assert_int_equal(sf_flow_status_parse("bogus", &st), SF_ERR_INVALID);
 }
 
 static void test_bad_arguments(void **state)

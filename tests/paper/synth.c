@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "siloflow/config.h"
+#include "siloflow/run_record.h"
 
 const char *const synth_shapes[5] = {"disk", "triangle", "square", "pentagon", "hexagon"};
 const double synth_C[5] = {0.92, 0.70, 0.50, 0.61, 0.82};
@@ -89,15 +90,18 @@ static int write_run(const char *dir, int shape, const char *match, double mu, d
     fclose(f);
     free(ini);
     snprintf(path, sizeof path, "%s/summary.json", name);
-    f = fopen(path, "w");
-    if (!f) {
-        snprintf(msg, len, "cannot write %s", path);
+    sf_run_record rec;
+    sf_run_record_init(&rec);
+    rec.end = clogged ? SF_END_CLOGGED : SF_END_COMPLETED;
+    rec.flow.status = clogged ? SF_FLOW_NOT_MEASURED : SF_FLOW_OK;
+    rec.seed = (uint64_t)(1000 + r);
+    rec.wall_seconds = 1.5;
+    snprintf(rec.version, sizeof rec.version, "0.1.0");
+    snprintf(rec.engine, sizeof rec.engine, "native");
+    int wrc = sf_run_record_write(path, &rec, msg, len);
+    sf_run_record_free(&rec);
+    if (wrc != SF_OK)
         return -1;
-    }
-    fprintf(f, "{\"status\": \"%s\", \"seed\": \"%d\", \"wall_seconds\": 1.5, "
-               "\"version\": \"0.1.0\", \"engine\": \"native\"}\n",
-            clogged ? "clogged" : "completed", 1000 + r);
-    fclose(f);
 
     /* Fields for the maps of Figures 4 to 6: a dilated, fast region above the outlet. */
     if (D == 10 && mu == 0.5 && strcmp(match, "area") == 0 && shape <= 1 && !clogged) {

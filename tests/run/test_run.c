@@ -17,7 +17,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "sf_test.h"
 #include "siloflow/run.h"
+#include "siloflow/run_record.h"
 
 static char msg[4096];
 
@@ -180,7 +182,7 @@ static void test_outputs_agree(void **state)
     assert_true(cJSON_GetObjectItem(s, "steps")->valuedouble == (double)r.steps);
     assert_true(cJSON_GetObjectItem(s, "wall_seconds")->valuedouble > 0.0);
     cJSON *flow = cJSON_GetObjectItem(s, "flow");
-    assert_true(r.flow.valid);
+    assert_int_equal(r.flow.status, SF_FLOW_OK);
     assert_true(cJSON_GetObjectItem(flow, "mass_rate")->valuedouble == r.flow.mass_rate);
     assert_true(r.flow.mass_rate_stderr > 0.0 && r.flow.mass_rate_stderr < r.flow.mass_rate);
     /* Q = m Q_p for monosized grains; Q* = Q / (rho g^1/2 d^3/2) */
@@ -468,13 +470,16 @@ static void test_narrow_outlet_clogs(void **state)
         fail_msg("%s", msg);
     assert_int_equal(r.end, SF_END_CLOGGED);
     assert_int_equal(r.grains_exited, 0);
-    assert_false(r.flow.valid);
+    assert_int_equal(r.flow.status, SF_FLOW_NOT_MEASURED);
     char *js = read_file(dir, "summary.json", NULL);
     cJSON *s = cJSON_Parse(js);
     assert_string_equal(cJSON_GetObjectItem(s, "status")->valuestring, "clogged");
     cJSON *flow = cJSON_GetObjectItem(s, "flow");
     assert_true(cJSON_IsNull(cJSON_GetObjectItem(flow, "mass_rate")));
-    assert_string_equal(cJSON_GetObjectItem(flow, "status")->valuestring, "too_few_exits");
+    assert_string_equal(cJSON_GetObjectItem(flow, "status")->valuestring, "not_measured");
+    /* The window claims no exit that did not happen. */
+    cJSON *window = cJSON_GetObjectItem(flow, "window");
+    assert_int_equal(cJSON_GetObjectItem(window, "exits")->valueint, 0);
     /* both pictures exist even though the window was never reached */
     assert_true(exists(dir, "snapshot_mid.png"));
     assert_string_equal(cJSON_GetObjectItem(s, "snapshot_mid")->valuestring, "end of run");
@@ -512,13 +517,19 @@ static int obs_step(void *user, const sf_run_context *ctx, char *m, size_t len)
     return SF_OK;
 }
 
-static int obs_finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m, size_t len)
+/* Fills the record's avalanche slot (as a clogging observer would) with what it counted. */
+static int obs_finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *m,
+                      size_t len)
 {
     (void)m;
     (void)len;
     counter *k = user;
     assert_int_equal(k->steps, sf_silo_steps(ctx->silo));
-    cJSON_AddNumberToObject(summary, "observed_steps", (double)k->steps);
+    record->avalanches = calloc(1, sizeof *record->avalanches);
+    if (!record->avalanches)
+        return SF_ERR_NOMEM;
+    record->avalanche_count = 1;
+    record->avalanches[0] = (sf_avalanche){(int)k->steps, 0.0, sf_silo_time(ctx->silo)};
     return SF_OK;
 }
 
@@ -543,6 +554,75 @@ static int make_counter(const sf_config *cfg, sf_run_observer *out, char *m, siz
     return out->user ? SF_OK : SF_ERR_NOMEM;
 }
 
+/* A run that clogs inside its measurement window reports the rate of the exits it had there:
+ * the same rate as computed from its exits.csv, over a window that claims only those exits. */
+static void test_clogged_run_partial_rate(void **state)
+{
+    (void)state;
+    char *dir = sf_test_tmpdir("partial");
+    sf_config c;
+    sf_config_default(&c);
+    const char *sets[] = {"grains.count=300",       "silo.width=12",        "silo.height=60",
+                          "silo.aperture=4.5",      "run.seed=1",           "output.snapshots=false",
+                          "fields.enabled=false",   "protocol.clog_timeout=1"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(&c, sets[i], msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    sf_run_result r;
+    if (run_into(&c, dir, false, &r) != SF_OK)
+        fail_msg("%s", msg);
+    const int i0 = 30, i1 = 210; /* 10 % and 70 % of 300 */
+    if (r.end != SF_END_CLOGGED || r.grains_exited <= i0 + 10 || r.grains_exited >= i1)
+        fail_msg("this run was chosen to clog inside its window; it ended %s after %d exits",
+                 sf_end_reason_name(r.end), r.grains_exited);
+    char path[512];
+    sf_run_record rec;
+    assert_int_equal(sf_run_record_read(sf_test_path(path, sizeof path, dir, "summary.json"), &rec,
+                                        msg, sizeof msg),
+                     SF_OK);
+    assert_int_equal(rec.flow.status, SF_FLOW_PARTIAL);
+    assert_int_equal(r.flow.status, SF_FLOW_PARTIAL);
+    assert_int_equal(rec.flow.rank_start, i0);
+    assert_int_equal(rec.flow.rank_end, r.grains_exited);
+    assert_int_equal(rec.flow.exits, r.grains_exited - i0);
+    assert_non_null(strstr(rec.flow.note, "inside the flow window"));
+
+    /* The rate from exits.csv: exits i0+1 .. n over the times of exits i0 and n. */
+    char *csv = sf_test_read_file(sf_test_path(path, sizeof path, dir, "exits.csv"), NULL);
+    assert_non_null(csv);
+    double *t = calloc((size_t)r.grains_exited, sizeof *t), *m = calloc((size_t)r.grains_exited,
+                                                                          sizeof *m);
+    assert_true(t && m);
+    int n = 0;
+    const char *line = strchr(csv, '\n') + 1; /* past the header */
+    while (*line && n < r.grains_exited) {
+        int grain;
+        double x, vx, vy, om;
+        assert_int_equal(sscanf(line, "%d,%lf,%lf,%lf,%lf,%lf,%lf", &grain, &t[n], &x, &vx, &vy,
+                                &om, &m[n]),
+                         7);
+        n++;
+        line = strchr(line, '\n');
+        line = line ? line + 1 : "";
+    }
+    assert_int_equal(n, r.grains_exited);
+    double mass = 0.0;
+    for (int k = i0; k < n; k++)
+        mass += m[k];
+    const double dt = t[n - 1] - t[i0 - 1];
+    assert_near(rec.flow.t0, t[i0 - 1], 0.0);
+    assert_near(rec.flow.t1, t[n - 1], 0.0);
+    assert_near(rec.flow.particle_rate, (n - i0) / dt, 1e-9 * rec.flow.particle_rate);
+    assert_near(rec.flow.mass_rate, mass / dt, 1e-9 * rec.flow.mass_rate);
+    assert_near(rec.flow.mass, mass, 1e-12 * mass);
+    assert_true(rec.flow.particle_rate_stderr > 0.0);
+    free(t);
+    free(m);
+    free(csv);
+    sf_run_record_free(&rec);
+    sf_test_rmtree(dir);
+}
+
 static void test_observer_hook(void **state)
 {
     (void)state;
@@ -562,7 +642,8 @@ static void test_observer_hook(void **state)
     assert_int_equal(g_seen.steps, r.steps);
     char *js = read_file(dir, "summary.json", NULL);
     cJSON *s = cJSON_Parse(js);
-    assert_true(cJSON_GetObjectItem(s, "observed_steps")->valuedouble == (double)r.steps);
+    cJSON *av = cJSON_GetArrayItem(cJSON_GetObjectItem(s, "avalanches"), 0);
+    assert_true(cJSON_GetObjectItem(av, "exits")->valuedouble == (double)r.steps);
     cJSON_Delete(s);
     free(js);
     assert_false(exists(dir, "snapshot_open.png"));
@@ -626,6 +707,7 @@ int main(void)
         cmocka_unit_test(test_cancel_leaves_no_summary),
         cmocka_unit_test(test_narrow_outlet_clogs),
         cmocka_unit_test(test_observer_hook),
+        cmocka_unit_test(test_clogged_run_partial_rate),
         cmocka_unit_test(test_runtime_failure_no_summary),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

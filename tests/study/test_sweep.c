@@ -20,6 +20,8 @@
 
 #include "siloflow/status.h"
 #include "siloflow/io.h"
+#include "sf_test.h"
+#include "siloflow/run_record.h"
 #include "siloflow/silo.h"
 #include "siloflow/study.h"
 
@@ -61,17 +63,22 @@ static int fake_run(const sf_config *c, const char *dir, char *msg, size_t msg_l
         snprintf(msg, msg_len, "disk full (test)");
         return SF_ERR_IO;
     }
-    cJSON *root = cJSON_CreateObject();
-    cJSON_AddStringToObject(root, "status", fake_clogs(c) ? "clogged" : "completed");
-    cJSON *flow = cJSON_AddObjectToObject(root, "flow");
+    sf_run_record rec;
+    sf_run_record_init(&rec);
+    rec.end = fake_clogs(c) ? SF_END_CLOGGED : SF_END_COMPLETED;
+    rec.flow.status = fake_clogs(c) ? SF_FLOW_NOT_MEASURED : SF_FLOW_OK;
     double q = fake_rate(c);
-    cJSON_AddNumberToObject(flow, "mass_rate", q);
-    cJSON_AddNumberToObject(flow, "particle_rate", 10.0 * q);
-    cJSON_AddNumberToObject(flow, "mass_rate_dimensionless", 100.0 * q);
+    rec.flow.mass_rate = q;
+    rec.flow.particle_rate = 10.0 * q;
+    rec.flow.mass_rate_dimensionless = 100.0 * q;
+    /* The configuration a real run records: enough here to tell the condition. */
+    char conf[128];
+    snprintf(conf, sizeof conf, "{\"silo\": {\"aperture\": %.17g}}", c->silo.aperture);
+    rec.config = cJSON_Parse(conf);
     char path[4096];
     snprintf(path, sizeof path, "%s/summary.json", dir);
-    int rc = sf_json_write(path, root, msg, msg_len);
-    cJSON_Delete(root);
+    int rc = sf_run_record_write(path, &rec, msg, msg_len);
+    sf_run_record_free(&rec);
     return rc;
 }
 
@@ -178,7 +185,8 @@ static void test_failure_skip_and_table(void **state)
     assert_non_null(table);
     assert_non_null(strstr(table, "shape,size_match,friction,aperture,runs,clogged,failed,averaged,"
                                   "mass_rate,mass_rate_stderr,particle_rate,particle_rate_stderr,"
-                                  "mass_rate_dimensionless,mass_rate_dimensionless_stderr\n"));
+                                  "mass_rate_dimensionless,mass_rate_dimensionless_stderr,"
+                                  "outlet_v0,outlet_v0_stderr,outlet_phi0,outlet_phi0_stderr\n"));
     for (int a = 3; a <= 5; a++) {
         double sum = 0, ss = 0, v[4];
         int n = 0, clogged = 0, failed = 0;
@@ -203,7 +211,9 @@ static void test_failure_skip_and_table(void **state)
             ss += (v[i] - mean) * (v[i] - mean);
         double se = sqrt(ss / (n - 1) / n);
         char want[512];
-        snprintf(want, sizeof want, "disk,area,0.5,%d,%d,%d,%d,%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n",
+        /* The fake runs have no outlet profiles: those columns are empty. */
+        snprintf(want, sizeof want,
+                 "disk,area,0.5,%d,%d,%d,%d,%d,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,,,,\n",
                  a, 4 - failed, clogged, failed, n, mean, se, 10 * mean, 10 * se, 100 * mean,
                  100 * se);
         if (!strstr(table, want))
@@ -398,6 +408,61 @@ static void test_table_rebuild(void **state)
     remove_dir(dir);
 }
 
+/* Runs whose files are broken are named and counted as failed, never dropped in silence; keys
+ * of `varied` that need quoting are quoted in the header. */
+static void test_table_broken_runs(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    sf_study *st = load(study_text);
+    fake_opts fo = {NULL, 0.0};
+    sf_sweep_options o = options(&fo, 1);
+    sf_sweep_progress p;
+    char msg[1024], path[4400];
+    sf_sweep(st, dir, &o, &p, msg, sizeof msg);
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    char *before = read_all(path);
+    assert_non_null(strstr(before, "\ndisk,area,0.5,4,4,0,0,4,"));
+    assert_non_null(strstr(before, "\ndisk,area,0.5,5,3,0,1,3,"));
+    free(before);
+#define RUN_FILE(run, file) (snprintf(path, sizeof path, "%s/runs/%s/%s", dir, run, file), path)
+    /* D = 4: a truncated summary, a lost study.json, a corrupt config.ini (the condition then
+     * comes from the configuration in summary.json). */
+    char *text = read_all(RUN_FILE("disk_area_mu0.5_D4_r000", "summary.json"));
+    text[strlen(text) / 3] = '\0';
+    sf_test_write_file(path, text);
+    free(text);
+    assert_int_equal(unlink(RUN_FILE("disk_area_mu0.5_D4_r001", "study.json")), 0);
+    sf_test_write_file(RUN_FILE("disk_area_mu0.5_D4_r002", "config.ini"), "[grains]\ncount = many\n");
+    /* D = 5: both config.ini and summary.json broken: the condition is unknown. */
+    sf_test_write_file(RUN_FILE("disk_area_mu0.5_D5_r000", "config.ini"), "garbage\n");
+    sf_test_write_file(RUN_FILE("disk_area_mu0.5_D5_r000", "summary.json"), "{\"status\": ");
+    /* A varied key that needs quoting. */
+    sf_test_write_file(RUN_FILE("disk_area_mu0.5_D3_r000", "study.json"),
+                       "{\"varied\": [\"a,\\\"b\"]}");
+#undef RUN_FILE
+    sf_table_report rep;
+    assert_int_equal(sf_study_table_report(dir, &rep, msg, sizeof msg), SF_OK);
+    assert_int_equal(rep.rows, 3);
+    assert_int_equal(rep.problem_runs, 4);
+    assert_non_null(rep.problems);
+    assert_non_null(strstr(rep.problems, "runs/disk_area_mu0.5_D4_r000: summary.json"));
+    assert_non_null(strstr(rep.problems, "runs/disk_area_mu0.5_D4_r001: study.json is missing"));
+    assert_non_null(strstr(rep.problems, "runs/disk_area_mu0.5_D4_r002: config.ini"));
+    assert_non_null(strstr(rep.problems, "runs/disk_area_mu0.5_D5_r000: "));
+    assert_non_null(strstr(rep.problems, "in no row"));
+    sf_table_report_free(&rep);
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    char *after = read_all(path);
+    if (!strstr(after, "shape,size_match,friction,aperture,\"a,\"\"b\",runs,"))
+        fail_msg("header not quoted:\n%s", after);
+    assert_non_null(strstr(after, "\ndisk,area,0.5,4,,1,0,3,1,"));
+    assert_non_null(strstr(after, "\ndisk,area,0.5,5,,2,0,1,2,"));
+    free(after);
+    sf_study_free(st);
+    remove_dir(dir);
+}
+
 static void test_slurm_script(void **state)
 {
     (void)state;
@@ -577,6 +642,7 @@ int main(void)
         cmocka_unit_test(test_lock),
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_table_rebuild),
+        cmocka_unit_test(test_table_broken_runs),
         cmocka_unit_test(test_slurm_script),
         cmocka_unit_test(test_packing_reuse_exact),
         cmocka_unit_test(test_hold_and_aperture),
