@@ -392,65 +392,72 @@ static void worker_main(const sf_sweep_options *o, const sf_study *st, const cha
     _exit(0);
 }
 
-int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
-             sf_sweep_progress *result, char *msg, size_t msg_len)
-{
-    char dummy[1];
-    if (!msg || !msg_len) {
-        msg = dummy;
-        msg_len = sizeof dummy;
-    }
-    msg[0] = '\0';
-    sf_sweep_options o = opts ? *opts : sf_default_sweep_options();
-    if (!st || !dir || o.jobs < 1 || o.tasks < 1 || o.task < 0 || o.task >= o.tasks) {
-        snprintf(msg, msg_len, "sweep: jobs must be >= 1 and 0 <= task < tasks (got -j %d, task %d "
-                               "of %d)",
-                 o.jobs, o.task, o.tasks);
-        return SF_ERR_INVALID;
-    }
+/* What one sweep allocates; freed in one place (sweep_free). */
+typedef struct sweep_work {
+    const sf_study *st;
+    sf_sweep_options o;
     char runs_dir[4096];
-    int rc = sf_path_join(runs_dir, sizeof runs_dir, dir, "runs");
-    if (rc == SF_OK)
-        rc = sf_make_dirs(runs_dir, msg, msg_len);
-    if (rc)
-        return rc;
+    int n;        /* runs of this task */
+    int *mine;    /* their study indices */
+    char *state;  /* 0 to do, 1 done (skipped), 2 started */
+    int *chain;   /* next member of k's packing group, or -1 */
+    slot *slots;  /* one per worker */
+    int *unit;    /* the runs of the worker being started */
+    int *fds;     /* their locks */
+} sweep_work;
 
-    int total = sf_study_run_count(st);
-    int *mine = malloc(((size_t)total + 1) * sizeof *mine);
-    char *state = calloc((size_t)total + 1, 1); /* 0 to do, 1 done */
-    slot *slots = calloc((size_t)o.jobs, sizeof *slots);
-    if (!mine || !state || !slots) {
-        free(mine);
-        free(state);
-        free(slots);
+static void sweep_free(sweep_work *w)
+{
+    free(w->mine);
+    free(w->state);
+    free(w->chain);
+    if (w->slots)
+        for (int j = 0; j < w->o.jobs; j++)
+            free(w->slots[j].runs);
+    free(w->slots);
+    free(w->unit);
+    free(w->fds);
+}
+
+/* The runs of this task, and room for the workers. */
+static int sweep_alloc(sweep_work *w, char *msg, size_t msg_len)
+{
+    const int total = sf_study_run_count(w->st);
+    w->mine = malloc(((size_t)total + 1) * sizeof *w->mine);
+    w->state = calloc((size_t)total + 1, 1);
+    w->chain = malloc(((size_t)total + 1) * sizeof *w->chain);
+    w->slots = calloc((size_t)w->o.jobs, sizeof *w->slots);
+    w->unit = malloc(((size_t)total + 1) * sizeof *w->unit);
+    w->fds = malloc(((size_t)total + 1) * sizeof *w->fds);
+    if (!w->mine || !w->state || !w->chain || !w->slots || !w->unit || !w->fds) {
         snprintf(msg, msg_len, "sweep: out of memory");
         return SF_ERR_NOMEM;
     }
-    sweep_state s = {st, dir, &o, {0}, now_s(), 0.0, 0};
-    int n = 0;
+    w->n = 0;
     for (int i = 0; i < total; i++)
-        if (sf_study_task_of(st, i, o.tasks) == o.task)
-            mine[n++] = i;
-    s.p.total = n;
+        if (sf_study_task_of(w->st, i, w->o.tasks) == w->o.task)
+            w->mine[w->n++] = i;
+    return SF_OK;
+}
 
-    /* Skip complete runs; refuse folders holding another configuration's results. */
+/* Skips complete runs; refuses (SF_ERR_INVALID) folders holding another configuration's
+ * results, naming up to five of them. */
+static int sweep_skip_complete(sweep_work *w, sweep_state *s, char *msg, size_t msg_len)
+{
     int conflicts = 0;
     size_t used = 0;
-    for (int k = 0; k < n; k++) {
+    for (int k = 0; k < w->n; k++) {
         sf_study_run run;
-        sf_study_run_at(st, mine[k], &run);
+        sf_study_run_at(w->st, w->mine[k], &run);
         char run_dir[4096], status[32];
-        sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
+        sf_path_join(run_dir, sizeof run_dir, w->runs_dir, run.name);
         summary_status(run_dir, status, sizeof status);
         if (!status[0])
             continue;
         sf_config cfg;
         char m[2048];
-        if (sf_study_run_config(st, &run, &cfg, m, sizeof m) != SF_OK) {
+        if (sf_study_run_config(w->st, &run, &cfg, m, sizeof m) != SF_OK) {
             snprintf(msg, msg_len, "%s", m);
-            free(mine);
-            free(state);
-            free(slots);
             return SF_ERR_INVALID;
         }
         char *ini = sf_config_to_ini(&cfg);
@@ -458,11 +465,11 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
         snprintf(path, sizeof path, "%s/config.ini", run_dir);
         char *old = sf_study_read_text(path, NULL);
         if (ini && old && same_config(ini, old, &cfg)) {
-            state[k] = 1;
-            s.p.skipped++;
-            s.p.done++;
+            w->state[k] = 1;
+            s->p.skipped++;
+            s->p.done++;
             if (strcmp(status, "clogged") == 0)
-                s.p.clogged++;
+                s->p.clogged++;
         } else if (ini) {
             char diff[600];
             if (old)
@@ -470,11 +477,11 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
             else
                 snprintf(diff, sizeof diff, "it has no config.ini");
             if (conflicts++ < 5 && used + 1 < msg_len) {
-                int w = snprintf(msg + used, msg_len - used,
-                                 "%s%s holds a complete run of another configuration (%s)",
-                                 used ? "\n" : "", run_dir, diff);
-                if (w > 0)
-                    used += (size_t)w < msg_len - used ? (size_t)w : msg_len - used - 1;
+                int wr = snprintf(msg + used, msg_len - used,
+                                  "%s%s holds a complete run of another configuration (%s)",
+                                  used ? "\n" : "", run_dir, diff);
+                if (wr > 0)
+                    used += (size_t)wr < msg_len - used ? (size_t)wr : msg_len - used - 1;
             }
         }
         free(ini);
@@ -486,162 +493,211 @@ int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
                      "\n%d such folder(s): the study changed a value that is not in the run names; "
                      "use another --out or remove those folders",
                      conflicts);
-        free(mine);
-        free(state);
-        free(slots);
         return SF_ERR_INVALID;
     }
-    report(&s);
+    return SF_OK;
+}
 
-    /* Packing groups (runs differing only in aperture, settled once by one worker) when the
-     * default discharge runs; a custom run function gets single runs. */
-    const int reuse = o.run == NULL && sf_study_reuses_packing(st);
-    int *chain = malloc(((size_t)n + 1) * sizeof *chain); /* next member of k's group, or -1 */
+/* Packing groups (runs differing only in aperture, settled once by one worker) when the
+ * default discharge runs; a custom run function gets single runs. */
+static int sweep_group(sweep_work *w, char *msg, size_t msg_len)
+{
+    const int n = w->n;
+    const int reuse = w->o.run == NULL && sf_study_reuses_packing(w->st);
     long *key = malloc(((size_t)n + 1) * 2 * sizeof *key);
-    if (!chain || !key) {
-        free(chain);
-        free(key);
-        free(mine);
-        free(state);
-        free(slots);
+    if (!key) {
         snprintf(msg, msg_len, "sweep: out of memory");
         return SF_ERR_NOMEM;
     }
     for (int k = 0; k < n; k++) {
-        key[2 * k] = reuse ? sf_study_group_of(st, mine[k]) : -1 - (long)k;
+        key[2 * k] = reuse ? sf_study_group_of(w->st, w->mine[k]) : -1 - (long)k;
         key[2 * k + 1] = k;
     }
     qsort(key, (size_t)n, 2 * sizeof *key, cmp_key);
     for (int i = 0; i < n; i++)
-        chain[key[2 * i + 1]] = i + 1 < n && key[2 * i + 2] == key[2 * i] ? (int)key[2 * i + 3] : -1;
+        w->chain[key[2 * i + 1]] =
+            i + 1 < n && key[2 * i + 2] == key[2 * i] ? (int)key[2 * i + 3] : -1;
     free(key);
+    return SF_OK;
+}
 
-    int next = 0;
-    int running = 0;
-    int interrupted = 0;
-    int launch_error = SF_OK;
-    double last_report = now_s();
-    int *unit = malloc(((size_t)n + 1) * sizeof *unit);
-    int *fds = malloc(((size_t)n + 1) * sizeof *fds);
-    if (!unit || !fds)
-        launch_error = SF_ERR_NOMEM;
-    for (;;) {
-        int stopping = (o.stop && *o.stop) || launch_error;
-        while (!stopping && running < o.jobs && next < n) {
-            int first = next++;
-            if (state[first])
-                continue;
-            int count = 0;
-            for (int k = first; k >= 0; k = chain[k]) {
-                if (state[k])
-                    continue;
-                state[k] = 2;
-                int fd = prepare_run(&s, runs_dir, mine[k]);
-                if (fd >= 0) {
-                    unit[count] = mine[k];
-                    fds[count++] = fd;
-                }
-            }
-            if (count == 0)
-                continue;
-            fflush(NULL);
-            pid_t pid = fork();
-            if (pid < 0) {
-                snprintf(msg, msg_len, "sweep: cannot start a worker: %s", strerror(errno));
-                for (int i = 0; i < count; i++)
-                    close(fds[i]);
-                launch_error = SF_ERR_IO;
-                break;
-            }
-            if (pid == 0)
-                worker_main(&o, st, runs_dir, unit, count);
-            /* The worker holds the locks through its copies of the descriptors until it ends. */
-            for (int i = 0; i < count; i++)
-                close(fds[i]);
-            if (s.first_launch == 0.0)
-                s.first_launch = now_s();
-            for (int j = 0; j < o.jobs; j++)
-                if (slots[j].pid == 0) {
-                    slots[j].pid = pid;
-                    slots[j].runs = malloc((size_t)count * sizeof *slots[j].runs);
-                    if (slots[j].runs)
-                        memcpy(slots[j].runs, unit, (size_t)count * sizeof *unit);
-                    slots[j].count = slots[j].runs ? count : 0;
-                    slots[j].started = now_s();
-                    break;
-                }
-            running++;
-            s.p.running = running;
-            report(&s);
+/* Starts the next packing group in a forked worker; 0 when nothing was left to start in it,
+ * 1 when a worker started, or a negative status. */
+static int sweep_start_one(sweep_work *w, sweep_state *s, int first, char *msg, size_t msg_len)
+{
+    if (w->state[first])
+        return 0;
+    int count = 0;
+    for (int k = first; k >= 0; k = w->chain[k]) {
+        if (w->state[k])
+            continue;
+        w->state[k] = 2;
+        int fd = prepare_run(s, w->runs_dir, w->mine[k]);
+        if (fd >= 0) {
+            w->unit[count] = w->mine[k];
+            w->fds[count++] = fd;
         }
-        if (running == 0 && (next >= n || stopping))
+    }
+    if (count == 0)
+        return 0;
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid < 0) {
+        snprintf(msg, msg_len, "sweep: cannot start a worker: %s", strerror(errno));
+        for (int i = 0; i < count; i++)
+            close(w->fds[i]);
+        return SF_ERR_IO;
+    }
+    if (pid == 0)
+        worker_main(&w->o, w->st, w->runs_dir, w->unit, count);
+    /* The worker holds the locks through its copies of the descriptors until it ends. */
+    for (int i = 0; i < count; i++)
+        close(w->fds[i]);
+    if (s->first_launch == 0.0)
+        s->first_launch = now_s();
+    for (int j = 0; j < w->o.jobs; j++)
+        if (w->slots[j].pid == 0) {
+            w->slots[j].pid = pid;
+            w->slots[j].runs = malloc((size_t)count * sizeof *w->slots[j].runs);
+            if (w->slots[j].runs)
+                memcpy(w->slots[j].runs, w->unit, (size_t)count * sizeof *w->unit);
+            w->slots[j].count = w->slots[j].runs ? count : 0;
+            w->slots[j].started = now_s();
             break;
+        }
+    return 1;
+}
 
-        /* Only our own workers: a caller's other children are not ours to reap. */
-        int wstatus = 0, j = 0;
-        pid_t pid = 0;
-        for (j = 0; j < o.jobs; j++) {
-            if (slots[j].pid == 0)
-                continue;
-            pid = waitpid(slots[j].pid, &wstatus, WNOHANG);
-            if (pid == slots[j].pid)
-                break;
-            if (pid < 0 && errno == ECHILD) {
-                /* Reaped elsewhere (a caller's SIGCHLD handler): its status is lost. */
-                wstatus = 0x7f00; /* as if it exited with status 127 */
-                pid = slots[j].pid;
+/* A worker that ended (its slot index), or -1 when none has yet; *wstatus its status. */
+static int sweep_reap_one(sweep_work *w, int *wstatus)
+{
+    /* Only our own workers: a caller's other children are not ours to reap. */
+    for (int j = 0; j < w->o.jobs; j++) {
+        if (w->slots[j].pid == 0)
+            continue;
+        pid_t pid = waitpid(w->slots[j].pid, wstatus, WNOHANG);
+        if (pid == w->slots[j].pid)
+            return j;
+        if (pid < 0 && errno == ECHILD) {
+            /* Reaped elsewhere (a caller's SIGCHLD handler): its status is lost. */
+            *wstatus = 0x7f00; /* as if it exited with status 127 */
+            return j;
+        }
+    }
+    return -1;
+}
+
+/* Runs the remaining runs in up to `jobs` workers until all ended or a stop was asked.
+ * Returns SF_OK or the error that stopped new launches (in flight runs are waited for). */
+static int sweep_run_workers(sweep_work *w, sweep_state *s, int *interrupted, char *msg,
+                             size_t msg_len)
+{
+    int next = 0, running = 0, launch_error = SF_OK;
+    double last_report = now_s();
+    for (;;) {
+        const int stopping = (w->o.stop && *w->o.stop) || launch_error;
+        while (!stopping && running < w->o.jobs && next < w->n) {
+            int rc = sweep_start_one(w, s, next++, msg, msg_len);
+            if (rc < 0) {
+                launch_error = rc;
                 break;
             }
-            pid = 0;
+            if (rc == 1) {
+                running++;
+                s->p.running = running;
+                report(s);
+            }
         }
-        if (pid == 0) {
+        if (running == 0 && (next >= w->n || stopping || launch_error))
+            break;
+        int wstatus = 0;
+        const int j = sweep_reap_one(w, &wstatus);
+        if (j < 0) {
             struct timespec ts = {0, 50 * 1000 * 1000};
             nanosleep(&ts, NULL);
             if (now_s() - last_report >= 1.0) {
                 last_report = now_s();
-                report(&s);
+                report(s);
             }
             continue;
         }
-        slots[j].pid = 0;
+        w->slots[j].pid = 0;
         running--;
-        s.p.running = running;
-        for (int i = 0; i < slots[j].count; i++)
-            account(&s, runs_dir, slots[j].runs[i], wstatus, &interrupted);
-        free(slots[j].runs);
-        slots[j].runs = NULL;
-        slots[j].count = 0;
-        report(&s);
+        s->p.running = running;
+        for (int i = 0; i < w->slots[j].count; i++)
+            account(s, w->runs_dir, w->slots[j].runs[i], wstatus, interrupted);
+        free(w->slots[j].runs);
+        w->slots[j].runs = NULL;
+        w->slots[j].count = 0;
+        report(s);
     }
-    free(unit);
-    free(fds);
-    free(chain);
-    if (launch_error == SF_ERR_NOMEM)
-        snprintf(msg, msg_len, "sweep: out of memory");
-    report(&s);
+    return launch_error;
+}
 
+/* Runs the workers, then rebuilds the table; the status says how the sweep ended. */
+static int sweep_finish(sweep_work *w, sweep_state *s, const char *dir,
+                        sf_sweep_progress *result, char *msg, size_t msg_len)
+{
+    int interrupted = 0;
+    const int launch_error = sweep_run_workers(w, s, &interrupted, msg, msg_len);
+    report(s);
     char tmsg[1024];
-    int trc = sf_study_table(dir, NULL, tmsg, sizeof tmsg);
+    const int trc = sf_study_table(dir, NULL, tmsg, sizeof tmsg);
     if (result)
-        *result = s.p;
-    free(mine);
-    free(state);
-    free(slots);
+        *result = s->p;
     if (launch_error)
         return launch_error;
     if (trc != SF_OK) {
         snprintf(msg, msg_len, "%s", tmsg);
         return trc;
     }
-    if ((o.stop && *o.stop) || interrupted) {
+    if ((w->o.stop && *w->o.stop) || interrupted) {
         snprintf(msg, msg_len, "sweep stopped: %d run(s) interrupted, %d left to do", interrupted,
-                 s.p.total - s.p.done - s.p.busy);
+                 s->p.total - s->p.done - s->p.busy);
         return SF_ERR_INTERRUPTED;
     }
-    if (s.p.failed) {
+    if (s->p.failed) {
         snprintf(msg, msg_len, "%d of %d run(s) failed (see error.txt in their folders)",
-                 s.p.failed, s.p.total);
+                 s->p.failed, s->p.total);
         return SF_ERR_RUNS_FAILED;
     }
     return SF_OK;
+}
+
+int sf_sweep(const sf_study *st, const char *dir, const sf_sweep_options *opts,
+             sf_sweep_progress *result, char *msg, size_t msg_len)
+{
+    char dummy[1];
+    if (!msg || !msg_len) {
+        msg = dummy;
+        msg_len = sizeof dummy;
+    }
+    msg[0] = '\0';
+    sweep_work w;
+    memset(&w, 0, sizeof w);
+    w.st = st;
+    w.o = opts ? *opts : sf_default_sweep_options();
+    if (!st || !dir || w.o.jobs < 1 || w.o.tasks < 1 || w.o.task < 0 || w.o.task >= w.o.tasks) {
+        snprintf(msg, msg_len, "sweep: jobs must be >= 1 and 0 <= task < tasks (got -j %d, task %d "
+                               "of %d)",
+                 w.o.jobs, w.o.task, w.o.tasks);
+        return SF_ERR_INVALID;
+    }
+    int rc = sf_path_join(w.runs_dir, sizeof w.runs_dir, dir, "runs");
+    if (rc == SF_OK)
+        rc = sf_make_dirs(w.runs_dir, msg, msg_len);
+    if (rc == SF_OK)
+        rc = sweep_alloc(&w, msg, msg_len);
+    sweep_state s = {st, dir, &w.o, {0}, now_s(), 0.0, 0};
+    s.p.total = w.n;
+    if (rc == SF_OK)
+        rc = sweep_skip_complete(&w, &s, msg, msg_len);
+    if (rc == SF_OK) {
+        report(&s);
+        rc = sweep_group(&w, msg, msg_len);
+    }
+    if (rc == SF_OK) /* else nothing ran */
+        rc = sweep_finish(&w, &s, dir, result, msg, msg_len);
+    sweep_free(&w);
+    return rc;
 }
