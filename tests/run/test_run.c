@@ -29,47 +29,26 @@ static char msg[4096];
             fail_msg("expected \"%s\" in:\n%s", (needle), (hay));                                 \
     } while (0)
 
-static char *make_tmpdir(void)
-{
-    char buf[64] = "/tmp/sf_test_run_XXXXXX";
-    assert_non_null(mkdtemp(buf));
-    char *d = malloc(strlen(buf) + 1);
-    strcpy(d, buf);
-    return d;
-}
+/* The shared fixtures (tests/common), in the (folder, name) form these tests use. */
+static char *make_tmpdir(void) { return sf_test_tmpdir("run"); }
 
 static void remove_tree(const char *dir)
 {
-    char cmd[512];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    assert_int_equal(system(cmd), 0);
+    char *copy = strdup(dir);
+    assert_non_null(copy);
+    sf_test_rmtree(copy);
 }
 
 static char *read_file(const char *dir, const char *name, size_t *len)
 {
     char path[512];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    FILE *f = fopen(path, "rb");
-    if (!f)
-        return NULL;
-    fseek(f, 0, SEEK_END);
-    long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *s = malloc((size_t)n + 1);
-    size_t got = fread(s, 1, (size_t)n, f);
-    fclose(f);
-    s[got] = '\0';
-    if (len)
-        *len = got;
-    return s;
+    return sf_test_read_file(sf_test_path(path, sizeof path, dir, name), len);
 }
 
 static bool exists(const char *dir, const char *name)
 {
     char path[512];
-    snprintf(path, sizeof path, "%s/%s", dir, name);
-    struct stat st;
-    return stat(path, &st) == 0;
+    return sf_test_exists(sf_test_path(path, sizeof path, dir, name));
 }
 
 /* A silo small enough for a fast test, wide open so that it never clogs (D = 8 d). */
