@@ -170,8 +170,7 @@ int nv_find_pairs(nv_world *w)
             /* Pairs of sleeping grains are kept contacts (sleep.c): cells of sleepers only are
              * tested against their neighbours only when those hold awake grains. */
             const int asleep_here = awake[k] == 0;
-            if (!asleep_here)
-            for (int p = s0; p < s1; ++p)
+            for (int p = s0; p < s1 && !asleep_here; ++p)
                 for (int q = p + 1; q < s1; ++q)
                     if (near(sb + SB * p, sb + SB * q)) {
                         const int rc = nv_collide_pair(w, e[p], e[q]);
