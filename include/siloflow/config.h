@@ -42,6 +42,8 @@ typedef struct sf_config {
     int sides;               /**< grains.sides as given; 0 = implied by the shape */
     int engine;              /**< sf_engine_kind */
     int size_match;          /**< sf_size_match */
+    int restart;             /**< sf_restart */
+    int arch_snapshots;      /**< clogs whose contacts and arch are saved */
     double gravity;          /**< magnitude of gravity, m/s^2, pointing to -y */
     double window_start;     /**< flow window start, fraction of the initial grains */
     double window_end;       /**< flow window end, fraction of the initial grains */

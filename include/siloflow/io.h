@@ -14,6 +14,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "siloflow/avalanches.h"
 #include "siloflow/silo.h"
 
 #ifdef __cplusplus
@@ -81,6 +82,18 @@ int sf_csv_write_exits(const char *path, const sf_exit_event *events, int count,
  * Writes a numeric table: a header of ncols names, then nrows rows of ncols values taken
  * row-major from `values`. Non-finite values are written as empty fields.
  */
+/** Columns of avalanches.csv, in order (docs/outputs.md). */
+extern const char *const sf_avalanches_csv_columns[];
+extern const int sf_avalanches_csv_column_count;
+/** avalanches.csv, atomically: one row per avalanche; arch (may be NULL) gives the measured
+ * columns, empty cells where not measured. */
+int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
+                            int count, char *msg, size_t msg_len);
+/** The "avalanches" object of summary.json (key names defined here only). */
+cJSON *sf_json_avalanches(const sf_avalanche_stats *st);
+/** Reads it back; SF_ERR_INVALID with a message when a key is missing or of the wrong type. */
+int sf_json_read_avalanches(const cJSON *obj, sf_avalanche_stats *st, char *msg, size_t msg_len);
+
 int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
                        const double *values, int nrows, char *msg, size_t msg_len);
 

@@ -100,6 +100,18 @@ int sf_grain_polygon_vertices(const sf_grain_geometry *g, double angle, sf_vec2 
 /** The table's name of the shape with this many sides (0 = "disk"), else "polygon". */
 const char *sf_grain_kind_name(int sides);
 
+/** What the protocol does after a clog ([protocol.restart]; docs/model.md). */
+typedef enum sf_restart {
+    SF_RESTART_NONE = 0,   /**< the run ends at the first clog (the flow-rate protocol) */
+    SF_RESTART_LOCAL = 1,  /**< grains with a clear line to the outlet go on top; exits are
+                                reinjected on top at once */
+    SF_RESTART_GLOBAL = 2, /**< a new random fill, settled with the outlet closed, per
+                                avalanche; no reinjection */
+    SF_RESTART_COUNT
+} sf_restart;
+/** "none", "local", "global", NULL-terminated (the allowed values of protocol.restart). */
+extern const char *const sf_restart_names[];
+
 /** Marks walls, base and gate in sf_body_view.user_data; grains carry their index. */
 #define SF_SILO_WALL_USER_DATA UINT64_MAX
 
@@ -139,10 +151,13 @@ typedef struct sf_silo_def {
                                  (reported by sf_silo_settle_forced) (100) */
     double clog_timeout;    /**< [protocol.clog_timeout] clogged when nothing has left for
                                  this long, s (5) */
-    double max_time;        /**< [protocol.max_time] discharge time limit after opening, s
-                                 (1000) */
+    double max_time;        /**< [protocol.max_time] time limit after the (first) opening, s;
+                                 with a restart it bounds the whole run (1000) */
     double stop_fraction;   /**< [protocol.stop_fraction] completed when this fraction of
                                  the grains has left, in (0, 1] (0.9) */
+    sf_restart restart;     /**< [protocol.restart] (none) */
+    int clogs;              /**< [protocol.clogs] with a restart, the run ends once this many
+                                 avalanches are recorded (100) */
     double removal_depth;   /**< [protocol.removal_depth] grains are removed when their centre
                                  is this far below the base, d; more than the base thickness
                                  (1 d) plus a grain's circumradius (5) */
@@ -186,6 +201,26 @@ typedef struct sf_exit_event {
     double omega;  /**< rad/s */
     double mass;   /**< kg */
 } sf_exit_event;
+
+/** How an avalanche ended. */
+typedef enum sf_avalanche_end {
+    SF_AVALANCHE_CLOGGED = 0,   /**< protocol.clog_timeout without an exit */
+    SF_AVALANCHE_EMPTIED = 1,   /**< global restart: stop_fraction of the fill left without a
+                                     clog (censored) */
+    SF_AVALANCHE_TIME_LIMIT = 2 /**< protocol.max_time reached while flowing (censored) */
+} sf_avalanche_end;
+/** "clogged", "emptied", "time_limit". */
+const char *sf_avalanche_end_name(sf_avalanche_end e);
+
+/** One avalanche of a run with a restart: the grains out between a trigger and the next clog. */
+typedef struct sf_avalanche {
+    int size;              /**< grains out through the outlet */
+    double start_time;     /**< the trigger (opening or restart), s since the first opening */
+    double end_time;       /**< when it was declared over, s since the first opening */
+    double last_exit_time; /**< its last exit (start_time when none), s since the first opening */
+    int restarted;         /**< grains the local restart that triggered it moved (0 otherwise) */
+    sf_avalanche_end end;
+} sf_avalanche;
 
 typedef struct sf_silo sf_silo;
 
@@ -277,6 +312,30 @@ const sf_world *sf_silo_world(const sf_silo *silo);
 void sf_silo_outlet(const sf_silo *silo, double *x_left, double *x_right);
 /** The last error message. */
 const char *sf_silo_error(const sf_silo *silo);
+
+/** Avalanches recorded so far (restart local or global; none records none). */
+int sf_silo_avalanche_count(const sf_silo *silo);
+const sf_avalanche *sf_silo_avalanches(const sf_silo *silo);
+
+/**
+ * The grains in the silo (centre above the base) whose centre-to-outlet-centre segment
+ * crosses no other grain in the silo (exact shape tests): what a local restart moves. Writes up
+ * to max indices in increasing order to out; returns how many there are.
+ */
+int sf_silo_clear_line_grains(const sf_silo *silo, int *out, int max);
+
+/**
+ * The free surface, m: the top of the highest layer 1 d thick whose grains (by centre) cover at
+ * least 0.4 of its area; 0 for an empty silo.
+ */
+double sf_silo_free_surface(const sf_silo *silo);
+
+/**
+ * Reinjection: moves the given grains (still in the world) to random positions without overlap
+ * in a band above the free surface, with random orientations and zero velocity, and restarts
+ * their crossing test there (docs/model.md gives the band). Deterministic for the run's seed.
+ */
+int sf_silo_reinject(sf_silo *silo, const int *grains, int n);
 
 #ifdef __cplusplus
 }

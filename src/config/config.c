@@ -24,6 +24,8 @@ void sf_config_default(sf_config *c)
     c->sides = c->shape == SF_GRAIN_POLYGON ? c->silo.sides : 0;
     c->engine = (int)c->silo.engine;
     c->size_match = (int)c->silo.size_match;
+    c->restart = (int)c->silo.restart;
+    c->arch_snapshots = 0;
     c->gravity = -c->silo.world.gravity.y;
     const sf_flow_def flow = sf_default_flow_def();
     c->window_start = flow.window_start;
@@ -438,6 +440,7 @@ int sf_config_resolve(sf_config *c, char *msg, size_t msg_len)
                    origin(c, i_engine), sf_engine_name(c->silo.engine),
                    sf_engine_name(c->silo.engine));
     c->silo.size_match = (sf_size_match)c->size_match;
+    c->silo.restart = (sf_restart)c->restart;
     c->silo.world.gravity = (sf_vec2){0.0, -c->gravity};
     if (!(c->window_start < c->window_end))
         sf_msg_add(&m,

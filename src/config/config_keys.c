@@ -12,8 +12,8 @@
 
 static const char *const engine_names[] = {"native", "box2d", NULL};
 
-const char *const sf_config_sections[] = {"silo",   "grains",   "walls",  "run",    "engine",
-                                          "protocol", "flow", "fields", "output", NULL};
+const char *const sf_config_sections[] = {"silo",   "grains", "walls",  "run",    "engine", "protocol",
+                                          "arches", "flow",   "fields", "output", NULL};
 
 #define INF HUGE_VAL
 #define OFF(field) offsetof(sf_config, field)
@@ -100,11 +100,18 @@ const sf_key_entry sf_config_keys[] = {
     NUM("protocol", "clog_timeout", "s", 0, INF, true, false, silo.clog_timeout,
         "clogged when no grain has left for this long"),
     NUM("protocol", "max_time", "s", 0, INF, true, false, silo.max_time,
-        "time limit of the discharge after opening"),
+        "time limit after the (first) opening; with a restart, of the whole run"),
     NUM("protocol", "stop_fraction", "", 0, 1, true, false, silo.stop_fraction,
         "completed when this fraction of the grains has left"),
     NUM("protocol", "removal_depth", "d", 0, 1e6, true, false, silo.removal_depth,
         "grains are removed this far below the base"),
+    ENUM("protocol", "restart", sf_restart_names, restart,
+         "after a clog: none ends the run; local and global restart it (docs/model.md)"),
+    INT("protocol", "clogs", 1, 100000000, silo.clogs,
+        "with a restart, the run ends once this many avalanches are recorded"),
+
+    INT("arches", "snapshots", 0, 100000000, arch_snapshots,
+        "clogs whose contacts and blocking arch are saved (arches/)"),
 
     NUM("flow", "window_start", "", 0, 1, false, true, window_start,
         "steady window starts when this fraction of the grains has left"),

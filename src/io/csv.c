@@ -62,3 +62,45 @@ int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
     }
     return sf_atomic_commit(f, msg, msg_len);
 }
+
+const char *const sf_avalanches_csv_columns[] = {
+    "index",    "size",     "start_time",        "end_time",
+    "end",      "arch_size", "arch_aspect_ratio", "arch_ycm",
+    "side_to_side_fraction", "last_exit_time", "restarted"};
+const int sf_avalanches_csv_column_count =
+    (int)(sizeof sf_avalanches_csv_columns / sizeof sf_avalanches_csv_columns[0]);
+
+/* A number, or an empty cell when not measured. */
+static void cell(FILE *s, double v)
+{
+    fputc(',', s);
+    if (isfinite(v))
+        fprintf(s, "%.17g", v);
+}
+
+int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
+                            int count, char *msg, size_t msg_len)
+{
+    if (count < 0 || (count > 0 && !a)) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: no avalanches to write", path);
+        return SF_ERR_INVALID;
+    }
+    sf_atomic_file *f;
+    int rc = sf_atomic_open(path, &f, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    FILE *s = sf_atomic_stream(f);
+    write_header(s, sf_avalanches_csv_columns, sf_avalanches_csv_column_count);
+    for (int i = 0; i < count; i++) {
+        const sf_avalanche_arch m = arch ? arch[i] : sf_avalanche_arch_none();
+        fprintf(s, "%d,%d,%.17g,%.17g,%s", i, a[i].size, a[i].start_time, a[i].end_time,
+                sf_avalanche_end_name(a[i].end));
+        cell(s, m.size);
+        cell(s, m.aspect_ratio);
+        cell(s, m.ycm);
+        cell(s, m.side_to_side);
+        fprintf(s, ",%.17g,%d\n", a[i].last_exit_time, a[i].restarted);
+    }
+    return sf_atomic_commit(f, msg, msg_len);
+}

@@ -30,7 +30,7 @@ const char *const sf_run_output_files[] = {
     "snapshot_open.png", "snapshot_mid.png", "snapshot_mid.csv", "exits.csv",
     "fields.csv",        "fields.vtk",       "profiles.csv",     "fields_phi.png",
     "fields_vx.png",     "fields_vy.png",    "fields_kt.png",    "fields_kr.png",
-    "summary.json",      NULL};
+    "avalanches.csv",    "summary.json",     NULL};
 
 /*
  * Measurements every discharge makes, in call order. A new per-run output is one factory
@@ -39,6 +39,7 @@ const char *const sf_run_output_files[] = {
 static const sf_run_observer_factory builtin_observers[] = {
     sf_snapshot_observer_create,
     sf_fields_observer_create,
+    sf_avalanche_observer_create,
 };
 static const int builtin_observer_count =
     (int)(sizeof builtin_observers / sizeof builtin_observers[0]);

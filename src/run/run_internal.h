@@ -14,6 +14,10 @@ int sf_snapshot_observer_create(const sf_config *cfg, sf_run_observer *out, char
 int sf_fields_observer_create(const sf_config *cfg, sf_run_observer *out, char *msg,
                               size_t msg_len);
 
+/* avalanches.csv and the "avalanches" object of summary.json, for runs with a restart. */
+int sf_avalanche_observer_create(const sf_config *cfg, sf_run_observer *out, char *msg,
+                                 size_t msg_len);
+
 /* The resolved configuration as a JSON object of sections, as in summary.json. */
 cJSON *sf_config_json(const sf_config *cfg);
 

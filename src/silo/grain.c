@@ -185,3 +185,29 @@ bool sf_grains_closer(const sf_grain_geometry *g, sf_vec2 pa, double aa, sf_vec2
     sf_grain_outline(g, pb, ab, vb);
     return sf_polygons_closer(va, g->sides, vb, g->sides, gap);
 }
+
+/* Squared distance from p to the segment a-b. */
+static double segment_distance2(sf_vec2 p, sf_vec2 a, sf_vec2 b)
+{
+    const double ex = b.x - a.x, ey = b.y - a.y, wx = p.x - a.x, wy = p.y - a.y;
+    const double l2 = ex * ex + ey * ey;
+    double t = l2 > 0.0 ? (wx * ex + wy * ey) / l2 : 0.0;
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    const double dx = wx - t * ex, dy = wy - t * ey;
+    return dx * dx + dy * dy;
+}
+
+bool sf_grain_segment_meets(const sf_grain_geometry *g, sf_vec2 c, double angle, sf_vec2 a,
+                            sf_vec2 b)
+{
+    const double R = g->circumradius;
+    if (segment_distance2(c, a, b) >= R * R)
+        return false; /* the circumscribed disk misses it */
+    if (g->sides == 0)
+        return true;
+    /* A segment is a convex polygon of two points: the separating-axis test covers it. */
+    sf_vec2 v[SF_MAX_POLYGON_VERTICES];
+    sf_grain_outline(g, c, angle, v);
+    const sf_vec2 seg[2] = {a, b};
+    return sf_polygons_closer(seg, 2, v, g->sides, 0.0);
+}

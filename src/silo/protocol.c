@@ -4,6 +4,7 @@
  * target exits), a clog (protocol.clog_timeout without an exit) or protocol.max_time.
  */
 #include <math.h>
+#include <stdlib.h>
 
 #include "protocol.h"
 
@@ -18,9 +19,10 @@ int sf_protocol_settle_test(sf_silo *s)
     } else {
         s->below_since = -1.0;
     }
-    const bool settled = s->time >= def->settle_min_time && s->below_since >= 0.0 &&
+    const double t = s->time - s->settle_start; /* s->time itself for the first fill */
+    const bool settled = t >= def->settle_min_time && s->below_since >= 0.0 &&
                          s->time - s->below_since >= def->settle_hold;
-    if (!settled && s->time < def->settle_max_time)
+    if (!settled && t < def->settle_max_time)
         return SF_OK;
     s->settle_forced = !settled;
     if (s->hold_open) {
@@ -52,8 +54,134 @@ static int test_none(sf_silo *s)
 
 static const sf_protocol protocol_none = {"none", NULL, test_none};
 
+/*
+ * Shared by the restart protocols after an iteration: the trigger of an avalanche at each
+ * opening, and the time limit over the whole run. Returns true when the run has ended.
+ */
+static int restart_common(sf_silo *s, bool *ended)
+{
+    *ended = false;
+    if (s->phase == SF_PHASE_DISCHARGE && !s->flowing && s->pending_act == ACT_NONE) {
+        /* the outlet has just opened: the first avalanche of this fill starts there */
+        s->flowing = true;
+        s->avalanche_t0 = s->opened_at;
+        s->avalanche_exits0 = s->exits_at_open;
+        s->restarted = 0;
+    }
+    if (s->open_time >= 0.0 && s->time - s->open_time >= s->def.max_time) {
+        int rc = SF_OK;
+        if (s->flowing)
+            rc = sf_silo_record_avalanche(s, SF_AVALANCHE_TIME_LIMIT);
+        end_run(s, SF_END_TIME_LIMIT);
+        *ended = true;
+        return rc;
+    }
+    return SF_OK;
+}
+
+/* After an avalanche: the run ends once protocol.clogs are recorded. */
+static bool enough(sf_silo *s)
+{
+    if (s->avalanche_count < s->def.clogs)
+        return false;
+    end_run(s, SF_END_COMPLETED);
+    return true;
+}
+
+/* local: every exit goes back on top at once; at a clog, the grains with a clear line to the
+ * outlet go on top and the next avalanche starts. */
+static int act_local(sf_silo *s)
+{
+    int rc = SF_OK;
+    if (s->reinjected_upto < s->exit_count) {
+        const int k = s->exit_count - s->reinjected_upto;
+        int *which = malloc((size_t)k * sizeof *which);
+        if (!which)
+            return sf_silo_set_error(s, SF_ERR_NOMEM, "out of memory reinjecting %d grains", k);
+        for (int i = 0; i < k; ++i)
+            which[i] = s->exits[s->reinjected_upto + i].grain;
+        rc = sf_silo_reinject(s, which, k);
+        free(which);
+        s->reinjected_upto = s->exit_count;
+    }
+    if (rc == SF_OK && s->pending_act == ACT_RESTART) {
+        s->pending_act = ACT_NONE;
+        const int n = s->def.grain_count;
+        int *which = malloc((size_t)n * sizeof *which);
+        if (!which)
+            return sf_silo_set_error(s, SF_ERR_NOMEM, "out of memory at a local restart");
+        const int k = sf_silo_clear_line_grains(s, which, n);
+        rc = k < 0 ? sf_silo_set_error(s, SF_ERR_NOMEM, "out of memory at a local restart")
+                   : sf_silo_reinject(s, which, k);
+        free(which);
+        s->flowing = true;
+        s->avalanche_t0 = s->time;
+        s->avalanche_exits0 = s->exit_count;
+        s->restarted = k;
+        s->last_exit_time = s->time; /* the clog timer starts again at the trigger */
+    }
+    return rc;
+}
+
+static int test_local(sf_silo *s)
+{
+    if (s->phase == SF_PHASE_SETTLE)
+        return sf_protocol_settle_test(s);
+    bool ended;
+    int rc = restart_common(s, &ended);
+    if (rc != SF_OK || ended)
+        return rc;
+    if (s->flowing && s->time - s->last_exit_time >= s->def.clog_timeout) {
+        if ((rc = sf_silo_record_avalanche(s, SF_AVALANCHE_CLOGGED)) != SF_OK)
+            return rc;
+        if (!enough(s))
+            s->pending_act = ACT_RESTART;
+    }
+    return SF_OK;
+}
+
+/* global: a new fill, settled with the outlet closed, for every avalanche. */
+static int act_global(sf_silo *s)
+{
+    if (s->pending_act != ACT_REFILL)
+        return SF_OK;
+    s->pending_act = ACT_NONE;
+    return sf_silo_refill(s);
+}
+
+static int test_global(sf_silo *s)
+{
+    if (s->phase == SF_PHASE_SETTLE)
+        return sf_protocol_settle_test(s);
+    bool ended;
+    int rc = restart_common(s, &ended);
+    if (rc != SF_OK || ended || !s->flowing)
+        return rc;
+    sf_avalanche_end end;
+    if (s->exit_count - s->avalanche_exits0 >= s->target)
+        end = SF_AVALANCHE_EMPTIED;
+    else if (s->time - s->last_exit_time >= s->def.clog_timeout)
+        end = SF_AVALANCHE_CLOGGED;
+    else
+        return SF_OK;
+    if ((rc = sf_silo_record_avalanche(s, end)) != SF_OK)
+        return rc;
+    if (!enough(s))
+        s->pending_act = ACT_REFILL;
+    return SF_OK;
+}
+
+static const sf_protocol protocol_local = {"local", act_local, test_local};
+static const sf_protocol protocol_global = {"global", act_global, test_global};
+
 const sf_protocol *sf_protocol_for(const sf_silo_def *def)
 {
-    (void)def;
-    return &protocol_none;
+    switch (def->restart) {
+    case SF_RESTART_LOCAL:
+        return &protocol_local;
+    case SF_RESTART_GLOBAL:
+        return &protocol_global;
+    default:
+        return &protocol_none;
+    }
 }

@@ -54,6 +54,21 @@ struct sf_silo {
     sf_end_reason end;
     long steps, settle_steps;
     double time, open_time, last_exit_time, below_since;
+    double settle_start;  /* when the current settling began (0, or the last refill), s */
+    double opened_at;     /* the latest opening, s */
+    int exits_at_open;    /* exit_count at the latest opening */
+    int exit_capacity;    /* of exits (grows with reinjection and refills) */
+    /* avalanches (restart local or global) */
+    sf_avalanche *avalanches;
+    int avalanche_count, avalanche_capacity;
+    bool flowing;          /* an avalanche is under way */
+    int avalanche_exits0;  /* exit_count at its trigger */
+    double avalanche_t0;   /* its trigger, s */
+    int restarted;         /* grains the triggering restart moved */
+    int reinjected_upto;   /* exits already reinjected (local) */
+    enum { ACT_NONE, ACT_RESTART, ACT_REFILL } pending_act;
+    sf_rng rng;            /* reinjection */
+    int refills;           /* global: fills made after the first */
     bool settle_forced;
     double ke;
     sf_exit_event *exits;
@@ -74,6 +89,13 @@ int sf_silo_iterate(sf_silo *s);
 /* Shared by the protocols: the settling criterion during SETTLE (opens the outlet, or holds the
  * opening, when it is met). */
 int sf_protocol_settle_test(sf_silo *s);
+
+/* Actions the protocols take (silo.c). */
+/* A new random fill, with the gate closed, phase SETTLE; the seed of the k-th refill is drawn
+ * from the run's seed (docs/model.md). */
+int sf_silo_refill(sf_silo *s);
+/* Records an avalanche that ended now. */
+int sf_silo_record_avalanche(sf_silo *s, sf_avalanche_end end);
 
 int sf_silo_set_error(sf_silo *s, int status, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));

@@ -69,7 +69,7 @@ static int add_box(sf_silo *s, double xa, double xb, double ya, double yb, sf_bo
     return sf_world_add_body(s->world, &b, id);
 }
 
-static int build(sf_silo *s, char *msg, size_t len)
+static int build(sf_silo *s, uint64_t seed, char *msg, size_t len)
 {
     const sf_silo_def *def = &s->def;
     const double d = def->d, hw = 0.5 * def->width * d,
@@ -114,7 +114,7 @@ static int build(sf_silo *s, char *msg, size_t len)
                                 .y_max = def->height * d,
                                 .gap = 2.0 * skin,
                                 .wall_gap = skin,
-                                .seed = def->seed,
+                                .seed = seed,
                                 .max_attempts = SF_SILO_PLACE_ATTEMPTS,
                                 .unit = d};
     rc = sf_place_grains(&spec, pos, ang, s->error, sizeof s->error);
@@ -190,6 +190,9 @@ int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_
         s->target = n;
     s->grains = calloc((size_t)n, sizeof *s->grains);
     s->exits = calloc((size_t)n, sizeof *s->exits);
+    s->exit_capacity = n;
+    /* Reinjection draws from its own stream of the run's seed ("Reinject"). */
+    sf_rng_seed(&s->rng, def->seed ^ 0x5265696e6a656374ull);
     s->pending = calloc((size_t)n, sizeof *s->pending);
     s->doomed = calloc((size_t)n, sizeof *s->doomed);
     if (!s->grains || !s->exits || !s->pending || !s->doomed) {
@@ -199,7 +202,7 @@ int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_
     }
     for (int i = 0; i < n; ++i)
         s->grains[i].id = -1;
-    rc = build(s, msg, msg_len);
+    rc = build(s, def->seed, msg, msg_len);
     if (rc != SF_OK) {
         sf_silo_destroy(s);
         return rc;
@@ -215,6 +218,7 @@ void sf_silo_destroy(sf_silo *s)
     sf_world_destroy(s->world);
     free(s->grains);
     free(s->exits);
+    free(s->avalanches);
     free(s->pending);
     free(s->doomed);
     free(s);
@@ -238,7 +242,10 @@ int sf_silo_open(sf_silo *s)
                          sf_world_error(s->world));
     s->held = false;
     s->phase = SF_PHASE_DISCHARGE;
-    s->open_time = s->time;
+    if (s->open_time < 0.0)
+        s->open_time = s->time;
+    s->opened_at = s->time;
+    s->exits_at_open = s->exit_count;
     s->last_exit_time = s->time;
     return SF_OK;
 }
@@ -301,6 +308,16 @@ static int observe(sf_silo *s, double t_prev)
             s->doomed[ndoomed++] = b.id;
     }
     s->ke = ke;
+    if (npending > 0 && s->exit_count + npending > s->exit_capacity) {
+        int cap = 2 * s->exit_capacity;
+        if (cap < s->exit_count + npending)
+            cap = s->exit_count + npending;
+        sf_exit_event *grown = realloc(s->exits, (size_t)cap * sizeof *grown);
+        if (!grown)
+            return set_error(s, SF_ERR_NOMEM, "out of memory recording %d exits", cap);
+        s->exits = grown;
+        s->exit_capacity = cap;
+    }
     if (npending > 0) {
         qsort(s->pending, (size_t)npending, sizeof *s->pending, cmp_exit);
         memcpy(s->exits + s->exit_count, s->pending, (size_t)npending * sizeof *s->pending);
@@ -503,4 +520,227 @@ void sf_silo_outlet(const sf_silo *s, double *x_left, double *x_right)
         *x_left = s->x_left;
     if (x_right)
         *x_right = s->x_right;
+}
+
+/* ---- actions the protocols take (protocol.h) and their queries -------------------------- */
+
+const char *const sf_restart_names[] = {"none", "local", "global", NULL};
+
+const char *sf_avalanche_end_name(sf_avalanche_end e)
+{
+    switch (e) {
+    case SF_AVALANCHE_CLOGGED:
+        return "clogged";
+    case SF_AVALANCHE_EMPTIED:
+        return "emptied";
+    case SF_AVALANCHE_TIME_LIMIT:
+        return "time_limit";
+    }
+    return "unknown";
+}
+
+int sf_silo_avalanche_count(const sf_silo *s)
+{
+    return s->avalanche_count;
+}
+const sf_avalanche *sf_silo_avalanches(const sf_silo *s)
+{
+    return s->avalanches;
+}
+
+int sf_silo_record_avalanche(sf_silo *s, sf_avalanche_end end)
+{
+    if (s->avalanche_count == s->avalanche_capacity) {
+        const int cap = s->avalanche_capacity ? 2 * s->avalanche_capacity : 64;
+        sf_avalanche *grown = realloc(s->avalanches, (size_t)cap * sizeof *grown);
+        if (!grown)
+            return set_error(s, SF_ERR_NOMEM, "out of memory recording %d avalanches", cap);
+        s->avalanches = grown;
+        s->avalanche_capacity = cap;
+    }
+    const int size = s->exit_count - s->avalanche_exits0;
+    sf_avalanche *a = &s->avalanches[s->avalanche_count++];
+    memset(a, 0, sizeof *a); /* padding too: records compare byte for byte */
+    a->size = size;
+    a->start_time = s->avalanche_t0 - s->open_time;
+    a->end_time = s->time - s->open_time;
+    a->last_exit_time = size > 0 ? s->exits[s->exit_count - 1].t : a->start_time;
+    a->restarted = s->restarted;
+    a->end = end;
+    s->flowing = false;
+    return SF_OK;
+}
+
+int sf_silo_refill(sf_silo *s)
+{
+    /* The k-th refill's placement seed, drawn from the run's seed. */
+    sf_rng r;
+    sf_rng_seed(&r, s->def.seed + 0x9e3779b97f4a7c15ull * (uint64_t)(++s->refills));
+    const uint64_t seed = sf_rng_next(&r);
+    sf_world_destroy(s->world);
+    s->world = NULL;
+    s->gate = -1;
+    for (int i = 0; i < s->def.grain_count; ++i)
+        s->grains[i] = (grain){.id = -1};
+    s->in_world = 0;
+    char msg[sizeof s->error];
+    int rc = build(s, seed, msg, sizeof msg);
+    if (rc != SF_OK)
+        return set_error(s, rc, "refill %d: %s", s->refills, msg);
+    s->phase = SF_PHASE_SETTLE;
+    s->held = false;
+    s->below_since = -1.0;
+    s->settle_start = s->time;
+    return SF_OK;
+}
+
+/* A grain of the silo as an obstacle: centre and angle from the engine. */
+typedef struct placed {
+    sf_vec2 p;
+    double angle;
+} placed;
+
+static bool grain_pose(const sf_silo *s, int i, placed *out)
+{
+    const grain *gr = &s->grains[i];
+    sf_body_view b;
+    if (gr->id < 0 || gr->state != GRAIN_IN || sf_world_find_body(s->world, gr->id, &b) != SF_OK)
+        return false;
+    out->p = b.position;
+    out->angle = b.angle;
+    return true;
+}
+
+int sf_silo_clear_line_grains(const sf_silo *s, int *out, int max)
+{
+    const int n = s->def.grain_count;
+    placed *pose = malloc((size_t)n * sizeof *pose);
+    bool *in = calloc((size_t)n, sizeof *in);
+    int found = 0;
+    if (pose && in) {
+        for (int i = 0; i < n; ++i)
+            in[i] = grain_pose(s, i, &pose[i]) && pose[i].p.y > 0.0;
+        const sf_vec2 outlet = {0.5 * (s->x_left + s->x_right), 0.0};
+        for (int i = 0; i < n; ++i) {
+            if (!in[i])
+                continue;
+            bool clear = true;
+            for (int j = 0; j < n && clear; ++j)
+                if (j != i && in[j] &&
+                    sf_grain_segment_meets(&s->geom, pose[j].p, pose[j].angle, pose[i].p, outlet))
+                    clear = false;
+            if (clear) {
+                if (found < max)
+                    out[found] = i;
+                found++;
+            }
+        }
+    } else {
+        found = -1;
+    }
+    free(pose);
+    free(in);
+    return found;
+}
+
+double sf_silo_free_surface(const sf_silo *s)
+{
+    const double d = s->def.d, top = (s->def.height + SF_SILO_WALL_MARGIN) * d;
+    const int layers = (int)ceil(top / d) + 1;
+    int *count = calloc((size_t)layers, sizeof *count);
+    if (!count)
+        return top;
+    int highest = -1;
+    for (int i = 0; i < s->def.grain_count; ++i) {
+        const grain *gr = &s->grains[i];
+        if (gr->id < 0 || gr->state != GRAIN_IN || gr->p.y < 0.0)
+            continue;
+        int k = (int)floor(gr->p.y / d);
+        if (k >= layers)
+            k = layers - 1;
+        count[k]++;
+    }
+    const double layer_area = 2.0 * s->half_width * d;
+    for (int k = 0; k < layers; ++k)
+        if (count[k] * s->geom.area >= SF_SILO_SURFACE_FRACTION * layer_area)
+            highest = k;
+    free(count);
+    return highest < 0 ? 0.0 : (highest + 1) * d;
+}
+
+int sf_silo_reinject(sf_silo *s, const int *which, int count)
+{
+    const int n = s->def.grain_count;
+    if (count <= 0)
+        return SF_OK;
+    for (int k = 0; k < count; ++k)
+        if (which[k] < 0 || which[k] >= n || s->grains[which[k]].id < 0)
+            return set_error(s, SF_ERR_INVALID, "reinjecting grain %d: not in the world",
+                             which[k]);
+    const double d = s->def.d, R = s->geom.circumradius, skin = sf_grain_skin(&s->geom, &s->def);
+    const double gap = 2.0 * skin, hw = s->half_width;
+    double lo = sf_silo_free_surface(s) + SF_SILO_REINJECT_GAP * d;
+    double hi = lo + SF_SILO_REINJECT_BAND * d;
+    bool *moving = calloc((size_t)n, sizeof *moving);
+    placed *obst = malloc((size_t)(n + count) * sizeof *obst);
+    if (!moving || !obst) {
+        free(moving);
+        free(obst);
+        return set_error(s, SF_ERR_NOMEM, "out of memory reinjecting %d grains", count);
+    }
+    for (int k = 0; k < count; ++k)
+        moving[which[k]] = true;
+    /* Obstacles: the grains that stay, wherever they could touch the band (it only rises). */
+    int nobst = 0;
+    for (int i = 0; i < n; ++i) {
+        placed p;
+        if (!moving[i] && grain_pose(s, i, &p) && p.p.y + 2.0 * R + gap >= lo)
+            obst[nobst++] = p;
+    }
+    int rc = SF_OK;
+    for (int k = 0; k < count && rc == SF_OK; ++k) {
+        bool done = false;
+        for (int raise = 0; raise <= SF_SILO_REINJECT_RAISES && !done; ++raise) {
+            for (int attempt = 0; attempt < SF_SILO_REINJECT_ATTEMPTS && !done; ++attempt) {
+                const double a = 2.0 * M_PI * sf_rng_uniform(&s->rng);
+                const double ux = sf_rng_uniform(&s->rng), uy = sf_rng_uniform(&s->rng);
+                sf_vec2 blo, bhi;
+                sf_grain_bounds(&s->geom, a, &blo, &bhi);
+                const double cx_lo = -hw + skin - blo.x, cx_hi = hw - skin - bhi.x;
+                const double cy_lo = lo - blo.y, cy_hi = hi - bhi.y;
+                if (!(cx_hi > cx_lo) || !(cy_hi > cy_lo))
+                    continue;
+                const sf_vec2 c = {cx_lo + ux * (cx_hi - cx_lo), cy_lo + uy * (cy_hi - cy_lo)};
+                bool clash = false;
+                for (int j = 0; j < nobst && !clash; ++j)
+                    clash = sf_grains_closer(&s->geom, c, a, obst[j].p, obst[j].angle, gap);
+                if (clash)
+                    continue;
+                grain *gr = &s->grains[which[k]];
+                rc = sf_world_set_body_state(s->world, gr->id, c, a, (sf_vec2){0.0, 0.0}, 0.0);
+                if (rc != SF_OK) {
+                    rc = set_error(s, rc, "reinjecting grain %d: %s", which[k],
+                                   sf_world_error(s->world));
+                    break;
+                }
+                gr->p = c;
+                gr->v = (sf_vec2){0.0, 0.0};
+                gr->omega = 0.0;
+                gr->state = GRAIN_IN;
+                obst[nobst++] = (placed){c, a};
+                done = true;
+            }
+            if (!done && rc == SF_OK) { /* no room: the band moves up by its height */
+                lo = hi;
+                hi = lo + SF_SILO_REINJECT_BAND * d;
+            }
+        }
+        if (!done && rc == SF_OK)
+            rc = set_error(s, SF_ERR_INVALID,
+                           "reinjection found no room for grain %d up to %.4g d above the base",
+                           which[k], hi / d);
+    }
+    free(moving);
+    free(obst);
+    return rc;
 }

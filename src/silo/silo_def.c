@@ -35,6 +35,8 @@ sf_silo_def sf_default_silo_def(void)
     d.max_time = 1000.0;
     d.stop_fraction = 0.9;
     d.removal_depth = 5.0;
+    d.restart = SF_RESTART_NONE;
+    d.clogs = 100;
     return d;
 }
 
@@ -172,6 +174,10 @@ int sf_silo_def_check(const sf_silo_def *def, char *msg, size_t len)
     REQUIRE(def->max_time > 0.0, "protocol.max_time = %g; allowed > 0 s", def->max_time);
     REQUIRE(def->stop_fraction > 0.0 && def->stop_fraction <= 1.0,
             "protocol.stop_fraction = %g; allowed 0 < stop_fraction <= 1", def->stop_fraction);
+    REQUIRE((int)def->restart >= 0 && def->restart < SF_RESTART_COUNT,
+            "protocol.restart = %d; allowed none, local, global", (int)def->restart);
+    REQUIRE(def->clogs >= 1, "protocol.clogs = %d; allowed >= 1 (avalanches to record)",
+            def->clogs);
     const double min_depth = SF_SILO_BASE_THICKNESS + g.circumradius / def->d;
     REQUIRE(def->removal_depth > min_depth,
             "protocol.removal_depth = %g; allowed > %.4g d (base thickness %g d plus one grain's "

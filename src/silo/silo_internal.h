@@ -18,6 +18,14 @@
 /* Attempts per grain before placement gives up. */
 #define SF_SILO_PLACE_ATTEMPTS 100000
 #define SF_SILO_DEFAULT_SETTLE_KE 1e-3
+/* Reinjection band (docs/model.md): it starts this far above the free surface, d, is this high
+ * at first, d, and rises by its height when a grain finds no room after the attempts. */
+#define SF_SILO_REINJECT_GAP 1.0
+#define SF_SILO_REINJECT_BAND 4.0
+#define SF_SILO_REINJECT_ATTEMPTS 2000
+#define SF_SILO_REINJECT_RAISES 20
+/* Least covered fraction of a 1 d layer that counts as part of the column (the free surface). */
+#define SF_SILO_SURFACE_FRACTION 0.4
 
 double sf_gravity_magnitude(const sf_silo_def *def);
 
@@ -38,6 +46,10 @@ bool sf_polygons_closer(const sf_vec2 *a, int na, const sf_vec2 *b, int nb, doub
 bool sf_disk_polygon_closer(sf_vec2 c, double r, const sf_vec2 *p, int n, double gap);
 
 /* ---- the grain's shape (grain.c) ---- */
+
+/* True when the segment a-b meets the grain at (c, angle) (exact shape test). */
+bool sf_grain_segment_meets(const sf_grain_geometry *g, sf_vec2 c, double angle, sf_vec2 a,
+                            sf_vec2 b);
 
 /* Skin the engine puts around the grain (0 for disks; Box2D rounds polygons by 0.01 m). */
 double sf_grain_skin(const sf_grain_geometry *g, const sf_silo_def *def);

@@ -1,0 +1,271 @@
+/* The restart protocols: the local restart's line of sight on hand-made configurations,
+ * reinjection without overlap, grain conservation, avalanches recorded to the count asked for,
+ * determinism, and the global restart's refills and censored avalanches. */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "silo/silo_internal.h"
+
+static sf_silo *make(const sf_silo_def *def)
+{
+    sf_silo *s = NULL;
+    char msg[512] = "";
+    if (sf_silo_create(def, &s, msg, sizeof msg) != SF_OK) {
+        print_error("sf_silo_create: %s\n", msg);
+        fail();
+    }
+    return s;
+}
+
+static void step_ok(sf_silo *s)
+{
+    if (sf_silo_step(s) != SF_OK) {
+        print_error("sf_silo_step: %s\n", sf_silo_error(s));
+        fail();
+    }
+}
+
+static void put(sf_silo *s, int i, double x, double y)
+{
+    assert_int_equal(sf_silo_set_grain_state(s, i, (sf_vec2){x, y}, 0.0, (sf_vec2){0, 0}, 0.0),
+                     SF_OK);
+}
+
+static sf_body_view body(const sf_silo *s, int i)
+{
+    sf_body_view b;
+    assert_int_equal(sf_world_find_body(sf_silo_world(s), sf_silo_grain_body(s, i), &b), SF_OK);
+    return b;
+}
+
+/*
+ * Five grains, d = 1 m, outlet centre (0, 0): A (1, 0.5) and C (-4, 0.5) on the base and
+ * E (-2, 1) see the outlet centre; B (2, 1) looks through A's centre and D (-4, 2) through E's.
+ * The local restart moves A, C and E and nothing else.
+ */
+static void test_clear_line_hand_made(void **state)
+{
+    (void)state;
+    const int sides[] = {0, 4};
+    for (int k = 0; k < 2; ++k) {
+        sf_silo_def def = sf_default_silo_def();
+        def.grain_count = 5;
+        def.width = 10.0;
+        def.height = 20.0;
+        def.aperture = 3.0;
+        def.sides = sides[k];
+        def.restart = SF_RESTART_LOCAL;
+        sf_silo *s = make(&def);
+        const double xy[5][2] = {{1, 0.5}, {2, 1}, {-4, 0.5}, {-4, 2}, {-2, 1}};
+        for (int i = 0; i < 5; ++i)
+            put(s, i, xy[i][0], xy[i][1]);
+        int clear[5];
+        assert_int_equal(sf_silo_clear_line_grains(s, clear, 5), 3);
+        assert_int_equal(clear[0], 0);
+        assert_int_equal(clear[1], 2);
+        assert_int_equal(clear[2], 4);
+        assert_int_equal(sf_silo_reinject(s, clear, 3), SF_OK);
+        /* B and D stay; A, C, E go above the free surface, at rest */
+        for (int i = 0; i < 5; ++i) {
+            const sf_body_view b = body(s, i);
+            if (i == 1 || i == 3) {
+                assert_true(b.position.x == xy[i][0] && b.position.y == xy[i][1]);
+            } else {
+                assert_true(b.position.y >= sf_silo_free_surface(s) + SF_SILO_REINJECT_GAP);
+                assert_true(fabs(b.position.x) < 5.0);
+                assert_true(b.velocity.x == 0.0 && b.velocity.y == 0.0 &&
+                            b.angular_velocity == 0.0);
+            }
+        }
+        assert_int_equal(sf_silo_grains_in_world(s), 5);
+        sf_silo_destroy(s);
+    }
+}
+
+/* The line-of-sight test is exact: a segment through a square's circumscribed disk but past
+ * its side misses it; turned by 45 degrees, the corner reaches it. */
+static void test_segment_exact(void **state)
+{
+    (void)state;
+    sf_grain_geometry g;
+    assert_int_equal(sf_grain_geometry_make(4, SF_MATCH_AREA, 1.0, &g), SF_OK);
+    const double y = 0.5 * (g.inradius + g.circumradius);
+    const sf_vec2 a = {-2, y}, b = {2, y}, c = {0, 0};
+    assert_false(sf_grain_segment_meets(&g, c, 0.0, a, b));
+    assert_true(sf_grain_segment_meets(&g, c, M_PI / 4.0, a, b));
+    assert_true(sf_grain_segment_meets(&g, c, 0.0, (sf_vec2){-2, 0}, (sf_vec2){2, 0}));
+    /* a segment that stops short of the shape */
+    assert_false(sf_grain_segment_meets(&g, c, 0.0, (sf_vec2){-2, 0}, (sf_vec2){-0.5, 0}));
+    sf_grain_geometry disk;
+    assert_int_equal(sf_grain_geometry_make(0, SF_MATCH_AREA, 1.0, &disk), SF_OK);
+    assert_true(sf_grain_segment_meets(&disk, c, 0.0, (sf_vec2){-2, 0.49}, (sf_vec2){2, 0.49}));
+    assert_false(sf_grain_segment_meets(&disk, c, 0.0, (sf_vec2){-2, 0.51}, (sf_vec2){2, 0.51}));
+}
+
+static sf_silo_def small_restart(int sides, sf_restart restart)
+{
+    sf_silo_def d = sf_default_silo_def();
+    d.grain_count = 300;
+    d.width = 10.0;
+    d.height = 60.0;
+    d.aperture = 3.0;
+    d.sides = sides;
+    d.seed = 5;
+    d.restart = restart;
+    d.clogs = 4;
+    d.clog_timeout = 1.0;
+    d.max_time = 500.0;
+    return d;
+}
+
+/* Reinjected grains overlap no grain: 60 at once into a settled pile, disks (checked by centre
+ * distance) and triangles. */
+static void test_reinjection_never_overlaps(void **state)
+{
+    (void)state;
+    const int sides[] = {0, 3};
+    for (int k = 0; k < 2; ++k) {
+        sf_silo_def def = small_restart(sides[k], SF_RESTART_LOCAL);
+        sf_silo *s = make(&def);
+        sf_silo_hold_open(s, true);
+        while (!sf_silo_held(s))
+            step_ok(s);
+        int which[60];
+        for (int i = 0; i < 60; ++i)
+            which[i] = 5 * i; /* anywhere in the pile */
+        const double surface = sf_silo_free_surface(s);
+        assert_true(surface > 5.0 && surface < 60.0);
+        assert_int_equal(sf_silo_reinject(s, which, 60), SF_OK);
+        const sf_grain_geometry *g = sf_silo_grain(s);
+        sf_body_view all[300];
+        for (int i = 0; i < 300; ++i)
+            all[i] = body(s, i);
+        for (int m = 0; m < 60; ++m) {
+            const sf_body_view a = all[which[m]];
+            assert_true(a.position.y > surface);
+            for (int j = 0; j < 300; ++j) {
+                if (j == which[m])
+                    continue;
+                const sf_body_view b = all[j];
+                if (g->sides == 0)
+                    assert_true(hypot(a.position.x - b.position.x, a.position.y - b.position.y) >=
+                                2.0 * g->circumradius);
+                else
+                    assert_false(sf_grains_closer(g, a.position, a.angle, b.position, b.angle,
+                                                  0.0));
+            }
+        }
+        sf_silo_destroy(s);
+    }
+}
+
+/* Runs to the end, checking after every step that no grain is lost. */
+static void run_conserving(sf_silo *s)
+{
+    const int n = sf_silo_get_def(s)->grain_count;
+    while (sf_silo_phase(s) != SF_PHASE_DONE) {
+        step_ok(s);
+        assert_int_equal(sf_silo_grains_in_world(s), n);
+        assert_int_equal(sf_silo_escaped_count(s), 0);
+    }
+}
+
+static void test_local_records_the_clogs_asked_for(void **state)
+{
+    (void)state;
+    const sf_silo_def def = small_restart(0, SF_RESTART_LOCAL);
+    sf_silo *a = make(&def);
+    run_conserving(a);
+    assert_int_equal(sf_silo_end_reason(a), SF_END_COMPLETED);
+    const int n = sf_silo_avalanche_count(a);
+    assert_int_equal(n, def.clogs);
+    const sf_avalanche *av = sf_silo_avalanches(a);
+    int total = 0, moved = 0;
+    for (int i = 0; i < n; ++i) {
+        assert_int_equal(av[i].end, SF_AVALANCHE_CLOGGED);
+        assert_true(av[i].end_time - av[i].last_exit_time >= def.clog_timeout - 1e-9);
+        if (i > 0) {
+            assert_true(av[i].start_time == av[i - 1].end_time);
+            assert_true(av[i].restarted > 0);
+            moved += av[i].restarted;
+        }
+        total += av[i].size;
+        print_message("avalanche %d: %d grains, t = %.2f to %.2f s, %d moved at its start\n", i,
+                      av[i].size, av[i].start_time, av[i].end_time, av[i].restarted);
+    }
+    /* every exit is counted in exactly one avalanche */
+    assert_int_equal(total, sf_silo_exit_count(a));
+    assert_true(moved > 0);
+    /* the same seed, the same run */
+    sf_silo *b = make(&def);
+    run_conserving(b);
+    assert_int_equal(sf_silo_avalanche_count(b), n);
+    assert_memory_equal(sf_silo_avalanches(b), av, (size_t)n * sizeof *av);
+    assert_true(sf_world_state_hash(sf_silo_world(a)) == sf_world_state_hash(sf_silo_world(b)));
+    sf_silo_destroy(a);
+    sf_silo_destroy(b);
+}
+
+static void test_global_refills_and_censors(void **state)
+{
+    (void)state;
+    /* D = 3 d: clogs, each after a new fill */
+    sf_silo_def def = small_restart(0, SF_RESTART_GLOBAL);
+    def.clogs = 3;
+    sf_silo *s = make(&def);
+    const int n = def.grain_count;
+    int opened = 0;
+    sf_phase last = SF_PHASE_SETTLE;
+    while (sf_silo_phase(s) != SF_PHASE_DONE) {
+        step_ok(s);
+        const sf_phase ph = sf_silo_phase(s);
+        opened += last == SF_PHASE_SETTLE && ph != SF_PHASE_SETTLE;
+        last = ph;
+        /* a refill is complete: every grain is back */
+        if (ph == SF_PHASE_SETTLE)
+            assert_int_equal(sf_silo_grains_in_world(s), n);
+    }
+    assert_int_equal(sf_silo_avalanche_count(s), 3);
+    assert_int_equal(opened, 3);
+    const sf_avalanche *av = sf_silo_avalanches(s);
+    for (int i = 0; i < 3; ++i) {
+        assert_int_equal(av[i].restarted, 0);
+        if (i > 0) /* a settling lies between two avalanches */
+            assert_true(av[i].start_time > av[i - 1].end_time + def.settle_min_time - 1e-9);
+    }
+    sf_silo_destroy(s);
+
+    /* D = 6 d in a 10 d silo: it empties (censored), and stop_fraction of the fill left */
+    def.aperture = 6.0;
+    def.clogs = 2;
+    s = make(&def);
+    while (sf_silo_phase(s) != SF_PHASE_DONE)
+        step_ok(s);
+    av = sf_silo_avalanches(s);
+    assert_int_equal(sf_silo_avalanche_count(s), 2);
+    for (int i = 0; i < 2; ++i) {
+        assert_int_equal(av[i].end, SF_AVALANCHE_EMPTIED);
+        assert_int_equal(av[i].size, sf_silo_target_exits(s));
+    }
+    sf_silo_destroy(s);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_clear_line_hand_made),
+        cmocka_unit_test(test_segment_exact),
+        cmocka_unit_test(test_reinjection_never_overlaps),
+        cmocka_unit_test(test_local_records_the_clogs_asked_for),
+        cmocka_unit_test(test_global_refills_and_censors),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
