@@ -21,6 +21,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "siloflow/avalanches.h"
 #include "siloflow/config.h"
 #include "siloflow/run_record.h"
 #include "siloflow/silo.h"
@@ -115,6 +116,9 @@ typedef struct sf_run_result {
     double settle_ke;     /**< mean kinetic energy per grain at opening, units of m g d */
     double wall_seconds;
     sf_run_flow flow;
+    /** With protocol.restart = local or global: the avalanche sizes (the arch fields as in
+     * summary.json's avalanches object); count 0 otherwise. */
+    sf_avalanche_stats avalanches;
 } sf_run_result;
 
 /**

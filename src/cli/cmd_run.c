@@ -138,7 +138,14 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
            sf_end_reason_name(r->end), r->grains_exited, d->grain_count, r->target_exits,
            (unsigned long long)d->seed,
            sf_engine_name(d->engine));
-    if (r->flow.status != SF_FLOW_NOT_MEASURED) {
+    if (d->restart != SF_RESTART_NONE) {
+        const sf_avalanche_stats *a = &r->avalanches;
+        printf("  avalanches           %d recorded (%s restart), %d clogged, %d censored\n",
+               a->count, sf_restart_names[d->restart], a->clogged, a->censored);
+        printf("  mean size            <s> = %.6g +/- %.2g grains, J50 = %.4g\n", a->mean_size,
+               a->mean_size_stderr, a->J50);
+    }
+    if (r->flow.status != SF_FLOW_NOT_MEASURED && d->restart == SF_RESTART_NONE) {
         if (r->flow.status == SF_FLOW_PARTIAL)
             printf("  flow rate            partial: the run ended inside the window (%.0f %% to "
                    "%.0f %% of the grains); measured over the exits it had there\n",
@@ -151,7 +158,7 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
                r->flow.particle_rate_stderr);
         printf("  window               exits %d to %d, t = %.3f to %.3f s after opening\n",
                r->flow.n0, r->flow.n1, r->flow.t0, r->flow.t1);
-    } else {
+    } else if (d->restart == SF_RESTART_NONE) {
         printf("  flow rate            not measured: the run ended with too few exits inside the "
                "window (%.0f %% to %.0f %% of the grains) for an error bar\n",
                100.0 * cfg->window_start, 100.0 * cfg->window_end);

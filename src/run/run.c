@@ -507,6 +507,11 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
     r->sim_time = sf_silo_time(silo);
     r->open_time = sf_silo_open_time(silo);
     r->settle_forced = sf_silo_settle_forced(silo);
+    if ((rc = sf_avalanche_stats_of(sf_silo_avalanches(silo), NULL, sf_silo_avalanche_count(silo),
+                                    &r->avalanches)) != SF_OK) {
+        fail(msg, msg_len, rc, "out of memory");
+        goto done;
+    }
 
     sf_flow_rate fr;
     char note[256] = "";

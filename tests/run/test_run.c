@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "sf_test.h"
+#include "siloflow/io.h"
 #include "siloflow/run.h"
 #include "siloflow/run_record.h"
 
@@ -96,8 +97,9 @@ static void test_outputs_agree(void **state)
     assert_int_equal(r.end, SF_END_COMPLETED);
     assert_int_equal(r.grains_exited, 135); /* ceil(0.9 * 150) */
     assert_int_equal(r.escaped, 0);
-    for (int i = 0; sf_run_output_files[i]; i++)
-        assert_true(exists(dir, sf_run_output_files[i]));
+    for (int i = 0; sf_run_output_files[i]; i++) /* avalanches.csv: runs with a restart only */
+        assert_true(exists(dir, sf_run_output_files[i]) ==
+                    (strcmp(sf_run_output_files[i], "avalanches.csv") != 0));
     /* no temporary files left behind */
     DIR *d = opendir(dir);
     struct dirent *e;
@@ -431,6 +433,58 @@ static void test_cancel_leaves_no_summary(void **state)
     free(dir);
 }
 
+/* A run with a local restart records the avalanches asked for, in avalanches.csv and in the
+ * summary, without stopping at the first clog. */
+static void test_local_restart_run(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    sf_config c;
+    sf_config_default(&c);
+    const char *sets[] = {"grains.count=200",        "silo.width=10",         "silo.height=50",
+                          "silo.aperture=3",         "protocol.clog_timeout=1",
+                          "protocol.restart=local",  "protocol.clogs=3",      "fields.enabled=false",
+                          "output.snapshots=false",  "run.seed=4"};
+    for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
+        assert_int_equal(sf_config_set(&c, sets[i], msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_config_resolve(&c, msg, sizeof msg), SF_OK);
+    sf_run_result r;
+    if (run_into(&c, dir, false, &r) != SF_OK)
+        fail_msg("%s", msg);
+    assert_int_equal(r.end, SF_END_COMPLETED);
+    char *csv = read_file(dir, "avalanches.csv", NULL);
+    assert_int_equal(count_lines(csv), 1 + 3);
+    assert_true(strncmp(csv, "index,size,start_time,end_time,end,arch_size,arch_aspect_ratio,"
+                             "arch_ycm,side_to_side_fraction",
+                        88) == 0);
+    int total = 0;
+    const char *line = strchr(csv, '\n') + 1;
+    for (int k = 0; k < 3; k++, line = strchr(line, '\n') + 1) {
+        int idx, size;
+        assert_int_equal(sscanf(line, "%d,%d,", &idx, &size), 2);
+        assert_int_equal(idx, k);
+        assert_non_null(strstr(line, ",clogged,,,,,"));
+        total += size;
+    }
+    assert_int_equal(total, r.grains_exited);
+    char *js = read_file(dir, "summary.json", NULL);
+    cJSON *s = cJSON_Parse(js);
+    cJSON *av = cJSON_GetObjectItem(s, "avalanches");
+    assert_non_null(av);
+    sf_avalanche_stats st;
+    assert_int_equal(sf_json_read_avalanches(av, &st, msg, sizeof msg), SF_OK);
+    assert_int_equal(st.count, 3);
+    assert_int_equal(st.clogged, 3);
+    assert_int_equal(st.censored, 0);
+    assert_true(fabs(st.mean_size - total / 3.0) < 1e-12);
+    assert_true(isnan(st.arch_size_mean));
+    cJSON_Delete(s);
+    free(js);
+    free(csv);
+    remove_tree(dir);
+    free(dir);
+}
+
 static void test_narrow_outlet_clogs(void **state)
 {
     (void)state;
@@ -685,6 +739,7 @@ int main(void)
         cmocka_unit_test(test_bad_input_writes_nothing),
         cmocka_unit_test(test_cancel_leaves_no_summary),
         cmocka_unit_test(test_narrow_outlet_clogs),
+        cmocka_unit_test(test_local_restart_run),
         cmocka_unit_test(test_observer_hook),
         cmocka_unit_test(test_clogged_run_partial_rate),
         cmocka_unit_test(test_runtime_failure_no_summary),
