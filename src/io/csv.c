@@ -15,20 +15,31 @@ static void write_header(FILE *s, const char *const *columns, int ncols)
     fputc('\n', s);
 }
 
+/* Checks the rows given, opens the file atomically and writes the header. */
+static int open_rows(const char *path, int count, bool given, const char *what,
+                     const char *const *columns, int ncols, sf_atomic_file **f, char *msg,
+                     size_t msg_len)
+{
+    if (count < 0 || (count > 0 && !given)) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: no %s to write", path, what);
+        return SF_ERR_INVALID;
+    }
+    int rc = sf_atomic_open(path, f, msg, msg_len);
+    if (rc == SF_OK)
+        write_header(sf_atomic_stream(*f), columns, ncols);
+    return rc;
+}
+
 int sf_csv_write_exits(const char *path, const sf_exit_event *ev, int count, char *msg,
                        size_t msg_len)
 {
-    if (count < 0 || (count > 0 && !ev)) {
-        if (msg && msg_len)
-            snprintf(msg, msg_len, "%s: no events to write", path);
-        return SF_ERR_INVALID;
-    }
     sf_atomic_file *f;
-    int rc = sf_atomic_open(path, &f, msg, msg_len);
+    int rc = open_rows(path, count, ev != NULL, "events", sf_exits_csv_columns,
+                       sf_exits_csv_column_count, &f, msg, msg_len);
     if (rc != SF_OK)
         return rc;
     FILE *s = sf_atomic_stream(f);
-    write_header(s, sf_exits_csv_columns, sf_exits_csv_column_count);
     /* The row must follow sf_exits_csv_columns exactly; tests read the header back. */
     for (int i = 0; i < count; i++)
         fprintf(s, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", ev[i].grain, ev[i].t, ev[i].x,
@@ -81,17 +92,12 @@ static void cell(FILE *s, double v)
 int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
                             int count, char *msg, size_t msg_len)
 {
-    if (count < 0 || (count > 0 && !a)) {
-        if (msg && msg_len)
-            snprintf(msg, msg_len, "%s: no avalanches to write", path);
-        return SF_ERR_INVALID;
-    }
     sf_atomic_file *f;
-    int rc = sf_atomic_open(path, &f, msg, msg_len);
+    int rc = open_rows(path, count, a != NULL, "avalanches", sf_avalanches_csv_columns,
+                       sf_avalanches_csv_column_count, &f, msg, msg_len);
     if (rc != SF_OK)
         return rc;
     FILE *s = sf_atomic_stream(f);
-    write_header(s, sf_avalanches_csv_columns, sf_avalanches_csv_column_count);
     for (int i = 0; i < count; i++) {
         const sf_avalanche_arch m = arch ? arch[i] : sf_avalanche_arch_none();
         fprintf(s, "%d,%d,%.17g,%.17g,%s", i, a[i].size, a[i].start_time, a[i].end_time,
