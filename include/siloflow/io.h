@@ -89,10 +89,6 @@ extern const int sf_avalanches_csv_column_count;
  * columns, empty cells where not measured. */
 int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
                             int count, char *msg, size_t msg_len);
-/** The "avalanches" object of summary.json (key names defined here only). */
-cJSON *sf_json_avalanches(const sf_avalanche_stats *st);
-/** Reads it back; SF_ERR_INVALID with a message when a key is missing or of the wrong type. */
-int sf_json_read_avalanches(const cJSON *obj, sf_avalanche_stats *st, char *msg, size_t msg_len);
 
 int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
                        const double *values, int nrows, char *msg, size_t msg_len);

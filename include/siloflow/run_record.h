@@ -16,6 +16,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "siloflow/avalanches.h"
 #include "siloflow/flow_rate.h"
 #include "siloflow/silo.h"
 
@@ -23,12 +24,12 @@
 extern "C" {
 #endif
 
-/** One avalanche between two clogs (filled by the clogging protocol; empty otherwise). */
-typedef struct sf_avalanche {
-    int exits;          /**< grains that left */
-    double t_start;     /**< s since opening: first exit of the avalanche */
-    double t_end;       /**< s since opening: last exit of the avalanche */
-} sf_avalanche;
+/** The avalanches of a run with a restart (protocol.restart = local or global; avalanches.h);
+ * the rows themselves are in avalanches.csv. */
+typedef struct sf_run_record_avalanches {
+    bool present;           /**< the run had a restart (the key exists) */
+    sf_avalanche_stats stats;
+} sf_run_record_avalanches;
 
 /** The flow rate over the measurement window (flow_rate.h says how it is measured). */
 typedef struct sf_run_record_flow {
@@ -112,8 +113,7 @@ typedef struct sf_run_record {
     sf_run_record_fields fields;
     sf_run_record_outlet outlet;
     sf_run_record_movie movie;
-    sf_avalanche *avalanches; /**< owned (malloc); NULL when none were recorded */
-    int avalanche_count;
+    sf_run_record_avalanches avalanches;
     cJSON *config;          /**< owned: the resolved configuration, an object of sections */
 } sf_run_record;
 
@@ -163,7 +163,7 @@ typedef struct sf_record_field {
 
 #define SF_RECORD_OPTIONAL 1u
 
-/** The fields of the record in file order (the config object and the avalanches excepted). */
+/** The fields of the record in file order (the config object excepted). */
 int sf_run_record_field_count(void);
 const sf_record_field *sf_run_record_field_at(int i);
 

@@ -98,6 +98,20 @@ static const sf_record_field field_table[] = {
     FIELD("movie", "frames", SF_RECORD_INT, movie.frames, 0),
     FIELD("movie", "fps", SF_RECORD_INT, movie.fps, 0),
     FIELD("movie", "frame_interval", SF_RECORD_DOUBLE, movie.frame_interval, 0),
+
+    FIELD("avalanches", "count", SF_RECORD_INT, avalanches.stats.count, 0),
+    FIELD("avalanches", "clogged", SF_RECORD_INT, avalanches.stats.clogged, 0),
+    FIELD("avalanches", "censored", SF_RECORD_INT, avalanches.stats.censored, 0),
+    FIELD("avalanches", "mean_size", SF_RECORD_DOUBLE, avalanches.stats.mean_size, 0),
+    FIELD("avalanches", "mean_size_stderr", SF_RECORD_DOUBLE, avalanches.stats.mean_size_stderr,
+          0),
+    FIELD("avalanches", "J50", SF_RECORD_DOUBLE, avalanches.stats.J50, 0),
+    FIELD("avalanches", "arches", SF_RECORD_INT, avalanches.stats.arches, 0),
+    FIELD("avalanches", "arch_size_mean", SF_RECORD_DOUBLE, avalanches.stats.arch_size_mean, 0),
+    FIELD("avalanches", "arch_size_stderr", SF_RECORD_DOUBLE, avalanches.stats.arch_size_stderr,
+          0),
+    FIELD("avalanches", "side_to_side_mean", SF_RECORD_DOUBLE,
+          avalanches.stats.side_to_side_mean, 0),
 };
 #undef FIELD
 
@@ -105,10 +119,6 @@ static const sf_record_field field_table[] = {
 
 /* Keys outside the field table. */
 static const char *const key_config = "config";
-static const char *const key_avalanches = "avalanches";
-static const char *const key_avalanche_exits = "exits";
-static const char *const key_avalanche_t_start = "t_start";
-static const char *const key_avalanche_t_end = "t_end";
 /* The method of the flow rate, constant for this program (written, not read). */
 static const char *const method_section = "flow.method";
 static const char *const method_name = "batch_ratio";
@@ -146,7 +156,6 @@ void sf_run_record_free(sf_run_record *r)
 {
     if (!r)
         return;
-    free(r->avalanches);
     cJSON_Delete(r->config);
     sf_run_record_init(r);
 }
@@ -160,6 +169,8 @@ static bool *section_presence(sf_run_record *r, const char *section)
         return &r->outlet.present;
     if (strcmp(section, "movie") == 0)
         return &r->movie.present;
+    if (strcmp(section, "avalanches") == 0)
+        return &r->avalanches.present;
     return NULL;
 }
 
@@ -245,17 +256,6 @@ cJSON *sf_run_record_to_json(const sf_run_record *r)
             continue;
         cJSON *obj = section_object(root, f->section, true);
         ok = obj && add_value(obj, f, r);
-    }
-    if (ok && r->avalanche_count > 0 && r->avalanches) {
-        cJSON *arr = cJSON_AddArrayToObject(root, key_avalanches);
-        ok = arr != NULL;
-        for (int i = 0; ok && i < r->avalanche_count; i++) {
-            cJSON *a = cJSON_CreateObject();
-            ok = a && cJSON_AddItemToArray(arr, a) &&
-                 cJSON_AddNumberToObject(a, key_avalanche_exits, r->avalanches[i].exits) &&
-                 sf_json_add_number(a, key_avalanche_t_start, r->avalanches[i].t_start) &&
-                 sf_json_add_number(a, key_avalanche_t_end, r->avalanches[i].t_end);
-        }
     }
     if (ok && r->config) {
         cJSON *c = cJSON_Duplicate(r->config, true);
@@ -368,20 +368,6 @@ static bool read_value(const cJSON *obj, const sf_record_field *f, sf_run_record
     return false;
 }
 
-/* A number (parsed, raw text or null = NaN); false for anything else. */
-static bool number_of(const cJSON *item, double *x)
-{
-    if (cJSON_IsNumber(item))
-        *x = item->valuedouble;
-    else if (cJSON_IsRaw(item) && item->valuestring)
-        *x = strtod(item->valuestring, NULL);
-    else if (cJSON_IsNull(item))
-        *x = NAN;
-    else
-        return false;
-    return true;
-}
-
 int sf_run_record_from_json(const cJSON *doc, sf_run_record *out, char *msg, size_t msg_len)
 {
     if (!out)
@@ -410,39 +396,6 @@ int sf_run_record_from_json(const cJSON *doc, sf_run_record *out, char *msg, siz
             sf_run_record_free(out);
             return SF_ERR_INVALID;
         }
-    }
-    const cJSON *arr = cJSON_GetObjectItemCaseSensitive(doc, key_avalanches);
-    if (cJSON_IsArray(arr) && cJSON_GetArraySize(arr) > 0) {
-        int n = cJSON_GetArraySize(arr);
-        out->avalanches = calloc((size_t)n, sizeof *out->avalanches);
-        if (!out->avalanches) {
-            set_msg(msg, msg_len, "out of memory");
-            sf_run_record_free(out);
-            return SF_ERR_NOMEM;
-        }
-        const cJSON *a;
-        cJSON_ArrayForEach(a, arr)
-        {
-            const cJSON *e = cJSON_GetObjectItemCaseSensitive(a, key_avalanche_exits);
-            const cJSON *t0 = cJSON_GetObjectItemCaseSensitive(a, key_avalanche_t_start);
-            const cJSON *t1 = cJSON_GetObjectItemCaseSensitive(a, key_avalanche_t_end);
-            double ve, v0, v1;
-            if (!number_of(e, &ve) || !number_of(t0, &v0) || !number_of(t1, &v1)) {
-                set_msg(msg, msg_len, "key %s[%d]: expected {%s, %s, %s}", key_avalanches,
-                        out->avalanche_count, key_avalanche_exits, key_avalanche_t_start,
-                        key_avalanche_t_end);
-                sf_run_record_free(out);
-                return SF_ERR_INVALID;
-            }
-            sf_avalanche *av = &out->avalanches[out->avalanche_count++];
-            av->exits = (int)ve;
-            av->t_start = v0;
-            av->t_end = v1;
-        }
-    } else if (arr && !cJSON_IsArray(arr)) {
-        set_msg(msg, msg_len, "key %s: expected an array", key_avalanches);
-        sf_run_record_free(out);
-        return SF_ERR_INVALID;
     }
     const cJSON *conf = cJSON_GetObjectItemCaseSensitive(doc, key_config);
     if (cJSON_IsObject(conf)) {

@@ -12,6 +12,7 @@
 #include "run_internal.h"
 #include "siloflow/avalanches.h"
 #include "siloflow/io.h"
+#include "siloflow/run_record.h"
 
 typedef struct avalanche_obs {
     int snapshots;           /* arches.snapshots */
@@ -52,7 +53,8 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
     return SF_OK;
 }
 
-static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *msg, size_t len)
+static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,
+                  size_t len)
 {
     avalanche_obs *o = user;
     int rc = step(user, ctx, msg, len);
@@ -67,17 +69,11 @@ static int finish(void *user, const sf_run_context *ctx, cJSON *summary, char *m
     }
     if ((rc = sf_csv_write_avalanches(path, a, o->arch, n, msg, len)) != SF_OK)
         return rc;
-    sf_avalanche_stats st;
-    if ((rc = sf_avalanche_stats_of(a, o->arch, n, &st)) != SF_OK) {
+    if ((rc = sf_avalanche_stats_of(a, o->arch, n, &record->avalanches.stats)) != SF_OK) {
         snprintf(msg, len, "out of memory");
         return rc;
     }
-    cJSON *obj = sf_json_avalanches(&st);
-    if (!obj || !cJSON_AddItemToObject(summary, "avalanches", obj)) {
-        cJSON_Delete(obj);
-        snprintf(msg, len, "out of memory");
-        return SF_ERR_NOMEM;
-    }
+    record->avalanches.present = true;
     return SF_OK;
 }
 

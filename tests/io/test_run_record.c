@@ -37,13 +37,8 @@ static void fill(sf_run_record *r, sf_test_rng *rng)
         case SF_RECORD_FLOW_STATUS: *(sf_flow_status *)v = SF_FLOW_PARTIAL; break;
         }
     }
-    r->fields.present = r->outlet.present = r->movie.present = true;
+    r->fields.present = r->outlet.present = r->movie.present = r->avalanches.present = true;
     r->fields.enabled = true;
-    r->avalanche_count = 2;
-    r->avalanches = calloc(2, sizeof *r->avalanches);
-    assert_non_null(r->avalanches);
-    r->avalanches[0] = (sf_avalanche){12, 0.25, 1.5};
-    r->avalanches[1] = (sf_avalanche){7, 2.125, 3.0 / 7.0};
     r->config = cJSON_Parse("{\"grains\": {\"count\": 200, \"shape\": \"disk\"}}");
     assert_non_null(r->config);
 }
@@ -70,12 +65,7 @@ static void assert_same(sf_run_record *a, sf_run_record *b)
     assert_int_equal(a->fields.present, b->fields.present);
     assert_int_equal(a->outlet.present, b->outlet.present);
     assert_int_equal(a->movie.present, b->movie.present);
-    assert_int_equal(a->avalanche_count, b->avalanche_count);
-    for (int i = 0; i < a->avalanche_count; i++) {
-        assert_int_equal(a->avalanches[i].exits, b->avalanches[i].exits);
-        assert_true(a->avalanches[i].t_start == b->avalanches[i].t_start);
-        assert_true(a->avalanches[i].t_end == b->avalanches[i].t_end);
-    }
+    assert_int_equal(a->avalanches.present, b->avalanches.present);
     assert_true(cJSON_Compare(a->config, b->config, true));
 }
 
@@ -108,13 +98,13 @@ static void round_trip_every_field(void **state)
         fail_msg("%s", msg);
     assert_same(&a, &b);
 
-    /* The file holds the table's keys, the constant method name and description, the
-     * avalanches and the configuration, and nothing else. */
+    /* The file holds the table's keys (the avalanches' among them), the constant method name
+     * and description, and the configuration, and nothing else. */
     char *text = sf_test_read_file(path, NULL);
     assert_non_null(text);
     cJSON *doc = cJSON_Parse(text);
     assert_non_null(doc);
-    assert_int_equal(count_leaves(doc, "config"), sf_run_record_field_count() + 3);
+    assert_int_equal(count_leaves(doc, "config"), sf_run_record_field_count() + 2);
     cJSON_Delete(doc);
     free(text);
     sf_run_record_free(&a);

@@ -467,19 +467,19 @@ static void test_local_restart_run(void **state)
         total += size;
     }
     assert_int_equal(total, r.grains_exited);
-    char *js = read_file(dir, "summary.json", NULL);
-    cJSON *s = cJSON_Parse(js);
-    cJSON *av = cJSON_GetObjectItem(s, "avalanches");
-    assert_non_null(av);
-    sf_avalanche_stats st;
-    assert_int_equal(sf_json_read_avalanches(av, &st, msg, sizeof msg), SF_OK);
+    sf_run_record rec;
+    char path[512];
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    assert_int_equal(sf_run_record_read(path, &rec, msg, sizeof msg), SF_OK);
+    assert_true(rec.avalanches.present);
+    const sf_avalanche_stats st = rec.avalanches.stats;
     assert_int_equal(st.count, 3);
     assert_int_equal(st.clogged, 3);
     assert_int_equal(st.censored, 0);
     assert_true(fabs(st.mean_size - total / 3.0) < 1e-12);
     assert_true(isnan(st.arch_size_mean));
-    cJSON_Delete(s);
-    free(js);
+    assert_int_equal(r.avalanches.count, 3);
+    sf_run_record_free(&rec);
     free(csv);
     remove_tree(dir);
     free(dir);
@@ -558,11 +558,8 @@ static int obs_finish(void *user, const sf_run_context *ctx, sf_run_record *reco
     (void)len;
     counter *k = user;
     assert_int_equal(k->steps, sf_silo_steps(ctx->silo));
-    record->avalanches = calloc(1, sizeof *record->avalanches);
-    if (!record->avalanches)
-        return SF_ERR_NOMEM;
-    record->avalanche_count = 1;
-    record->avalanches[0] = (sf_avalanche){(int)k->steps, 0.0, sf_silo_time(ctx->silo)};
+    record->avalanches.present = true;
+    record->avalanches.stats.count = (int)k->steps;
     return SF_OK;
 }
 
@@ -675,8 +672,8 @@ static void test_observer_hook(void **state)
     assert_int_equal(g_seen.steps, r.steps);
     char *js = read_file(dir, "summary.json", NULL);
     cJSON *s = cJSON_Parse(js);
-    cJSON *av = cJSON_GetArrayItem(cJSON_GetObjectItem(s, "avalanches"), 0);
-    assert_true(cJSON_GetObjectItem(av, "exits")->valuedouble == (double)r.steps);
+    cJSON *av = cJSON_GetObjectItem(s, "avalanches");
+    assert_true(cJSON_GetObjectItem(av, "count")->valuedouble == (double)r.steps);
     cJSON_Delete(s);
     free(js);
     assert_false(exists(dir, "snapshot_open.png"));
