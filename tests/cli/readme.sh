@@ -67,7 +67,8 @@ for line in "${commands[@]}"; do
           fail "'$cmd' did not write a configuration"
       elif [[ $comment == *clog* ]]; then
         echo "$out" | grep -q '^clogged: ' || fail "'$cmd' promises a clog; it printed: $out"
-        echo "$out" | grep -q 'flow rate' || fail "'$cmd' does not say what became of the flow rate"
+        echo "$out" | grep -Eq '^  flow rate +(partial|not measured)' ||
+          fail "'$cmd' does not say what became of the flow rate"
       else
         echo "$out" | grep -Eq '^  mass flow rate +Q += [0-9.e+-]+ \+/- [0-9.e+-]+ kg/s$' ||
           fail "'$cmd' printed no flow rate: $out"
