@@ -169,7 +169,7 @@ static void test_ties_broken_by_height(void **state)
         for (int order = 0; order < 2; order++) {
             net g = {0};
             const int l = add(&g, -1.5, 0.5, L), r = add(&g, 1.5, 0.5, R);
-            int hi[2], lo[2];
+            int hi[2] = {-1, -1}, lo[2] = {-1, -1};
             /* the higher chain is added first in one order, second in the other */
             for (int pass = 0; pass < 2; pass++) {
                 if ((pass == 0) == (order == 0)) {
