@@ -390,7 +390,7 @@ static void test_bad_input(void **state)
 
 /* A larger random-looking network: the answer does not depend on the order of nodes or bonds,
  * and the chain found is a chain of bonds whose length no other left-to-right chain beats
- * (checked by brute force over all chains up to that length). */
+ * (checked by an exhaustive search over all chains, by increasing length). */
 static uint64_t next_u64(uint64_t *s)
 {
     uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
@@ -452,17 +452,42 @@ static void test_random_networks_against_brute_force(void **state)
             for (int b = a + 1; b < n; b++)
                 if (hypot(g.x[a] - g.x[b], g.y[a] - g.y[b]) < 1.9 && g.m < 64)
                     bond(&g, a, b);
+        /* is any right grain reachable from a left one? (flood fill) */
+        bool seen[32] = {false}, reach = false;
+        for (int s = 0; s < n; s++)
+            seen[s] = g.base[s] & L;
+        for (bool grew = true; grew;) {
+            grew = false;
+            for (int k = 0; k < g.m; k++) {
+                const int u = g.bonds[2 * k], v = g.bonds[2 * k + 1];
+                if (seen[u] != seen[v]) {
+                    seen[u] = seen[v] = true;
+                    grew = true;
+                }
+            }
+        }
+        for (int s = 0; s < n; s++)
+            reach = reach || (seen[s] && (g.base[s] & R));
+        /* iterative deepening: chains of at most L grains, L = 1, 2, ... until one is found */
         int best_len = n + 1;
         double best_sum = INFINITY;
         int path[32];
         bool used[32] = {false};
-        for (int s = 0; s < n; s++) {
-            if (!(g.base[s] & L))
-                continue;
-            path[0] = s;
-            used[s] = true;
-            search(&g, path, 1, used, g.y[s], &best_len, &best_sum);
-            used[s] = false;
+        for (int limit = 1; reach && limit <= n && best_len > n; limit++) {
+            for (int s = 0; s < n; s++) {
+                if (!(g.base[s] & L))
+                    continue;
+                int cap = limit + 1;
+                double cap_sum = INFINITY;
+                path[0] = s;
+                used[s] = true;
+                search(&g, path, 1, used, g.y[s], &cap, &cap_sum);
+                used[s] = false;
+                if (cap <= limit && (cap < best_len || (cap == best_len && cap_sum < best_sum))) {
+                    best_len = cap;
+                    best_sum = cap_sum;
+                }
+            }
         }
         sf_arch a = detect(&g);
         if (best_len > n) {
