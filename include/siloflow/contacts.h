@@ -79,6 +79,7 @@ typedef struct sf_contact_network {
     double side_to_side_fraction; /**< side_to_side / grain_contacts (NaN when 0 contacts) */
     double x_left, x_right;      /**< outlet edges, m */
     double d;                    /**< reference diameter, m */
+    sf_contact_def def;          /**< the tolerances used */
 } sf_contact_network;
 
 /**

@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "siloflow/fields.h"
+#include "io/draw_internal.h"
 #include "siloflow/io.h"
 
 sf_snapshot_def sf_default_snapshot_def(void)
@@ -33,57 +34,6 @@ void sf_snapshot_colour(double s, double rgb[3])
     double f = u - k;
     for (int c = 0; c < 3; c++)
         rgb[c] = stops[k][c] + f * (stops[k + 1][c] - stops[k][c]);
-}
-
-typedef struct view {
-    double x0, y_top; /* world coordinates of the picture's top-left corner, m */
-    double scale;     /* px per m */
-    double ox, oy;    /* picture offset in the surface, px */
-} view;
-
-static void to_px(const view *v, double x, double y, double *px, double *py)
-{
-    *px = v->ox + (x - v->x0) * v->scale;
-    *py = v->oy + (v->y_top - y) * v->scale;
-}
-
-static void body_path(cairo_t *cr, const view *v, const sf_body_view *b)
-{
-    double px, py;
-    switch (b->type) {
-    case SF_SHAPE_DISK:
-        to_px(v, b->position.x, b->position.y, &px, &py);
-        cairo_new_sub_path(cr);
-        cairo_arc(cr, px, py, b->radius * v->scale, 0.0, 2.0 * M_PI);
-        break;
-    case SF_SHAPE_POLYGON:
-    case SF_SHAPE_BOX: {
-        double c = cos(b->angle), s = sin(b->angle);
-        for (int i = 0; i < b->vertex_count; i++) {
-            double lx = b->vertices[i].x, ly = b->vertices[i].y;
-            to_px(v, b->position.x + c * lx - s * ly, b->position.y + s * lx + c * ly, &px, &py);
-            if (i == 0)
-                cairo_move_to(cr, px, py);
-            else
-                cairo_line_to(cr, px, py);
-        }
-        cairo_close_path(cr);
-        break;
-    }
-    case SF_SHAPE_SEGMENT: {
-        to_px(v, b->p1.x, b->p1.y, &px, &py);
-        cairo_move_to(cr, px, py);
-        to_px(v, b->p2.x, b->p2.y, &px, &py);
-        cairo_line_to(cr, px, py);
-        break;
-    }
-    }
-}
-
-static cairo_status_t write_stream(void *closure, const unsigned char *data, unsigned int length)
-{
-    FILE *s = closure;
-    return fwrite(data, 1, length, s) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
 int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, const char *path,
@@ -125,7 +75,7 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
         y_top = 5.0 * d;
     const double y_bottom = -(sd->removal_depth + 2.0) * d;
     const double margin = 1.0 * d;
-    view v;
+    sf_io_view v;
     v.scale = def.px_per_d / d;
     v.x0 = -0.5 * sd->width * d - margin;
     v.y_top = y_top;
@@ -161,19 +111,7 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
     cairo_clip(cr);
     /* Walls, base and gate. */
     const double line_w = fmax(1.0, 0.15 * def.px_per_d);
-    for (int i = 0; i < n; i++) {
-        sf_body_view b;
-        if (sf_world_get_body(w, i, &b) != SF_OK || !b.is_static)
-            continue;
-        body_path(cr, &v, &b);
-        cairo_set_source_rgb(cr, 0.35, 0.35, 0.35);
-        if (b.type == SF_SHAPE_SEGMENT) {
-            cairo_set_line_width(cr, 2.0 * line_w);
-            cairo_stroke(cr);
-        } else {
-            cairo_fill(cr);
-        }
-    }
+    sf_io_draw_walls(cr, &v, w, line_w);
     /* Grains. */
     cairo_set_line_width(cr, fmax(0.5, 0.06 * def.px_per_d));
     for (int i = 0; i < n; i++) {
@@ -182,31 +120,14 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
             continue;
         double rgb[3];
         sf_snapshot_colour(hypot(b.velocity.x, b.velocity.y) / vmax, rgb);
-        body_path(cr, &v, &b);
+        sf_io_body_path(cr, &v, &b);
         cairo_set_source_rgb(cr, rgb[0], rgb[1], rgb[2]);
         cairo_fill_preserve(cr);
         cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
         cairo_stroke(cr);
     }
     /* Outlet edges and the base line through the opening. */
-    double xl, xr, px, py, qx, qy;
-    sf_silo_outlet(silo, &xl, &xr);
-    cairo_set_source_rgb(cr, 0.85, 0.1, 0.1);
-    cairo_set_line_width(cr, line_w);
-    const double dashes[] = {4.0};
-    cairo_set_dash(cr, dashes, 1, 0.0);
-    to_px(&v, xl, 0.0, &px, &py);
-    to_px(&v, xr, 0.0, &qx, &qy);
-    cairo_move_to(cr, px, py);
-    cairo_line_to(cr, qx, qy);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, NULL, 0, 0.0);
-    for (int k = 0; k < 2; k++) {
-        to_px(&v, k ? xr : xl, 0.0, &px, &py);
-        cairo_move_to(cr, px, py - 0.8 * def.px_per_d);
-        cairo_line_to(cr, px, py + 0.8 * def.px_per_d);
-        cairo_stroke(cr);
-    }
+    sf_io_draw_outlet(cr, &v, silo, line_w, def.px_per_d);
     cairo_restore(cr);
 
     /* Title. */
@@ -248,20 +169,7 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
     cairo_destroy(cr);
     cairo_surface_flush(surf);
 
-    sf_atomic_file *f;
-    int rc = sf_atomic_open(path, &f, msg, msg_len);
-    if (rc == SF_OK) {
-        cairo_status_t st = cairo_surface_write_to_png_stream(surf, write_stream, sf_atomic_stream(f));
-        if (st != CAIRO_STATUS_SUCCESS) {
-            sf_atomic_abort(f);
-            if (msg && msg_len)
-                snprintf(msg, msg_len, "%s: PNG encoding failed: %s", path,
-                         cairo_status_to_string(st));
-            rc = SF_ERR_IO;
-        } else {
-            rc = sf_atomic_commit(f, msg, msg_len);
-        }
-    }
+    int rc = sf_io_write_png(surf, path, msg, msg_len);
     cairo_surface_destroy(surf);
     return rc;
 }

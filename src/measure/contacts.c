@@ -146,6 +146,7 @@ int sf_contact_network_read(const sf_silo *silo, const sf_contact_def *def_in,
               ncontacts = sf_world_contact_count(w);
     const double touch = def.touch_tolerance * sd->d;
     out->d = sd->d;
+    out->def = def;
     sf_silo_outlet(silo, &out->x_left, &out->x_right);
 
     int *node_of = malloc((size_t)(grains > 0 ? grains : 1) * sizeof *node_of);
