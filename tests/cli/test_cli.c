@@ -513,6 +513,43 @@ static void test_progress_on_terminal(void **state)
     assert_null(strstr(out_text, "ETA"));
 }
 
+/* siloflow table names a run whose summary.json is cut short and counts it as failed. */
+static void test_table_names_broken_runs(void **state)
+{
+    (void)state;
+    assert_int_equal(run((const char *[]){"run", "--print-config", NULL}), 0);
+    char ini[65536];
+    snprintf(ini, sizeof ini, "%s", out_text);
+    char dir[512];
+    snprintf(dir, sizeof dir, "%s", path_in("broken_study"));
+    const char *const parts[] = {"", "/runs", "/runs/r1"};
+    for (int i = 0; i < 3; i++) {
+        char d[600];
+        snprintf(d, sizeof d, "%s%s", dir, parts[i]);
+        assert_int_equal(mkdir(d, 0777), 0);
+    }
+    const char *const files[][2] = {{"config.ini", ini},
+                                    {"study.json", "{\"varied\": []}\n"},
+                                    {"summary.json", "{\"status\": \"compl"}};
+    for (int i = 0; i < 3; i++) {
+        char p[700];
+        snprintf(p, sizeof p, "%s/runs/r1/%s", dir, files[i][0]);
+        FILE *f = fopen(p, "w");
+        assert_non_null(f);
+        fputs(files[i][1], f);
+        fclose(f);
+    }
+    assert_int_equal(run((const char *[]){"table", dir, NULL}), 0);
+    assert_contains(err_text, "runs/r1: ");
+    assert_contains(err_text, "summary.json");
+    assert_contains(err_text, "counted as failed");
+    assert_contains(out_text, "1 run(s) with broken files counted as failed");
+    char p[700], csv[4096];
+    snprintf(p, sizeof p, "%s/table.csv", dir);
+    slurp(p, csv, sizeof csv);
+    assert_contains(csv, "\ndisk,area,0.5,10,0,0,1,0,");
+}
+
 /* siloflow fit: a table for people on stdout, the CSV in fit.csv beside the table (or on stdout
  * with --out -), and errors that say what is wrong. */
 static void test_fit_prints_a_table(void **state)
@@ -788,6 +825,7 @@ int main(void)
         cmocka_unit_test(test_progress_on_terminal),
         cmocka_unit_test(test_progress_without_terminal),
         cmocka_unit_test(test_fit_prints_a_table),
+        cmocka_unit_test(test_table_names_broken_runs),
         cmocka_unit_test(test_clogged_is_success),
         cmocka_unit_test(test_sigint_stops_cleanly),
         cmocka_unit_test(test_force_keeps_result_until_the_run_starts),
