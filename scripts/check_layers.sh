@@ -17,10 +17,11 @@ for i in "${!layers[@]}"; do rank[${layers[$i]}]=$i; done
 declare -A owner=(
   [status]=base
   [engine]=engine
-  [analysis]=analysis [nlfit]=analysis [beverloo]=analysis
+  [analysis]=analysis [nlfit]=analysis [beverloo]=analysis [arch]=analysis
   [silo]=silo
   [flow_rate]=measure [fields]=measure [profiles]=measure [overlap]=measure
-  [io]=io [fields_io]=io [text]=io [run_record]=io
+  [avalanches]=measure [contacts]=measure
+  [io]=io [fields_io]=io [text]=io [run_record]=io [clog_io]=io
   [figures]=figures
   [config]=config
   [run]=run
