@@ -26,7 +26,8 @@ void sf_io_body_path(cairo_t *cr, const sf_io_view *v, const sf_body_view *b)
         double c = cos(b->angle), s = sin(b->angle);
         for (int i = 0; i < b->vertex_count; i++) {
             double lx = b->vertices[i].x, ly = b->vertices[i].y;
-            sf_io_to_px(v, b->position.x + c * lx - s * ly, b->position.y + s * lx + c * ly, &px, &py);
+            sf_io_to_px(v, b->position.x + c * lx - s * ly, b->position.y + s * lx + c * ly, &px,
+                        &py);
             if (i == 0)
                 cairo_move_to(cr, px, py);
             else
@@ -86,6 +87,33 @@ void sf_io_draw_outlet(cairo_t *cr, const sf_io_view *v, const sf_silo *silo, do
     }
 }
 
+int sf_io_canvas(int width, int height, const char *path, const char *hint,
+                 cairo_surface_t **surf_out, cairo_t **cr_out, char *msg, size_t msg_len)
+{
+    *surf_out = NULL;
+    *cr_out = NULL;
+    if ((double)width * height > 4.0e8) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: picture of %d x %d px is too large; lower %s", path, width,
+                     height, hint);
+        return SF_ERR_INVALID;
+    }
+    cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+    if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: cannot create a %d x %d picture: %s", path, width, height,
+                     cairo_status_to_string(cairo_surface_status(surf)));
+        cairo_surface_destroy(surf);
+        return SF_ERR_NOMEM;
+    }
+    cairo_t *cr = cairo_create(surf);
+    cairo_set_source_rgb(cr, 1, 1, 1);
+    cairo_paint(cr);
+    *surf_out = surf;
+    *cr_out = cr;
+    return SF_OK;
+}
+
 static cairo_status_t write_stream(void *closure, const unsigned char *data, unsigned int length)
 {
     FILE *s = closure;
@@ -97,7 +125,8 @@ int sf_io_write_png(cairo_surface_t *surf, const char *path, char *msg, size_t m
     sf_atomic_file *f;
     int rc = sf_atomic_open(path, &f, msg, msg_len);
     if (rc == SF_OK) {
-        cairo_status_t st = cairo_surface_write_to_png_stream(surf, write_stream, sf_atomic_stream(f));
+        cairo_status_t st =
+            cairo_surface_write_to_png_stream(surf, write_stream, sf_atomic_stream(f));
         if (st != CAIRO_STATUS_SUCCESS) {
             sf_atomic_abort(f);
             if (msg && msg_len)

@@ -22,6 +22,12 @@ void sf_io_draw_walls(cairo_t *cr, const sf_io_view *v, const sf_world *w, doubl
 /** The outlet: a dashed red line across it and a tick at each edge. */
 void sf_io_draw_outlet(cairo_t *cr, const sf_io_view *v, const sf_silo *silo, double line_w,
                        double px_per_d);
+/**
+ * A white RGB picture of width x height px for path: SF_ERR_INVALID when it exceeds 4e8 px (the
+ * message ends with `hint`, what to lower), SF_ERR_NOMEM when cairo cannot make it.
+ */
+int sf_io_canvas(int width, int height, const char *path, const char *hint,
+                 cairo_surface_t **surf, cairo_t **cr, char *msg, size_t msg_len);
 /** Writes the surface as a PNG atomically to path. */
 int sf_io_write_png(cairo_surface_t *surf, const char *path, char *msg, size_t msg_len);
 

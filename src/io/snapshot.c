@@ -87,24 +87,12 @@ int sf_snapshot_write_png(const sf_silo *silo, const sf_snapshot_def *def_in, co
     const double bar_w = 90.0;
     const int width = (int)ceil(plot_w + bar_w);
     const int height = (int)ceil(plot_h + title_px);
-    if ((double)width * height > 4.0e8) {
-        if (msg && msg_len)
-            snprintf(msg, msg_len, "%s: picture of %d x %d px is too large; lower "
-                                   "output.snapshot_scale", path, width, height);
-        return SF_ERR_INVALID;
-    }
-
-    cairo_surface_t *surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
-    if (cairo_surface_status(surf) != CAIRO_STATUS_SUCCESS) {
-        if (msg && msg_len)
-            snprintf(msg, msg_len, "%s: cannot create a %d x %d picture: %s", path, width, height,
-                     cairo_status_to_string(cairo_surface_status(surf)));
-        cairo_surface_destroy(surf);
-        return SF_ERR_NOMEM;
-    }
-    cairo_t *cr = cairo_create(surf);
-    cairo_set_source_rgb(cr, 1, 1, 1);
-    cairo_paint(cr);
+    cairo_surface_t *surf;
+    cairo_t *cr;
+    const int rc0 =
+        sf_io_canvas(width, height, path, "output.snapshot_scale", &surf, &cr, msg, msg_len);
+    if (rc0 != SF_OK)
+        return rc0;
 
     cairo_save(cr);
     cairo_rectangle(cr, 0, title_px, plot_w, plot_h);
