@@ -33,6 +33,15 @@ double sf_variance(const double *x, size_t n);
 /** Standard error of the mean of independent values, sqrt(variance / n); NaN for n < 2. */
 double sf_stderr_mean(const double *x, size_t n);
 
+/**
+ * The mean and its standard error of the union of k groups of values, from each group's size
+ * n, mean and standard error of the mean (as sf_mean and sf_stderr_mean give them): exact for
+ * the pooled sample (divisor N - 1). Groups with n = 0 or a NaN mean are skipped; NaN when
+ * nothing is left (a NaN error below two values).
+ */
+void sf_pool_groups(const double *n, const double *mean, const double *se, size_t k, double *m,
+                    double *se_out);
+
 /** A straight-line fit y = intercept + slope x. */
 typedef struct sf_linfit {
     double intercept, slope;

@@ -43,6 +43,7 @@ typedef struct sf_avalanche_stats {
     int censored; /**< emptied or time_limit */
     double mean_size, mean_size_stderr;
     double J50;
+    int J50_known; /**< the avalanches J50 is a fraction of */
     int arches; /**< clogs with a measured arch */
     double arch_size_mean, arch_size_stderr;
     double side_to_side_mean;

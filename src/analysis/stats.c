@@ -40,6 +40,33 @@ double sf_stderr_mean(const double *x, size_t n)
     return n < 2 ? NAN : sqrt(sf_variance(x, n) / (double)n);
 }
 
+void sf_pool_groups(const double *n, const double *mean, const double *se, size_t k, double *m,
+                    double *se_out)
+{
+    double N = 0.0, sum = 0.0;
+    for (size_t i = 0; i < k; ++i)
+        if (n[i] > 0.0 && isfinite(mean[i])) {
+            N += n[i];
+            sum += n[i] * mean[i];
+        }
+    *m = N > 0.0 ? sum / N : NAN;
+    *se_out = NAN;
+    if (!(N >= 2.0))
+        return;
+    /* within-group sums of squares from the groups' standard errors (var = se^2 n), plus the
+     * spread of the group means about the pooled mean */
+    double ss = 0.0;
+    for (size_t i = 0; i < k; ++i) {
+        if (!(n[i] > 0.0) || !isfinite(mean[i]))
+            continue;
+        const double var = n[i] >= 2.0 ? se[i] * se[i] * n[i] : 0.0;
+        if (n[i] >= 2.0 && !isfinite(var))
+            return;
+        ss += (n[i] - 1.0) * var + n[i] * (mean[i] - *m) * (mean[i] - *m);
+    }
+    *se_out = sqrt(ss / (N - 1.0) / N);
+}
+
 static bool distinct_x(const double *x, const double *w, size_t n)
 {
     size_t first = n;

@@ -106,6 +106,7 @@ static const sf_record_field field_table[] = {
     FIELD("avalanches", "mean_size_stderr", SF_RECORD_DOUBLE, avalanches.stats.mean_size_stderr,
           0),
     FIELD("avalanches", "J50", SF_RECORD_DOUBLE, avalanches.stats.J50, 0),
+    FIELD("avalanches", "J50_known", SF_RECORD_INT, avalanches.stats.J50_known, 0),
     FIELD("avalanches", "arches", SF_RECORD_INT, avalanches.stats.arches, 0),
     FIELD("avalanches", "arch_size_mean", SF_RECORD_DOUBLE, avalanches.stats.arch_size_mean, 0),
     FIELD("avalanches", "arch_size_stderr", SF_RECORD_DOUBLE, avalanches.stats.arch_size_stderr,

@@ -38,6 +38,7 @@ int sf_avalanche_stats_of(const sf_avalanche *a, const sf_avalanche_arch *arch, 
         }
     }
     out->clogged = m;
+    out->J50_known = known;
     if (m > 0) {
         out->mean_size = sf_mean(x, (size_t)m);
         out->mean_size_stderr = m > 1 ? sf_stderr_mean(x, (size_t)m) : NAN;

@@ -41,6 +41,8 @@ typedef struct run_rec {
     int complete, clogged, failed;
     int measured;               /* the flow window was measured whole (flow.status ok) */
     double q[NQ];               /* NaN when absent */
+    bool aval;                  /* a run with a restart: its avalanches */
+    sf_avalanche_stats av;
 } run_rec;
 
 typedef struct table {
@@ -281,6 +283,8 @@ static int read_run(table *t, const char *run_dir, const char *name)
     rec->measured = !failed && record.flow.status == SF_FLOW_OK;
     for (int q = 0; q < NQ; q++)
         rec->q[q] = failed ? NAN : *(const double *)((const char *)&record + quantity_offsets[q]);
+    rec->aval = !failed && record.avalanches.present;
+    rec->av = record.avalanches.stats;
     sf_run_record_free(&record);
     /* The condition columns are filled once every run is read (the extra columns are the union
      * of all runs' varied keys); keep the configuration's values now. */
@@ -374,6 +378,50 @@ static int finish_keys(table *t)
     return SF_OK;
 }
 
+/* The avalanche columns of one condition: its runs' avalanches pooled (avalanches.h). */
+static void pool_avalanches(sf_text *b, const table *t, const int *use, int nseen)
+{
+    double n[nseen > 0 ? nseen : 1], m[nseen > 0 ? nseen : 1], se[nseen > 0 ? nseen : 1];
+    double an[nseen > 0 ? nseen : 1], am[nseen > 0 ? nseen : 1], ase[nseen > 0 ? nseen : 1];
+    int count = 0, k = 0, known = 0, arches = 0;
+    double small = 0.0, sts = 0.0;
+    for (int u = 0; u < nseen; u++) {
+        const run_rec *rec = &t->r[use[u]];
+        if (!rec->aval)
+            continue;
+        const sf_avalanche_stats *a = &rec->av;
+        count += a->count;
+        n[k] = a->clogged;
+        m[k] = a->mean_size;
+        se[k] = a->mean_size_stderr;
+        an[k] = a->arches;
+        am[k] = a->arch_size_mean;
+        ase[k] = a->arch_size_stderr;
+        k++;
+        if (a->J50_known > 0 && isfinite(a->J50)) {
+            known += a->J50_known;
+            small += a->J50 * a->J50_known;
+        }
+        if (a->arches > 0 && isfinite(a->side_to_side_mean)) {
+            arches += a->arches;
+            sts += a->side_to_side_mean * a->arches;
+        }
+    }
+    if (k == 0) {
+        sf_text_printf(b, ",,,,,,");
+        return;
+    }
+    double mean, mean_se, arch, arch_se;
+    sf_pool_groups(n, m, se, (size_t)k, &mean, &mean_se);
+    sf_pool_groups(an, am, ase, (size_t)k, &arch, &arch_se);
+    sf_text_printf(b, ",%d", count);
+    sf_study_csv_number(b, mean);
+    sf_study_csv_number(b, mean_se);
+    sf_study_csv_number(b, known > 0 ? small / known : NAN);
+    sf_study_csv_number(b, arch);
+    sf_study_csv_number(b, arches > 0 ? sts / arches : NAN);
+}
+
 static char *render(table *t, int *rows)
 {
     qsort(t->r, (size_t)t->n, sizeof *t->r, cmp_rec);
@@ -387,6 +435,12 @@ static char *render(table *t, int *rows)
         quantity_name(q, name, sizeof name);
         sf_text_printf(&b, ",%s,%s_stderr", name, name);
     }
+    bool restarts = false;
+    for (int i = 0; i < t->n; i++)
+        restarts = restarts || t->r[i].aval;
+    if (restarts)
+        sf_text_printf(&b, ",avalanches,mean_avalanche,mean_avalanche_stderr,J50,arch_size,"
+                           "side_to_side");
     sf_text_printf(&b, "\n");
     int *use = malloc(((size_t)t->n + 1) * sizeof *use);
     double *vals = malloc(((size_t)t->n + 1) * sizeof *vals);
@@ -445,6 +499,8 @@ static char *render(table *t, int *rows)
             sf_study_csv_number(&b, mean[q]);
             sf_study_csv_number(&b, se[q]);
         }
+        if (restarts)
+            pool_avalanches(&b, t, use, nseen);
         sf_text_printf(&b, "\n");
         nrows++;
         i = j;

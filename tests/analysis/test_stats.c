@@ -50,6 +50,28 @@ static void test_moments(void **state)
     assert_true(isnan(sf_stderr_mean(x, 1)));
 }
 
+/* Pooling groups from their sizes, means and errors gives the union's mean and error. */
+static void test_pool_groups(void **state)
+{
+    (void)state;
+    const double x[] = {3, 9, 4, 12, 7, 1, 30, 2, 5}; /* groups of 4, 1, 3, 0 and 1 values */
+    const size_t sizes[] = {4, 1, 3, 0, 1};
+    double n[5], m[5], se[5];
+    size_t at = 0;
+    for (int g = 0; g < 5; g++) {
+        n[g] = (double)sizes[g];
+        m[g] = sf_mean(x + at, sizes[g]);
+        se[g] = sf_stderr_mean(x + at, sizes[g]);
+        at += sizes[g];
+    }
+    double pm, pse;
+    sf_pool_groups(n, m, se, 5, &pm, &pse);
+    assert_true(fabs(pm - sf_mean(x, 9)) < 1e-12);
+    assert_true(fabs(pse - sf_stderr_mean(x, 9)) < 1e-12);
+    sf_pool_groups(n + 1, m + 1, se + 1, 1, &pm, &pse); /* one value */
+    assert_true(pm == 7.0 && isnan(pse));
+}
+
 static void test_ols_exact_line(void **state)
 {
     (void)state;
@@ -234,6 +256,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_moments),
+        cmocka_unit_test(test_pool_groups),
         cmocka_unit_test(test_ols_exact_line),
         cmocka_unit_test(test_ols_against_closed_form),
         cmocka_unit_test(test_ols_slope_error_covers),
