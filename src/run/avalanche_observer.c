@@ -11,11 +11,14 @@
 
 #include "run_internal.h"
 #include "siloflow/avalanches.h"
+#include "siloflow/clog_io.h"
+#include "siloflow/contacts.h"
 #include "siloflow/io.h"
 #include "siloflow/run_record.h"
 
 typedef struct avalanche_obs {
     int snapshots;           /* arches.snapshots */
+    int saved;               /* clogs saved so far */
     int seen;                /* avalanches already looked at */
     sf_avalanche_arch *arch; /* one per avalanche */
     int cap;
@@ -47,10 +50,36 @@ static int step(void *user, const sf_run_context *ctx, char *msg, size_t len)
     int rc = grow(o, n, msg, len);
     if (rc != SF_OK)
         return rc;
-    for (int i = o->seen; i < n; i++)
+    const sf_avalanche *a = sf_silo_avalanches(ctx->silo);
+    for (int i = o->seen; i < n && rc == SF_OK; i++) {
         o->arch[i] = sf_avalanche_arch_none();
+        /* The silo is still as the clog left it: the restart comes at the next step. */
+        if (a[i].end != SF_AVALANCHE_CLOGGED || ctx->silo == NULL)
+            continue;
+        sf_clog_record rec;
+        rc = sf_clog_measure(ctx->silo, NULL, &rec, msg, len);
+        if (rc == SF_OK) {
+            o->arch[i].side_to_side = rec.net.side_to_side_fraction;
+            if (o->saved < o->snapshots) {
+                if (rec.arch.found) {
+                    o->arch[i].size = rec.arch.size;
+                    o->arch[i].aspect_ratio = rec.arch.aspect_ratio;
+                    o->arch[i].ycm = rec.arch.y_cm;
+                }
+                char dir[4096];
+                if (sf_path_join(dir, sizeof dir, ctx->out_dir, "arches") != SF_OK) {
+                    snprintf(msg, len, "output folder name too long");
+                    rc = SF_ERR_INVALID;
+                } else {
+                    rc = sf_clog_save(ctx->silo, &rec, dir, i, NULL, msg, len);
+                }
+                o->saved++;
+            }
+        }
+        sf_clog_record_free(&rec);
+    }
     o->seen = n;
-    return SF_OK;
+    return rc;
 }
 
 static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, char *msg,

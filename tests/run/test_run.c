@@ -463,7 +463,8 @@ static void test_local_restart_run(void **state)
         int idx, size;
         assert_int_equal(sscanf(line, "%d,%d,", &idx, &size), 2);
         assert_int_equal(idx, k);
-        assert_non_null(strstr(line, ",clogged,,,,,"));
+        /* no arch saved (arches.snapshots = 0); disks have no side-to-side contacts */
+        assert_non_null(strstr(line, ",clogged,,,,0,"));
         total += size;
     }
     assert_int_equal(total, r.grains_exited);
