@@ -93,6 +93,78 @@ int sf_batch_means(const double *x, size_t n, int batches, sf_batch_result *out)
  */
 int sf_ratio_batches(const double *num, const double *den, size_t batches, sf_batch_result *out);
 
+/* ---- size distributions of events with right censoring (e.g. avalanches) ------------------ */
+
+/*
+ * The sizes are non-negative integers held in doubles (grains per avalanche). An event may be
+ * censored (an avalanche that ended by emptying the silo or at a time limit): its size c is a
+ * lower bound, the true size is at least c. Censored flags may be NULL (none censored).
+ *
+ * Treatment of censored events (docs/model.md, "Avalanche statistics"):
+ * - the size distribution n_s and the mean size use the uncensored events only; the censored
+ *   ones are counted (sf_size_summary.censored) and left out, so both are conditional on the
+ *   event having ended (in a clog);
+ * - J_N, the fraction of events smaller than N, is the Kaplan-Meier estimate of P(s < N): an
+ *   event censored at c stays at risk at every size up to and including c. Without censoring
+ *   it is the plain fraction k / n with the binomial error sqrt(J (1 - J) / n) (Greenwood's
+ *   formula reduces to it); with censoring only at sizes >= N it is k / n as well, the censored
+ *   ones counted as not smaller.
+ */
+
+/** One bin of a size distribution: the integer sizes s with first <= s <= last. */
+typedef struct sf_size_bin {
+    double lo, hi;      /**< the bin's edges: it holds the sizes s with lo <= s < hi */
+    double first, last; /**< the smallest and largest integer in it (NaN when it holds none) */
+    double center;      /**< (first + last) / 2 (NaN when it holds none) */
+    double width;       /**< integers in it, last - first + 1 (0 when none) */
+    size_t count;       /**< uncensored events in it */
+    double n_s;         /**< count / (total * width): the probability of one size in the bin
+                             (NaN when width is 0 or total is 0) */
+    double n_s_se;      /**< binomial error of n_s: sqrt(count (1 - count / total)) / (total
+                             width) */
+} sf_size_bin;
+
+/**
+ * Edges of `bins` bins from s_min to s_max (edges[0] = s_min, edges[bins] = s_max; bins + 1
+ * values): of equal width, or with log_spaced in geometric progression (then s_min > 0).
+ * Needs finite s_min < s_max, s_min >= 0, bins >= 1.
+ */
+int sf_size_edges(double s_min, double s_max, size_t bins, bool log_spaced, double *edges);
+
+/**
+ * The normalised size distribution n_s of the uncensored events over the bins [edges[k],
+ * edges[k+1]) (edges strictly increasing, bins + 1 of them): out[k] for k < bins. The total of
+ * the normalisation is every uncensored event, also those outside the bins, so that
+ * sum_k n_s width = 1 when the bins cover every size. *outside (may be NULL) gets the uncensored
+ * events outside the bins. Sizes must be finite non-negative integers (SF_ERR_INVALID
+ * otherwise, SF_ERR_NONFINITE for NaN or infinite ones).
+ */
+int sf_size_distribution(const double *sizes, const bool *censored, size_t n, const double *edges,
+                         size_t bins, sf_size_bin *out, size_t *outside);
+
+/** Mean size and J_N of a set of events (NaN where undefined). */
+typedef struct sf_size_summary {
+    size_t count;       /**< events */
+    size_t censored;    /**< of which censored */
+    double mean;        /**< mean size of the uncensored events (NaN when none) */
+    double mean_se;     /**< its standard error sqrt(var / m) (NaN for fewer than 2) */
+    double N;           /**< the N of J_N */
+    double J;           /**< Kaplan-Meier estimate of P(s < N) (NaN when undefined) */
+    double J_se;        /**< Greenwood standard error of J; sqrt(J (1 - J) / n) without
+                             censoring (NaN when undefined) */
+} sf_size_summary;
+
+/**
+ * Mean size with its standard error and J_N (N > 0, finite) of n events (sizes as for
+ * sf_size_distribution). Kaplan-Meier: at each uncensored size t < N, with r_t events of size
+ * >= t (censored ones included) and d_t uncensored events of size t, the survival is multiplied
+ * by 1 - d_t / r_t; J = 1 - S and Var J = S^2 sum d_t / (r_t (r_t - d_t)) (Greenwood; 0 once S
+ * is 0). J is NaN when n == 0, or when the largest size is below N and a censored event has it
+ * (the survival beyond it is unknown). SF_ERR_NOMEM when it cannot sort a copy.
+ */
+int sf_size_summary_of(const double *sizes, const bool *censored, size_t n, double N,
+                       sf_size_summary *out);
+
 #ifdef __cplusplus
 }
 #endif
