@@ -21,6 +21,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "siloflow/analysis.h"
 #include "siloflow/silo.h"
 
 #ifdef __cplusplus
@@ -118,12 +119,17 @@ typedef struct sf_plot_panel {
     int series_count;
     const sf_plot_series *series;
     double xmin, xmax, ymin, ymax;
-    bool legend;         /**< legend in the upper left corner */
+    bool legend;         /**< legend in the upper left corner (upper right with ylog) */
     const char *note;    /**< small text in the lower right corner, above the clogged marks
                               (centred in an empty panel), may be NULL; '\n' separates lines */
     const char *clogged_legend; /**< legend text of the clogged marks (an open marker), shown
                                      when a series has any; NULL for none */
     const char *open_legend;    /**< legend text of the open markers of points, likewise */
+    bool ylog;           /**< logarithmic y axis (e.g. a size distribution n_s, whose exponential
+                              tail is then straight): points with y <= 0 are not drawn, the automatic
+                              range holds the points and the tops of their error bars, bars that
+                              reach below it run to the bottom; ymin and ymax stay in data units;
+                              the legend goes to the upper right */
 } sf_plot_panel;
 
 /** Page of a figure: size in pixels (PNG) and a panel grid filled row by row. */
@@ -138,6 +144,25 @@ typedef struct sf_page {
 /** Draws a page of curve panels (panel_count <= cols * rows) into path. */
 int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *panels,
                    int panel_count, char *msg, size_t msg_len);
+
+/** One size distribution of a panel of sf_plot_size_distributions. */
+typedef struct sf_size_curve {
+    const char *label;        /**< legend text, NULL for none */
+    int style;                /**< as sf_plot_series.style (one look per shape) */
+    const sf_size_bin *bins;  /**< from sf_size_distribution (analysis.h) */
+    int bin_count;
+} sf_size_curve;
+
+/**
+ * Size distributions n_s on a semi-log panel (log n_s against s, so an exponential tail is a
+ * straight line): each curve's bins at their centres with their binomial error bars, joined;
+ * empty bins (n_s = 0, no logarithm) and bins holding no integer are left out. The panel's
+ * series, ylog and labels ("s (grains)", "n_s" unless given) are filled from the curves; the
+ * rest of *panel (title, limits, legend, note) is used as given.
+ */
+int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_plot_panel *panel,
+                               const sf_size_curve *curves, int curve_count, char *msg,
+                               size_t msg_len);
 
 /* ------------------------------------------------------------------------------------------ */
 /* Fields                                                                                       */

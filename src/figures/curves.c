@@ -114,6 +114,14 @@ static int fit_points(const sf_plot_series *s, int k, double *x, double *y)
     return n;
 }
 
+/* A y value in the panel's world units: log10(y) on a log axis (NaN for y <= 0, not drawn). */
+static double wy(const sf_plot_panel *p, double y)
+{
+    if (!p->ylog)
+        return y;
+    return y > 0.0 ? log10(y) : NAN;
+}
+
 typedef struct range {
     double lo, hi;
 } range;
@@ -140,8 +148,12 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
                 continue;
             widen(&rx, se->x[i]);
             double e = (se->yerr && isfinite(se->yerr[i])) ? se->yerr[i] : 0.0;
-            widen(&ry, se->y[i] - e);
-            widen(&ry, se->y[i] + e);
+            /* on a log axis a bar down to (nearly) zero would stretch the axis by decades: the
+             * range holds the points and the bars' tops, the bars' bottoms are cut at it */
+            if (!p->ylog)
+                widen(&ry, se->y[i] - e);
+            widen(&ry, wy(p, se->y[i] + e));
+            widen(&ry, wy(p, se->y[i]));
         }
         for (int i = 0; i < se->clogged_n; i++)
             widen(&rx, se->clogged_x[i]);
@@ -149,7 +161,7 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
             int n = fit_points(se, 200, fx, fy);
             for (int i = 0; i < n; i++) {
                 widen(&rx, fx[i]);
-                widen(&ry, fy[i]);
+                widen(&ry, wy(p, fy[i]));
             }
         }
     }
@@ -168,9 +180,11 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
         dy = fabs(ry.lo) > 0 ? fabs(ry.lo) * 0.2 : 1.0;
     *xmin = isfinite(p->xmin) ? p->xmin : rx.lo - 0.06 * dx;
     *xmax = isfinite(p->xmax) ? p->xmax : rx.hi + 0.06 * dx;
-    /* Rates are non-negative: start their axis at zero so curves compare by height. */
-    *ymin = isfinite(p->ymin) ? p->ymin : (ry.lo >= 0 ? 0.0 : ry.lo - 0.06 * dy);
-    *ymax = isfinite(p->ymax) ? p->ymax : ry.hi + 0.08 * dy;
+    /* Rates are non-negative: start their axis at zero so curves compare by height (a log
+     * axis has no zero: a margin below, in decades). */
+    const bool zero = ry.lo >= 0 && !p->ylog;
+    *ymin = isfinite(wy(p, p->ymin)) ? wy(p, p->ymin) : (zero ? 0.0 : ry.lo - 0.06 * dy);
+    *ymax = isfinite(wy(p, p->ymax)) ? wy(p, p->ymax) : ry.hi + 0.08 * dy;
     if (!(*xmax > *xmin))
         *xmax = *xmin + 1;
     if (!(*ymax > *ymin))
@@ -194,7 +208,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
     plwind(xmin, xmax, ymin, ymax);
     plcol0(SF_COL_BLACK);
     plwidth(1.0);
-    plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
+    plbox("bcnst", 0.0, 0, p->ylog ? "bcnstvl" : "bcnstv", 0.0, 0);
     if (p->xlabel)
         plmtex("b", 3.0, 0.5, 0.5, p->xlabel);
     if (p->ylabel)
@@ -207,7 +221,13 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         const sf_plot_series *se = &p->series[s];
         plcol0(style_color(se->style));
         if (se->has_fit) {
-            int n = fit_points(se, 200, fx, fy);
+            int n = fit_points(se, 200, fx, fy), nf = 0;
+            for (int i = 0; i < n; i++)
+                if (isfinite(wy(p, fy[i]))) {
+                    fx[nf] = fx[i];
+                    fy[nf++] = wy(p, fy[i]);
+                }
+            n = nf;
             plwidth(2.0);
             pllsty(1);
             if (n > 1)
@@ -247,10 +267,10 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         }
         int m = 0, me = 0;
         for (int i = 0; i < se->n; i++) {
-            if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+            if (!isfinite(se->x[i]) || !isfinite(wy(p, se->y[i])))
                 continue;
             xs[m] = se->x[i];
-            ys[m] = se->y[i];
+            ys[m] = wy(p, se->y[i]);
             m++;
         }
         if (se->join && m > 1) {
@@ -261,11 +281,13 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         }
         if (se->yerr) {
             for (int i = 0; i < se->n; i++) {
-                if (!isfinite(se->x[i]) || !isfinite(se->y[i]) || !isfinite(se->yerr[i]))
+                if (!isfinite(se->x[i]) || !isfinite(wy(p, se->y[i])) || !isfinite(se->yerr[i]))
                     continue;
                 xs[me] = se->x[i];
-                lo[me] = se->y[i] - se->yerr[i];
-                hi[me] = se->y[i] + se->yerr[i];
+                /* on a log axis a bar reaching zero or below the panel runs to its bottom */
+                const double l = wy(p, se->y[i] - se->yerr[i]);
+                lo[me] = isfinite(l) && l > ymin ? l : ymin;
+                hi[me] = wy(p, se->y[i] + se->yerr[i]);
                 me++;
             }
             plwidth(1.2);
@@ -273,7 +295,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
                 plerry(me, xs, lo, hi);
             m = 0;
             for (int i = 0; i < se->n; i++) {
-                if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+                if (!isfinite(se->x[i]) || !isfinite(wy(p, se->y[i])))
                     continue;
                 xs[m] = se->x[i];
                 m++;
@@ -281,9 +303,9 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         }
         plschr(0.0, 1.1 * ts);
         for (int i = 0, k = 0; i < se->n; i++) {
-            if (!isfinite(se->x[i]) || !isfinite(se->y[i]))
+            if (!isfinite(se->x[i]) || !isfinite(wy(p, se->y[i])))
                 continue;
-            double px = xs[k++], py = se->y[i];
+            double px = xs[k++], py = wy(p, se->y[i]);
             plstring(1, &px, &py,
                      se->open && se->open[i] ? series_open_glyph(se) : series_glyph(se));
         }
@@ -315,6 +337,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
 
     if (!p->legend)
         return;
+    /* Upper left; on a log axis (a decaying distribution) upper right, away from the data. */
     /* The open markers explain themselves in the legend, when the panel has any. */
     bool any_clogged = false, any_open = false;
     for (int s = 0; s < p->series_count; s++) {
@@ -374,7 +397,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         }
         PLFLT lwid, lhei;
         pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-                 PL_POSITION_LEFT | PL_POSITION_TOP | PL_POSITION_INSIDE, 0.02, 0.02, 0.08,
+                 (p->ylog ? PL_POSITION_RIGHT : PL_POSITION_LEFT) | PL_POSITION_TOP | PL_POSITION_INSIDE, 0.02, 0.02, 0.08,
                  SF_COL_WHITE, SF_COL_GREY, 1, 0, 0, nl, opt, 0.8, 0.85 * ts, 1.8, 0.0, tcol, text,
                  NULL, NULL, NULL, NULL, lcol, lsty, lw, scol, ss, snum, sym);
     }
@@ -413,4 +436,63 @@ int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *p
     for (int k = 0; k < panel_count; k++)
         draw_panel(page, k, &panels[k]);
     return sf_page_close(path, msg, msg_len);
+}
+
+int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_plot_panel *panel,
+                               const sf_size_curve *curves, int curve_count, char *msg,
+                               size_t msg_len)
+{
+    if (!panel || curve_count < 0 || (curve_count > 0 && !curves)) {
+        set_msg(msg, msg_len, "figure %s: no panel or curves", path ? path : "?");
+        return SF_ERR_INVALID;
+    }
+    size_t points = 0;
+    for (int c = 0; c < curve_count; c++) {
+        if (curves[c].bin_count < 0 || (curves[c].bin_count > 0 && !curves[c].bins)) {
+            set_msg(msg, msg_len, "figure %s: size distribution %d has no bins", path, c);
+            return SF_ERR_INVALID;
+        }
+        points += (size_t)curves[c].bin_count;
+    }
+    sf_plot_series *series = calloc((size_t)curve_count + 1, sizeof *series);
+    double *buf = malloc((3 * points + 1) * sizeof *buf);
+    if (!series || !buf) {
+        free(series);
+        free(buf);
+        set_msg(msg, msg_len, "figure %s: out of memory", path ? path : "?");
+        return SF_ERR_NOMEM;
+    }
+    double *x = buf, *y = buf + points, *e = buf + 2 * points;
+    size_t used = 0;
+    for (int c = 0; c < curve_count; c++) {
+        sf_plot_series *se = &series[c];
+        se->label = curves[c].label;
+        se->style = curves[c].style;
+        se->join = true;
+        se->x = x + used;
+        se->y = y + used;
+        se->yerr = e + used;
+        for (int k = 0; k < curves[c].bin_count; k++) {
+            const sf_size_bin *b = &curves[c].bins[k];
+            if (!(b->width > 0.0) || !(b->n_s > 0.0))
+                continue;
+            x[used] = b->center;
+            y[used] = b->n_s;
+            e[used] = b->n_s_se;
+            used++;
+            se->n++;
+        }
+    }
+    sf_plot_panel p = *panel;
+    p.series = series;
+    p.series_count = curve_count;
+    p.ylog = true;
+    if (!p.xlabel)
+        p.xlabel = "s (grains)";
+    if (!p.ylabel)
+        p.ylabel = "n#ds#u";
+    const int rc = sf_plot_curves(path, page, &p, 1, msg, msg_len);
+    free(series);
+    free(buf);
+    return rc;
 }

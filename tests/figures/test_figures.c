@@ -5,6 +5,7 @@
 #include <stdbool.h>
 #include <stdarg.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -222,7 +223,8 @@ static void curves_draw_png_pdf_svg(void **state)
         s[j].fit_x0 = 4.5;
         s[j].fit_x1 = 10.5;
     }
-    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 2, s, NAN, NAN, NAN, NAN, true, "note", NULL, NULL};
+    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 2, s, NAN, NAN, NAN, NAN, true, "note", NULL, NULL,
+                       false};
     char msg[256];
     sf_page page = {SF_PLOT_PNG, 800, 600, 1, 1, "title", 0};
     assert_int_equal(sf_plot_curves(tmp("c.png"), &page, &p, 1, msg, sizeof msg), SF_OK);
@@ -247,7 +249,7 @@ static void curves_reject_bad_pages(void **state)
     (void)state;
     double x[1] = {1}, y[1] = {1};
     sf_plot_series s = {.label = "a", .n = 1, .x = x, .y = y};
-    sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL, NULL, NULL};
+    sf_plot_panel p = {NULL, "x", "y", 1, &s, NAN, NAN, NAN, NAN, false, NULL, NULL, NULL, false};
     char msg[256] = "";
     sf_page page = {SF_PLOT_PNG, 50, 600, 1, 1, NULL, 0};
     assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 1, msg, sizeof msg), SF_ERR_INVALID);
@@ -259,6 +261,70 @@ static void curves_reject_bad_pages(void **state)
     assert_non_null(strstr(msg, "cannot write"));
     s.x = NULL;
     assert_int_equal(sf_plot_curves(tmp("x.png"), &page, &p, 1, msg, sizeof msg), SF_ERR_INVALID);
+}
+
+/* Geometric sizes P(s) = (1 - q) q^(s - 1) for five shapes (one look each), their n_s on a
+ * semi-log panel: log bins, an empty bin and an error bar reaching below zero included. */
+static void size_distributions_semilog(void **state)
+{
+    (void)state;
+    enum { shapes = 5, n = 3000, bins = 10 };
+    const char *const names[shapes] = {"disk", "triangle", "square", "pentagon", "hexagon"};
+    double e[bins + 1];
+    assert_int_equal(sf_size_edges(1.0, 400.0, bins, true, e), SF_OK);
+    sf_size_bin b[shapes][bins];
+    sf_size_curve c[shapes];
+    uint64_t seed = 99;
+    double *s = malloc(n * sizeof *s);
+    assert_non_null(s);
+    for (int k = 0; k < shapes; k++) {
+        const double q = 0.80 + 0.035 * k;
+        for (int i = 0; i < n; i++) {
+            seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+            const double u = ((double)(seed >> 11) + 0.5) * 0x1.0p-53;
+            s[i] = 1.0 + floor(log(u) / log(q));
+        }
+        assert_int_equal(sf_size_distribution(s, NULL, n, e, bins, b[k], NULL), SF_OK);
+        c[k] = (sf_size_curve){names[k], k, b[k], bins};
+    }
+    free(s);
+    /* at least one bin is empty (left out: no logarithm) */
+    int empty = 0;
+    for (int j = 0; j < bins; j++)
+        empty += b[0][j].count == 0;
+    assert_true(empty > 0);
+    /* a bin of one event: its error bar reaches nearly to zero (and does not stretch the axis) */
+    const double one[] = {1, 1, 1, 2, 3, 4, 9};
+    sf_size_bin lone[4];
+    assert_int_equal(sf_size_distribution(one, NULL, 7, (const double[]){1, 2, 4, 8, 16}, 4, lone,
+                                          NULL),
+                     SF_OK);
+    assert_int_equal(lone[3].count, 1);
+    assert_true(lone[3].n_s - lone[3].n_s_se < 0.1 * lone[3].n_s);
+    c[shapes - 1].bins = lone;
+    c[shapes - 1].bin_count = 4;
+    sf_plot_panel p = {.title = "n_s at D = 4", .xmin = NAN, .xmax = NAN, .ymin = NAN,
+                       .ymax = NAN, .legend = true};
+    char msg[256];
+    sf_page page = {SF_PLOT_PNG, 800, 600, 1, 1, NULL, 0};
+    assert_int_equal(sf_plot_size_distributions(tmp("ns.png"), &page, &p, c, shapes, msg,
+                                                sizeof msg),
+                     SF_OK);
+    assert_figure_png(tmp("ns.png"), 800, 600);
+    page.format = SF_PLOT_SVG;
+    assert_int_equal(sf_plot_size_distributions(tmp("ns.svg"), &page, &p, c, shapes, msg,
+                                                sizeof msg),
+                     SF_OK);
+    assert_prefix(tmp("ns.svg"), "<?xml", 2000);
+    /* a curve claiming bins it does not have */
+    c[1].bins = NULL;
+    page.format = SF_PLOT_PNG;
+    assert_int_equal(sf_plot_size_distributions(tmp("bad.png"), &page, &p, c, shapes, msg,
+                                                sizeof msg),
+                     SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "size distribution 1"));
+    struct stat st;
+    assert_int_not_equal(stat(tmp("bad.png"), &st), 0);
 }
 
 /* ---- fields ------------------------------------------------------------------------------------ */
@@ -412,6 +478,7 @@ int main(void)
         cmocka_unit_test(table_append_matches_columns_by_name),
         cmocka_unit_test(png_inspect_tells_blank_from_drawn),
         cmocka_unit_test(curves_draw_png_pdf_svg),
+        cmocka_unit_test(size_distributions_semilog),
         cmocka_unit_test(curves_reject_bad_pages),
         cmocka_unit_test(field_average_weights_by_samples),
         cmocka_unit_test(field_maps_draw),
