@@ -39,6 +39,14 @@ int sf_atomic_commit(sf_atomic_file *f, char *msg, size_t msg_len);
 void sf_atomic_abort(sf_atomic_file *f);
 /** Writes len bytes atomically to path. */
 int sf_atomic_write(const char *path, const void *data, size_t len, char *msg, size_t msg_len);
+/**
+ * Removes from `dir` the temporaries ("DIR/.NAME.XXXXXX") that a writer killed between
+ * sf_atomic_open and sf_atomic_commit left beside DIR/NAME, for every NAME of the NULL-terminated
+ * list `names`. Only a caller that holds the folder (no other writer can be mid-commit there)
+ * may call it.
+ */
+int sf_atomic_clear_leftovers(const char *dir, const char *const *names, char *msg,
+                              size_t msg_len);
 
 /**
  * Creates a folder and its missing parents (mode 0777 less the umask); an existing folder is

@@ -1,5 +1,8 @@
 /* Atomic files: temporary file in the destination's folder, fsync, rename, fsync the folder. */
+#include <ctype.h>
+#include <dirent.h>
 #include <errno.h>
+#include <stdbool.h>
 #include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -211,5 +214,45 @@ int sf_make_dirs(const char *path, char *msg, size_t msg_len)
             break;
     }
     free(p);
+    return rc;
+}
+
+/* ".NAME.HEX" with NAME one of names and at least six hex digits: the temporary that
+ * sf_atomic_open makes beside DIR/NAME. */
+static bool is_leftover(const char *entry, const char *const *names)
+{
+    if (entry[0] != '.')
+        return false;
+    const char *dot = strrchr(entry, '.');
+    if (dot == entry || strlen(dot + 1) < 6)
+        return false;
+    for (const char *p = dot + 1; *p; p++)
+        if (!isxdigit((unsigned char)*p))
+            return false;
+    const size_t n = (size_t)(dot - entry - 1);
+    for (int i = 0; names[i]; i++)
+        if (strlen(names[i]) == n && strncmp(names[i], entry + 1, n) == 0)
+            return true;
+    return false;
+}
+
+int sf_atomic_clear_leftovers(const char *dir, const char *const *names, char *msg,
+                              size_t msg_len)
+{
+    DIR *dp = opendir(dir);
+    if (!dp)
+        return fail(msg, msg_len, SF_ERR_IO, "%s: cannot read the folder: %s", dir, errno);
+    int rc = SF_OK;
+    struct dirent *e;
+    char path[4096];
+    while (rc == SF_OK && (e = readdir(dp)) != NULL) {
+        if (!is_leftover(e->d_name, names) ||
+            snprintf(path, sizeof path, "%s/%s", dir, e->d_name) >= (int)sizeof path)
+            continue;
+        if (unlink(path) != 0 && errno != ENOENT)
+            rc = fail(msg, msg_len, SF_ERR_IO, "%s: cannot remove what a killed writer left: %s",
+                      path, errno);
+    }
+    closedir(dp);
     return rc;
 }

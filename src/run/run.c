@@ -203,47 +203,6 @@ static int clear_previous(const char *dir, char *msg, size_t len)
     return SF_OK;
 }
 
-/* ".NAME.HEX" with NAME one of the run's outputs and at least six hex digits: a temporary of
- * the io layer's atomic writer (src/io/atomic.c) that a killed run left behind. */
-static bool is_temporary(const char *entry)
-{
-    if (entry[0] != '.')
-        return false;
-    const char *dot = strrchr(entry, '.');
-    if (dot == entry || strlen(dot + 1) < 6)
-        return false;
-    for (const char *p = dot + 1; *p; p++)
-        if (!isxdigit((unsigned char)*p))
-            return false;
-    const size_t n = (size_t)(dot - entry - 1);
-    for (int i = 0; sf_run_output_files[i]; i++)
-        if (strlen(sf_run_output_files[i]) == n &&
-            strncmp(sf_run_output_files[i], entry + 1, n) == 0)
-            return true;
-    return false;
-}
-
-/* When a run starts in a folder: what an earlier, killed run left there goes (the caller holds
- * the folder, so no other writer can be mid-commit). */
-static int clear_temporaries(const char *dir, char *msg, size_t len)
-{
-    DIR *dp = opendir(dir);
-    if (!dp)
-        return fail(msg, len, SF_ERR_IO, "%s: cannot read the folder: %s", dir, strerror(errno));
-    int rc = SF_OK;
-    struct dirent *e;
-    char path[4096];
-    while (rc == SF_OK && (e = readdir(dp)) != NULL) {
-        if (!is_temporary(e->d_name) || sf_path_join(path, sizeof path, dir, e->d_name) != SF_OK)
-            continue;
-        if (unlink(path) != 0 && errno != ENOENT)
-            rc = fail(msg, len, SF_ERR_IO, "%s: cannot remove what an earlier run left: %s",
-                      path, strerror(errno));
-    }
-    closedir(dp);
-    return rc;
-}
-
 static int measure_flow(const sf_config *cfg, const sf_silo *silo, sf_run_flow *out,
                         sf_flow_rate *fr, char *why, size_t why_len)
 {
@@ -449,7 +408,7 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         goto done;
     if (opt.force && (rc = clear_previous(opt.out_dir, msg, msg_len)) != SF_OK)
         goto done;
-    if ((rc = clear_temporaries(opt.out_dir, msg, msg_len)) != SF_OK)
+    if ((rc = sf_atomic_clear_leftovers(opt.out_dir, sf_run_output_files, msg, msg_len)) != SF_OK)
         goto done;
 
     sf_run_context ctx = {cfg, silo, opt.out_dir, false};

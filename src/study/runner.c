@@ -149,8 +149,14 @@ static void write_error(const char *run_dir, const char *text)
 static int write_records(const sf_study *st, const sf_study_run *run, const char *run_dir,
                          const char *ini, char *msg, size_t msg_len)
 {
+    /* The sweep's own files in a run's folder; the run layer clears the temporaries of its
+     * outputs when the run starts. The caller holds the folder's lock. */
+    static const char *const records[] = {"config.ini", "study.json", "error.txt", NULL};
+    int rc = sf_atomic_clear_leftovers(run_dir, records, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
     char path[4096];
-    int rc = sf_path_join(path, sizeof path, run_dir, "config.ini");
+    rc = sf_path_join(path, sizeof path, run_dir, "config.ini");
     if (rc == SF_OK)
         rc = sf_atomic_write(path, ini, strlen(ini), msg, msg_len);
     if (rc)

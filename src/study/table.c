@@ -558,8 +558,13 @@ int sf_study_table_report(const char *dir, sf_table_report *rep, char *msg, size
     }
     while (flock(fd, LOCK_EX) != 0 && errno == EINTR) {
     }
+    /* Under the lock no other writer of table.csv can be mid-commit: what a killed one left
+     * beside it goes. */
+    static const char *const outputs[] = {"table.csv", NULL};
     table t = {0};
-    int rc = collect(dir, &t, msg, msg_len);
+    int rc = sf_atomic_clear_leftovers(dir, outputs, msg, msg_len);
+    if (rc == SF_OK)
+        rc = collect(dir, &t, msg, msg_len);
     if (rc == SF_OK && finish_keys(&t) != SF_OK) {
         snprintf(msg, msg_len, "table: out of memory");
         rc = SF_ERR_NOMEM;

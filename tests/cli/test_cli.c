@@ -722,8 +722,15 @@ static void test_sweep_resume_clears_litter(void **state)
     fclose(f);
     const char *dir = path_in("tiny_sweep");
     const char *runs[] = {"disk_area_mu0.5_D6_r000", "disk_area_mu0.5_D8_r000"};
-    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.abcdef", ".fields_vx.png.123abc"};
+    const char *litter[] = {".exits.csv.0a1b2c", ".summary.json.abcdef", ".fields_vx.png.123abc",
+                            ".config.ini.00ff00", ".study.json.abc123", ".error.txt.777777"};
     char p[512];
+    snprintf(p, sizeof p, "mkdir -p '%s'", dir);
+    assert_int_equal(system(p), 0);
+    snprintf(p, sizeof p, "%s/.table.csv.0b0b0b", dir);
+    FILE *t = fopen(p, "w");
+    assert_non_null(t);
+    fclose(t);
     for (size_t r = 0; r < 2; r++) {
         snprintf(p, sizeof p, "mkdir -p '%s/runs/%s'", dir, runs[r]);
         assert_int_equal(system(p), 0);
@@ -744,6 +751,9 @@ static void test_sweep_resume_clears_litter(void **state)
                 fail_msg("%s was left", p);
         }
     }
+    snprintf(p, sizeof p, "%s/.table.csv.0b0b0b", dir);
+    if (exists(p))
+        fail_msg("%s was left", p);
     f = fopen(study, "w");
     fputs("[fields]\ncell = 1, 0.01\n", f);
     fclose(f);

@@ -177,6 +177,42 @@ static void test_path_join(void **state)
 }
 
 /* The header names exactly the fields of every row, and the numbers read back bit for bit. */
+/* Only the atomic writer's temporaries of the listed names go; everything else stays. */
+static void test_atomic_clear_leftovers(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    const char *gone[] = {".table.csv.0a1b2c", ".table.csv.ABCDEF12", ".config.ini.000000"};
+    const char *kept[] = {"table.csv", ".table.csv.0a1b2", ".table.csv.0a1b2g", ".other.csv.0a1b2c",
+                          ".table.csv", "x.table.csv.0a1b2c", ".table.csvx.0a1b2c"};
+    char p[512];
+    for (size_t k = 0; k < 3; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, gone[k]);
+        assert_int_equal(sf_atomic_write(p, "x", 1, msg, sizeof msg), SF_OK);
+    }
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, kept[k]);
+        assert_int_equal(sf_atomic_write(p, "x", 1, msg, sizeof msg), SF_OK);
+    }
+    static const char *const names[] = {"table.csv", "config.ini", NULL};
+    assert_int_equal(sf_atomic_clear_leftovers(dir, names, msg, sizeof msg), SF_OK);
+    for (size_t k = 0; k < 3; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, gone[k]);
+        if (access(p, F_OK) == 0)
+            fail_msg("%s was left", gone[k]);
+    }
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+        snprintf(p, sizeof p, "%s/%s", dir, kept[k]);
+        if (access(p, F_OK) != 0)
+            fail_msg("%s was removed", kept[k]);
+    }
+    snprintf(p, sizeof p, "%s/missing", dir);
+    assert_int_equal(sf_atomic_clear_leftovers(p, names, msg, sizeof msg), SF_ERR_IO);
+    assert_contains(msg, "cannot read the folder");
+    remove_tree(dir);
+    free(dir);
+}
+
 static void test_exits_csv_reads_back(void **state)
 {
     (void)state;
@@ -377,6 +413,7 @@ int main(void)
         cmocka_unit_test(test_atomic_errors),
         cmocka_unit_test(test_make_dirs),
         cmocka_unit_test(test_path_join),
+        cmocka_unit_test(test_atomic_clear_leftovers),
         cmocka_unit_test(test_exits_csv_reads_back),
         cmocka_unit_test(test_csv_table),
         cmocka_unit_test(test_json_write),
