@@ -15,21 +15,7 @@
 
 #include "siloflow/clog_io.h"
 #include "siloflow/io.h"
-
-static char *make_tmpdir(void)
-{
-    static char buf[64];
-    strcpy(buf, "/tmp/sf_test_clog_XXXXXX");
-    assert_non_null(mkdtemp(buf));
-    return buf;
-}
-
-static void remove_tree(const char *dir)
-{
-    char cmd[512];
-    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-    assert_int_equal(system(cmd), 0);
-}
+#include "sf_test.h"
 
 static int count_entries(const char *dir)
 {
@@ -46,17 +32,10 @@ static int count_entries(const char *dir)
 
 static cJSON *read_json(const char *path)
 {
-    FILE *f = fopen(path, "rb");
-    assert_non_null(f);
-    fseek(f, 0, SEEK_END);
-    const long n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    char *s = malloc((size_t)n + 1);
-    const size_t got = fread(s, 1, (size_t)n, f);
-    fclose(f);
-    s[got] = '\0';
-    cJSON *j = cJSON_Parse(s);
-    free(s);
+    char *text = sf_test_read_file(path, NULL);
+    assert_non_null(text);
+    cJSON *j = cJSON_Parse(text);
+    free(text);
     assert_non_null(j);
     return j;
 }
@@ -99,7 +78,7 @@ static void test_save_and_read_back(void **state)
     char msg[512] = "";
     assert_int_equal(sf_clog_measure(s, NULL, &rec, msg, sizeof msg), SF_OK);
     assert_true(rec.arch.found);
-    char *tmp = make_tmpdir();
+    char *tmp = sf_test_tmpdir("clog");
     char dir[256], path[300];
     snprintf(dir, sizeof dir, "%s/arches", tmp);
     if (sf_clog_save(s, &rec, dir, 7, NULL, msg, sizeof msg) != SF_OK) {
@@ -226,7 +205,7 @@ static void test_save_and_read_back(void **state)
     assert_int_equal(sf_clog_save(s, &rec, path, 1, NULL, msg, sizeof msg), SF_ERR_IO);
     assert_int_equal(count_entries(dir), 3);
 
-    remove_tree(tmp);
+    sf_test_rmtree(tmp);
     sf_clog_record_free(&rec);
     sf_silo_destroy(s);
 }
