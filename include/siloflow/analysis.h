@@ -42,6 +42,20 @@ double sf_stderr_mean(const double *x, size_t n);
 void sf_pool_groups(const double *n, const double *mean, const double *se, size_t k, double *m,
                     double *se_out);
 
+/** The five numbers of a box plot (Tukey's) and the mean of a sample (NaN where undefined). */
+typedef struct sf_box_summary {
+    size_t n;           /**< finite values used (NaNs and infinities are skipped) */
+    double q1, median, q3; /**< quartiles by linear interpolation between order statistics
+                                (the sorted values x_0..x_{n-1}: quantile p at rank p (n - 1)) */
+    double whisker_lo, whisker_hi; /**< the smallest and largest values within 1.5 IQR of the
+                                        box (IQR = q3 - q1) */
+    size_t outliers;    /**< values beyond the whiskers */
+    double mean;
+} sf_box_summary;
+
+/** The box summary of the finite values of x. SF_ERR_NOMEM, or SF_OK (n = 0 gives NaNs). */
+int sf_box_summary_of(const double *x, size_t n, sf_box_summary *out);
+
 /** A straight-line fit y = intercept + slope x. */
 typedef struct sf_linfit {
     double intercept, slope;

@@ -164,6 +164,39 @@ int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_p
                                const sf_size_curve *curves, int curve_count, char *msg,
                                size_t msg_len);
 
+/** One size distribution as a curve of a ylog panel (for pages that mix it with other panels):
+ * the bins sf_plot_size_distributions draws (centres, n_s, binomial errors; empty bins left
+ * out) into x, y, e (room for c->bin_count each), label, style and join set. */
+void sf_size_series(const sf_size_curve *c, double *x, double *y, double *e,
+                    sf_plot_series *out);
+
+/** One box of a box plot: a sample drawn as Tukey's box (sf_box_summary_of, analysis.h). */
+typedef struct sf_box {
+    const char *label;    /**< under the box (UTF-8), may be NULL */
+    int style;            /**< its colour, as sf_plot_series.style */
+    const double *values; /**< the sample; non-finite entries are skipped */
+    int n;
+} sf_box;
+
+/** A panel of boxes side by side; limits that are NaN are chosen from the data. */
+typedef struct sf_box_panel {
+    const char *title;  /**< above the panel, may be NULL */
+    const char *ylabel; /**< the quantity and its unit */
+    int box_count;
+    const sf_box *boxes;
+    double ymin, ymax;
+    const char *note;   /**< small text in the upper right corner, may be NULL */
+} sf_box_panel;
+
+/**
+ * Draws a page of box plots (panel_count <= cols * rows): per box the quartiles as a box, the
+ * median as a thick line, whiskers to the furthest values within 1.5 IQR, the values beyond as
+ * open circles, the mean as a diamond, and under it its label and its number of values ("no
+ * data" for an empty sample).
+ */
+int sf_plot_boxes(const char *path, const sf_page *page, const sf_box_panel *panels,
+                  int panel_count, char *msg, size_t msg_len);
+
 /* ------------------------------------------------------------------------------------------ */
 /* Fields                                                                                       */
 

@@ -188,3 +188,51 @@ int sf_batch_means(const double *x, size_t n, int batches, sf_batch_result *out)
     free(sums);
     return rc;
 }
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+int sf_box_summary_of(const double *x, size_t n, sf_box_summary *out)
+{
+    sf_box_summary b = {.n = 0,
+                        .q1 = NAN,
+                        .median = NAN,
+                        .q3 = NAN,
+                        .whisker_lo = NAN,
+                        .whisker_hi = NAN,
+                        .outliers = 0,
+                        .mean = NAN};
+    double *v = malloc((n ? n : 1) * sizeof *v);
+    if (!v)
+        return SF_ERR_NOMEM;
+    for (size_t i = 0; i < n; i++)
+        if (x && isfinite(x[i]))
+            v[b.n++] = x[i];
+    if (b.n > 0) {
+        qsort(v, b.n, sizeof *v, cmp_double);
+        b.q1 = gsl_stats_quantile_from_sorted_data(v, 1, b.n, 0.25);
+        b.median = gsl_stats_quantile_from_sorted_data(v, 1, b.n, 0.5);
+        b.q3 = gsl_stats_quantile_from_sorted_data(v, 1, b.n, 0.75);
+        const double iqr = b.q3 - b.q1, lo = b.q1 - 1.5 * iqr, hi = b.q3 + 1.5 * iqr;
+        b.whisker_lo = b.q1;
+        b.whisker_hi = b.q3;
+        for (size_t i = 0; i < b.n; i++) {
+            if (v[i] < lo || v[i] > hi) {
+                b.outliers++;
+                continue;
+            }
+            if (v[i] < b.whisker_lo)
+                b.whisker_lo = v[i];
+            if (v[i] > b.whisker_hi)
+                b.whisker_hi = v[i];
+        }
+        b.mean = sf_mean(v, b.n);
+    }
+    free(v);
+    if (out)
+        *out = b;
+    return SF_OK;
+}

@@ -438,6 +438,27 @@ int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *p
     return sf_page_close(path, msg, msg_len);
 }
 
+void sf_size_series(const sf_size_curve *c, double *x, double *y, double *e,
+                    sf_plot_series *out)
+{
+    memset(out, 0, sizeof *out);
+    out->label = c->label;
+    out->style = c->style;
+    out->join = true;
+    out->x = x;
+    out->y = y;
+    out->yerr = e;
+    for (int k = 0; k < c->bin_count; k++) {
+        const sf_size_bin *b = &c->bins[k];
+        if (!(b->width > 0.0) || !(b->n_s > 0.0))
+            continue;
+        x[out->n] = b->center;
+        y[out->n] = b->n_s;
+        e[out->n] = b->n_s_se;
+        out->n++;
+    }
+}
+
 int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_plot_panel *panel,
                                const sf_size_curve *curves, int curve_count, char *msg,
                                size_t msg_len)
@@ -465,23 +486,8 @@ int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_p
     double *x = buf, *y = buf + points, *e = buf + 2 * points;
     size_t used = 0;
     for (int c = 0; c < curve_count; c++) {
-        sf_plot_series *se = &series[c];
-        se->label = curves[c].label;
-        se->style = curves[c].style;
-        se->join = true;
-        se->x = x + used;
-        se->y = y + used;
-        se->yerr = e + used;
-        for (int k = 0; k < curves[c].bin_count; k++) {
-            const sf_size_bin *b = &curves[c].bins[k];
-            if (!(b->width > 0.0) || !(b->n_s > 0.0))
-                continue;
-            x[used] = b->center;
-            y[used] = b->n_s;
-            e[used] = b->n_s_se;
-            used++;
-            se->n++;
-        }
+        sf_size_series(&curves[c], x + used, y + used, e + used, &series[c]);
+        used += (size_t)series[c].n;
     }
     sf_plot_panel p = *panel;
     p.series = series;

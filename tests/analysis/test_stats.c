@@ -252,6 +252,38 @@ static void test_batch_means_correlated_series(void **state)
     }
 }
 
+/* Box summary: worked by hand on a sample with one far value and a NaN. */
+static void test_box_summary(void **state)
+{
+    (void)state;
+    const double x[] = {7, 3, 100, 1, NAN, 9, 2, 5, 4, 8, 6};
+    sf_box_summary b;
+    assert_int_equal(sf_box_summary_of(x, sizeof x / sizeof x[0], &b), SF_OK);
+    assert_int_equal(b.n, 10);
+    /* sorted 1..9, 100: ranks 2.25, 4.5, 6.75 */
+    assert_close(b.q1, 3.25, 1e-12);
+    assert_close(b.median, 5.5, 1e-12);
+    assert_close(b.q3, 7.75, 1e-12);
+    /* fences 3.25 - 6.75 and 7.75 + 6.75: 100 is out, 1 and 9 are the whiskers */
+    assert_close(b.whisker_lo, 1.0, 0.0);
+    assert_close(b.whisker_hi, 9.0, 0.0);
+    assert_int_equal(b.outliers, 1);
+    assert_close(b.mean, 14.5, 1e-12);
+
+    const double one = 2.5;
+    assert_int_equal(sf_box_summary_of(&one, 1, &b), SF_OK);
+    assert_int_equal(b.n, 1);
+    assert_close(b.q1, 2.5, 0.0);
+    assert_close(b.q3, 2.5, 0.0);
+    assert_close(b.whisker_lo, 2.5, 0.0);
+    assert_int_equal(b.outliers, 0);
+
+    const double none[] = {NAN, INFINITY};
+    assert_int_equal(sf_box_summary_of(none, 2, &b), SF_OK);
+    assert_int_equal(b.n, 0);
+    assert_true(isnan(b.median) && isnan(b.q1) && isnan(b.whisker_hi) && isnan(b.mean));
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -262,6 +294,7 @@ int main(void)
         cmocka_unit_test(test_ols_slope_error_covers),
         cmocka_unit_test(test_wls),
         cmocka_unit_test(test_bad_input),
+        cmocka_unit_test(test_box_summary),
         cmocka_unit_test(test_batch_means_exact),
         cmocka_unit_test(test_batch_means_correlated_series),
     };

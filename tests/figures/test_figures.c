@@ -327,6 +327,73 @@ static void size_distributions_semilog(void **state)
     assert_int_not_equal(stat(tmp("bad.png"), &st), 0);
 }
 
+/* Whether some pixel of a PNG has exactly this colour. */
+static bool png_has_rgb(const char *path, int r, int g, int b)
+{
+    cairo_surface_t *img = cairo_image_surface_create_from_png(path);
+    assert_int_equal(cairo_surface_status(img), CAIRO_STATUS_SUCCESS);
+    cairo_surface_flush(img);
+    const unsigned char *px = cairo_image_surface_get_data(img);
+    const int w = cairo_image_surface_get_width(img), h = cairo_image_surface_get_height(img);
+    const int stride = cairo_image_surface_get_stride(img);
+    bool found = false;
+    for (int y = 0; y < h && !found; y++)
+        for (int x = 0; x < w && !found; x++) {
+            const uint32_t v = *(const uint32_t *)(px + (size_t)y * (size_t)stride + 4 * (size_t)x);
+            found = (int)((v >> 16) & 255) == r && (int)((v >> 8) & 255) == g && (int)(v & 255) == b;
+        }
+    cairo_surface_destroy(img);
+    return found;
+}
+
+/* Box plots: a page of two panels in PNG and SVG, an empty box named, bad boxes refused. */
+static void box_plots(void **state)
+{
+    (void)state;
+    enum { n = 200 };
+    double a[n], b[n];
+    uint64_t seed = 7;
+    for (int i = 0; i < n; i++) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        const double u = ((double)(seed >> 11) + 0.5) * 0x1.0p-53;
+        a[i] = 1.0 + u;                /* uniform on [1, 2] */
+        b[i] = -log(u);                /* exponential: a long tail with outliers */
+    }
+    b[0] = NAN;
+    sf_box_summary sb;
+    assert_int_equal(sf_box_summary_of(b, n, &sb), SF_OK);
+    assert_true(sb.outliers > 0);
+    const sf_box boxes[3] = {{"uniform", 0, a, n}, {"exponential", 1, b, n}, {"empty", 2, NULL, 0}};
+    const sf_box_panel panels[2] = {
+        {"(a) three samples", "value", 3, boxes, NAN, NAN, "a note"},
+        {"(b) one", "value", 1, boxes + 1, NAN, NAN, NULL},
+    };
+    char msg[256];
+    sf_page page = {SF_PLOT_PNG, 1000, 500, 2, 1, "boxes", 0};
+    assert_int_equal(sf_plot_boxes(tmp("box.png"), &page, panels, 2, msg, sizeof msg), SF_OK);
+    assert_figure_png(tmp("box.png"), 1000, 500);
+    page.format = SF_PLOT_SVG;
+    assert_int_equal(sf_plot_boxes(tmp("box.svg"), &page, panels, 2, msg, sizeof msg), SF_OK);
+    assert_prefix(tmp("box.svg"), "<?xml", 2000);
+    /* the box colours are in the picture: vermillion (style 1) is there, blue (2) is not */
+    page.format = SF_PLOT_PNG;
+    const sf_box_panel one = {NULL, "value", 1, boxes + 1, NAN, NAN, NULL};
+    assert_int_equal(sf_plot_boxes(tmp("box1.png"), &page, &one, 1, msg, sizeof msg), SF_OK);
+    assert_true(png_has_rgb(tmp("box1.png"), 213, 94, 0));
+    assert_false(png_has_rgb(tmp("box1.png"), 0, 114, 178));
+    /* a box claiming values it does not have, and a panel without boxes */
+    sf_box bad = {"bad", 0, NULL, 3};
+    const sf_box_panel badp = {NULL, NULL, 1, &bad, NAN, NAN, NULL};
+    assert_int_equal(sf_plot_boxes(tmp("bad_box.png"), &page, &badp, 1, msg, sizeof msg),
+                     SF_ERR_INVALID);
+    assert_non_null(strstr(msg, "box 0"));
+    const sf_box_panel nob = {NULL, NULL, 0, NULL, NAN, NAN, NULL};
+    assert_int_equal(sf_plot_boxes(tmp("bad_box.png"), &page, &nob, 1, msg, sizeof msg),
+                     SF_ERR_INVALID);
+    struct stat st;
+    assert_int_not_equal(stat(tmp("bad_box.png"), &st), 0);
+}
+
 /* ---- fields ------------------------------------------------------------------------------------ */
 
 /* A 4 x 3 grid whose cell (i, j) holds base + i + 10 j, with `samples` per cell (0 for the
@@ -479,6 +546,7 @@ int main(void)
         cmocka_unit_test(png_inspect_tells_blank_from_drawn),
         cmocka_unit_test(curves_draw_png_pdf_svg),
         cmocka_unit_test(size_distributions_semilog),
+        cmocka_unit_test(box_plots),
         cmocka_unit_test(curves_reject_bad_pages),
         cmocka_unit_test(field_average_weights_by_samples),
         cmocka_unit_test(field_maps_draw),
