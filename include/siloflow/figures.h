@@ -105,11 +105,55 @@ typedef struct sf_plot_series {
                                point from a single run, which has no error bar */
     int clogged_n;        /**< x values where the condition has no y (every run clogged): */
     const double *clogged_x; /**< drawn as open markers on the x axis, never left out */
+    int line;             /**< PLplot line style of the fit line (1-8); 0: solid */
 } sf_plot_series;
 
 /** The first style of the ordered colour ramp, and how many colours it has. */
 #define SF_PLOT_RAMP 8
 #define SF_PLOT_RAMP_COUNT 5
+
+/** Values of sf_plot_series.marker: the markers ● ▲ ■ ⬟ ⬢ ◆ ▼ ★. */
+enum {
+    SF_MARKER_DISK = 1,
+    SF_MARKER_TRIANGLE = 2,
+    SF_MARKER_SQUARE = 3,
+    SF_MARKER_PENTAGON = 4,
+    SF_MARKER_HEXAGON = 5,
+    SF_MARKER_DIAMOND = 6,
+    SF_MARKER_DOWN = 7,
+    SF_MARKER_STAR = 8
+};
+
+/**
+ * The look of a grain shape under a size rule, one for every figure: the same (shape, rule)
+ * always gets the same colour, marker and fit line, and two different ones never share all
+ * three. The marker tells the shape (● disks, ▲ triangles, ■ squares, ⬟ pentagons, ⬢ hexagons,
+ * ◆ heptagons, ★ octagons, ▼ polygons of grains.sides sides). The same area (the paper's rule)
+ * gives each shape its own Okabe-Ito colour and a solid fit line; each other rule moves every
+ * polygon to another colour and dash pattern, so that a figure of one rule tells the shapes
+ * apart by colour and a figure comparing the rules of one shape tells the rules apart by colour
+ * and line. Disks look the same under every rule (every rule gives the disk itself).
+ */
+typedef struct sf_look {
+    int style;           /**< sf_plot_series.style (its colour) */
+    int marker;          /**< sf_plot_series.marker (SF_MARKER_*) */
+    int line;            /**< sf_plot_series.line (the fit line) */
+    const char *shape_label; /**< "triangles" (static text) */
+    const char *rule_label;  /**< "same circumradius", "side = d"; "" for disks (static) */
+    char label[56];      /**< "triangles, same circumradius"; "disks" */
+} sf_look;
+
+/** The look of shape (sf_grain_shape) under rule (sf_size_match); grey ▼ outside the table. */
+sf_look sf_look_of(int shape, int rule);
+/**
+ * The look by names ("triangle", "circumradius"; a NULL or empty rule is the same area). Unknown
+ * names are SF_ERR_INVALID, with the look outside the table in *out.
+ */
+int sf_look_find(const char *shape, const char *rule, sf_look *out);
+/** Sets the style, marker and line of a series. */
+void sf_look_apply(const sf_look *l, sf_plot_series *s);
+/** Same colour, marker and line. */
+bool sf_look_same(const sf_look *a, const sf_look *b);
 
 /** One panel of curves. Axis limits that are NaN are chosen from the data. */
 typedef struct sf_plot_panel {
@@ -151,6 +195,7 @@ typedef struct sf_size_curve {
     int style;                /**< as sf_plot_series.style (one look per shape) */
     const sf_size_bin *bins;  /**< from sf_size_distribution (analysis.h) */
     int bin_count;
+    int marker;               /**< as sf_plot_series.marker (0: that of style) */
 } sf_size_curve;
 
 /**

@@ -80,6 +80,16 @@ typedef struct sf_paper_draw_options {
 sf_paper_draw_options sf_paper_default_draw_options(void); /**< PNG and PDF */
 
 /** What an item was drawn from, for the report. */
+/** One curve an item drew: its condition and its look (sf_look of figures.h). */
+#define SF_PAPER_MAX_SERIES 48
+typedef struct sf_paper_series {
+    char shape[16];      /**< grains.shape */
+    char rule[16];       /**< grains.size_match */
+    double friction;     /**< NAN: coloured by shape and rule (sf_look); else the friction that
+                              colours it (the marker still tells the shape) */
+    int style, marker, line;
+} sf_paper_series;
+
 typedef struct sf_paper_item_info {
     int item;
     int conditions;      /**< table rows (or run groups) used */
@@ -95,6 +105,8 @@ typedef struct sf_paper_item_info {
     char notes[1024];    /**< what could not be drawn or fitted, and why */
     char caption[1024];  /**< the caption, built from what was drawn (empty: the item's own,
                               sf_paper_item_caption) */
+    int series_count;    /**< curves drawn (every panel), up to SF_PAPER_MAX_SERIES kept: */
+    sf_paper_series series[SF_PAPER_MAX_SERIES];
 } sf_paper_item_info;
 
 /**

@@ -54,6 +54,11 @@ static const char *series_open_glyph(const sf_plot_series *se)
     return open_glyphs[(s < 0 ? -s : s) % GLYPH_COUNT];
 }
 
+static int fit_line(const sf_plot_series *se)
+{
+    return se->line >= 1 && se->line <= 8 ? se->line : 1;
+}
+
 /* The note's lines in the lower right corner (rates grow to the right, the legend holds the
  * upper left), above the clogged marks along the x axis; `lift` is the fraction of the y range
  * the marks take. */
@@ -229,9 +234,10 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
                 }
             n = nf;
             plwidth(2.0);
-            pllsty(1);
+            pllsty(fit_line(se));
             if (n > 1)
                 plline(n, fx, fy);
+            pllsty(1);
         }
         /* Conditions where every run clogged: open markers just above the x axis, side by side
          * when several curves clogged at the same x. */
@@ -376,7 +382,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
                 opt[j] = PL_LEGEND_NONE;
             tcol[j] = SF_COL_BLACK;
             lcol[j] = scol[j] = style_color(se->style);
-            lsty[j] = se->has_fit ? 1 : 2;
+            lsty[j] = se->has_fit ? fit_line(se) : 2;
             lw[j] = se->has_fit ? 2.0 : 1.0;
             ss[j] = 1.1 * ts;
             snum[j] = 1;
@@ -444,6 +450,7 @@ void sf_size_series(const sf_size_curve *c, double *x, double *y, double *e,
     memset(out, 0, sizeof *out);
     out->label = c->label;
     out->style = c->style;
+    out->marker = c->marker;
     out->join = true;
     out->x = x;
     out->y = y;

@@ -16,35 +16,30 @@ const char *const paper_shapes[PAPER_SHAPE_COUNT] = {"disk", "triangle", "square
 /* ---- looks ------------------------------------------------------------------------------------
  */
 
-/* Styles of sf_plot_series: 0-7 the Okabe-Ito colours with their markers, then the ramp. */
-typedef struct look {
-    const char *name;
-    int style;
-} look;
-static const look shape_looks[] = {
-    {"disk", 0}, {"triangle", 1}, {"square", 2}, {"pentagon", 3}, {"hexagon", 4}};
-/* Size rules besides the paper's own (same area, drawn in the shape's colour). */
-static const look rule_looks[] = {{"circumradius", 5}, {"perimeter", 6}, {"side", 7}};
-static const int OTHER_STYLE = 7;
 /* The paper's frictions, dark (slippery) to light (rough) on the ramp. */
 static const double friction_looks[SF_PLOT_RAMP_COUNT] = {0.1, 0.3, 0.5, 1.0, 2.0};
 
-int paper_shape_style(const char *shape)
+sf_look paper_look(const char *shape, const char *match)
 {
-    for (size_t i = 0; i < sizeof shape_looks / sizeof shape_looks[0]; i++)
-        if (strcmp(shape, shape_looks[i].name) == 0)
-            return shape_looks[i].style;
-    return OTHER_STYLE;
+    sf_look l;
+    sf_look_find(shape, match, &l); /* a name outside the table: its own grey look */
+    return l;
 }
 
-int paper_rule_style(const char *shape, const char *match)
+void paper_record_series(sf_paper_item_info *info, const char *shape, const char *match,
+                         double friction, const sf_plot_series *s)
 {
-    if (paper_same_match(shape, PAPER_MATCH, match))
-        return paper_shape_style(shape);
-    for (size_t i = 0; i < sizeof rule_looks / sizeof rule_looks[0]; i++)
-        if (strcmp(match, rule_looks[i].name) == 0)
-            return rule_looks[i].style;
-    return OTHER_STYLE;
+    if (info->series_count >= SF_PAPER_MAX_SERIES) {
+        info->series_count++;
+        return;
+    }
+    sf_paper_series *r = &info->series[info->series_count++];
+    snprintf(r->shape, sizeof r->shape, "%s", shape);
+    snprintf(r->rule, sizeof r->rule, "%s", match ? match : "");
+    r->friction = friction;
+    r->style = s->style;
+    r->marker = s->marker;
+    r->line = s->line;
 }
 
 int paper_friction_style(double friction, int rank)

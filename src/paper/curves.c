@@ -30,6 +30,7 @@ static sf_plot_series to_series(const paper_curve *c, bool join)
     s.yerr = c->e;
     s.style = c->style;
     s.marker = c->marker;
+    s.line = c->line;
     s.open = c->single;
     s.clogged_n = c->clogged_n;
     s.clogged_x = c->clogged_x;
@@ -161,6 +162,7 @@ typedef struct caption_facts {
     const char *fitted[PAPER_MAX_SERIES], *unfitted[PAPER_MAX_SERIES]; /* with points, a fit */
     int nfitted, nunfitted;
     bool clogged_marks, single_points;
+    bool patterned_fits; /* a fit line of a size rule other than the same area */
 } caption_facts;
 
 /* "a, b and c" ("a; b and c" when a label has a comma of its own). */
@@ -191,21 +193,27 @@ static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, co
         paper_curve *cv = &w->c[i];
         const char *shape = pd->shape, *match = pd->match;
         double friction = PAPER_FRICTION;
-        if (def->by_friction) {
-            friction = mu[i];
-            snprintf(cv->label, sizeof cv->label, "μ = %g", friction);
-        } else {
+        const char *label = NULL;
+        if (!def->by_friction) {
             const paper_series_def *sd = &def->series[i];
             shape = sd->shape ? sd->shape : shape;
             match = sd->match ? sd->match : match;
-            snprintf(cv->label, sizeof cv->label, "%s",
-                     sd->label ? sd->label : paper_shape_label(shape));
+            label = sd->label;
         }
-        /* The marker tells the shape; the colour what the panel compares. */
-        cv->marker = paper_shape_style(shape) + 1;
-        cv->style = def->by_friction ? paper_friction_style(friction, i)
-                    : def->by_rule   ? paper_rule_style(shape, match)
-                                     : paper_shape_style(shape);
+        /* The condition's look of every figure; a page of frictions colours by friction (the
+         * marker still tells the shape). */
+        const sf_look look = paper_look(shape, match);
+        cv->marker = look.marker;
+        cv->line = look.line;
+        cv->style = look.style;
+        if (def->by_friction) {
+            friction = mu[i];
+            cv->style = paper_friction_style(friction, i);
+            snprintf(cv->label, sizeof cv->label, "μ = %g", friction);
+        } else {
+            snprintf(cv->label, sizeof cv->label, "%s",
+                     label ? label : def->by_rule ? look.label : look.shape_label);
+        }
         paper_gather(d, shape, match, friction, def->rate, cv, u);
         char why[300] = "";
         if (def->fit && cv->n > 0)
@@ -222,13 +230,17 @@ static int fill_panel(const paper_curves_def *def, const paper_panel_def *pd, co
                 snprintf(label, sizeof label, "%s", cv->label);
             paper_note_curve(cv, label, why, info->notes, sizeof info->notes);
         }
-        if (cv->n > 0 || cv->clogged_n > 0)
-            w->s[ns++] = to_series(cv, true);
+        if (cv->n > 0 || cv->clogged_n > 0) {
+            w->s[ns] = to_series(cv, true);
+            paper_record_series(info, shape, match, def->by_friction ? friction : NAN, &w->s[ns]);
+            ns++;
+        }
         with_points += cv->n > 0;
         marks = marks || cv->clogged_n > 0;
         for (int k = 0; k < cv->n; k++)
             singles = singles || cv->single[k];
         if (def->fit && cv->n > 0) {
+            facts->patterned_fits = facts->patterned_fits || (cv->fitted && cv->line > 1);
             if (cv->fitted && facts->nfitted < PAPER_MAX_SERIES)
                 facts->fitted[facts->nfitted++] = cv->label;
             else if (!cv->fitted && facts->nunfitted < PAPER_MAX_SERIES)
@@ -268,12 +280,15 @@ static void build_caption(const paper_item *it, const double *mu, int nm, const 
     }
     paper_append(c, len, " Error bars: standard error over the runs that did not clog.");
     if (def->fit && f->nfitted > 0) {
-        paper_append(c, len, " Solid lines: fits of Q = C ρ √g (D − k d)^(3/2)%s",
+        paper_append(c, len, " %s: fits of Q = C ρ √g (D − k d)^(3/2)%s",
+                     f->patterned_fits ? "Thick lines" : "Solid lines",
                      def->by_rule ? "" : " (Table I)");
         if (f->nunfitted > 0) {
             paper_append(c, len, " for ");
             append_list(c, len, f->fitted, f->nfitted);
         }
+        if (f->patterned_fits)
+            paper_append(c, len, ", solid for the same area, one dash pattern per other size rule");
         paper_append(c, len, ".");
     }
     if (f->nunfitted > 0) {

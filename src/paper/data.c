@@ -12,6 +12,7 @@
 #include "siloflow/config.h"
 #include "siloflow/engine.h"
 #include "siloflow/run_record.h"
+#include "siloflow/status.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {
@@ -35,8 +36,6 @@ void paper_append(char *buf, size_t len, const char *fmt, ...)
 }
 
 static const char *const shape_order[] = {"disk", "triangle", "square", "pentagon", "hexagon"};
-static const char *const shape_labels[] = {"disks", "triangles", "squares", "pentagons",
-                                           "hexagons"};
 
 int paper_shape_order(const char *shape)
 {
@@ -48,8 +47,8 @@ int paper_shape_order(const char *shape)
 
 const char *paper_shape_label(const char *shape)
 {
-    int i = paper_shape_order(shape);
-    return i < 5 ? shape_labels[i] : shape;
+    sf_look l;
+    return sf_look_find(shape, NULL, &l) == SF_OK ? l.shape_label : shape;
 }
 
 bool paper_same_match(const char *shape, const char *row_match, const char *want_match)

@@ -36,6 +36,7 @@ typedef struct paper_curve {
     char label[96];
     int style;
     int marker; /* 0: the marker of style; k > 0: that of style k - 1 */
+    int line;   /* the fit line's style */
     bool fitted;
     sf_beverloo_result fit;
     double scale;                                      /* kg/s per unit of dimensionless rate */
@@ -69,12 +70,12 @@ void paper_note_curve(const paper_curve *c, const char *label, const char *why, 
 /* ---- looks ------------------------------------------------------------------------------------
  */
 
-/* One look (colour and marker, a style of sf_plot_series) per shape, per size rule and per
- * friction, shared by every figure. The marker always tells the shape. */
-int paper_shape_style(const char *shape);
-/* The colour of a size rule where a figure compares rules of one shape: the shape's own for
- * the paper's rule (same area), else the rule's. */
-int paper_rule_style(const char *shape, const char *match);
+/* The look of a shape under a size rule: the figures layer's one table (sf_look), so that a
+ * condition looks the same in every figure of every paper. */
+sf_look paper_look(const char *shape, const char *match);
+/* Notes a series drawn in info->series (friction NAN when the series has its sf_look). */
+void paper_record_series(sf_paper_item_info *info, const char *shape, const char *match,
+                         double friction, const sf_plot_series *s);
 /* The colour of a friction on the ordered ramp (rank: its place among those drawn, for a
  * friction outside the paper's). */
 int paper_friction_style(double friction, int rank);

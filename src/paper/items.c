@@ -81,11 +81,9 @@ static const paper_curves_def fig3_def = {
 
 /* Disks and triangles under the four size rules. */
 static const paper_series_def disks_and_triangles[] = {
-    {"disk", "area", "disks"},
-    {"triangle", "circumradius", "triangles, same circumradius"},
-    {"triangle", "perimeter", "triangles, same perimeter"},
-    {"triangle", "area", "triangles, same area"},
-    {"triangle", "side", "triangles, side = d"},
+    {"disk", "area", NULL},          {"triangle", "circumradius", NULL},
+    {"triangle", "perimeter", NULL}, {"triangle", "area", NULL},
+    {"triangle", "side", NULL},
 };
 
 static const paper_panel_def one_panel[] = {{NULL, NULL, NULL}};
@@ -161,8 +159,8 @@ static const paper_item items[SF_PAPER_ITEM_COUNT] = {
      paper_draw_fields, false, NULL, &fig6_def, NULL},
     {SF_PAPER_FIG7, "fig7", fig7_s,
      "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
-     "perimeter or area, or with side = d; μ = 0.5. Markers tell the shape, colours the size "
-     "rule (area-matched triangles in the triangles' colour of every figure).",
+     "perimeter or area, or with side = d; μ = 0.5. Markers tell the shape, colours and fit "
+     "lines the size rule; each condition has the same look in every figure.",
      paper_draw_curves, true, &fig7_def, NULL, NULL},
     {SF_PAPER_FIG8, "fig8", fig8_s,
      "Particle flow rate against D for every shape with (a) the same circumradius and (b) the "

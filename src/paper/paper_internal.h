@@ -54,7 +54,8 @@ void paper_data_free(paper_data *d);
 bool paper_same_match(const char *shape, const char *row_match, const char *want_match);
 bool paper_run_matches(const paper_run *run, const paper_row *row);
 
-/* Shape display names ("disks", "triangles", ...) and order (0 disks .. 4 hexagons, 5 other). */
+/* Shape display names ("disks", "triangles", ... from the looks table of figures.h; other names
+ * as given) and order (0 disks .. 4 hexagons, 5 other). */
 const char *paper_shape_label(const char *shape);
 int paper_shape_order(const char *shape);
 

@@ -285,7 +285,7 @@ static void size_distributions_semilog(void **state)
             s[i] = 1.0 + floor(log(u) / log(q));
         }
         assert_int_equal(sf_size_distribution(s, NULL, n, e, bins, b[k], NULL), SF_OK);
-        c[k] = (sf_size_curve){names[k], k, b[k], bins};
+        c[k] = (sf_size_curve){.label = names[k], .style = k, .bins = b[k], .bin_count = bins};
     }
     free(s);
     /* at least one bin is empty (left out: no logarithm) */
@@ -537,9 +537,72 @@ static void montage_places_images_side_by_side(void **state)
     assert_non_null(strstr(msg, "none.png"));
 }
 
+/* The looks table: one look per shape and size rule, the disk's under every rule; two
+ * different conditions never share colour, marker and line; one figure of one rule tells the
+ * shapes apart by colour, one figure of one shape tells the rules apart by colour and line; the
+ * marker always tells the shape. */
+static void looks_one_per_shape_and_rule(void **state)
+{
+    (void)state;
+    for (int s = 0; s < SF_GRAIN_SHAPE_COUNT; s++)
+        for (int r = 0; r < SF_MATCH_COUNT; r++) {
+            const sf_look a = sf_look_of(s, r);
+            sf_look byname;
+            assert_int_equal(sf_look_find(sf_grain_shape_name(s), sf_size_match_name(r), &byname),
+                             SF_OK);
+            assert_true(sf_look_same(&a, &byname));
+            assert_string_equal(a.label, byname.label);
+            assert_true(a.style >= 0 && a.style < SF_PLOT_RAMP);
+            assert_true(a.marker >= SF_MARKER_DISK && a.marker <= SF_MARKER_STAR);
+            assert_true(a.line >= 1 && a.line <= 8);
+            assert_true(strlen(a.label) > 3 && strstr(a.label, a.shape_label) == a.label);
+            for (int t = 0; t < SF_GRAIN_SHAPE_COUNT; t++)
+                for (int q = 0; q < SF_MATCH_COUNT; q++) {
+                    const sf_look b = sf_look_of(t, q);
+                    const bool same_grain = s == t && (r == q || s == SF_GRAIN_DISK);
+                    if (same_grain != sf_look_same(&a, &b))
+                        fail_msg("%s/%s and %s/%s: looks %s", sf_grain_shape_name(s),
+                                 sf_size_match_name(r), sf_grain_shape_name(t),
+                                 sf_size_match_name(q), same_grain ? "differ" : "are the same");
+                    if (same_grain)
+                        assert_string_equal(a.label, b.label);
+                    else
+                        assert_string_not_equal(a.label, b.label);
+                    assert_true((a.marker == b.marker) == (s == t));
+                    if (r == q && s != t)
+                        assert_int_not_equal(a.style, b.style);
+                    if (s == t && r != q && s != SF_GRAIN_DISK) {
+                        assert_int_not_equal(a.style, b.style);
+                        assert_int_not_equal(a.line, b.line);
+                    }
+                }
+        }
+    /* the paper's rule: each shape its own colour and a solid fit line, disks black */
+    sf_look l;
+    assert_int_equal(sf_look_find("triangle", NULL, &l), SF_OK);
+    assert_int_equal(l.line, 1);
+    assert_int_equal(sf_look_find("disk", "perimeter", &l), SF_OK);
+    assert_int_equal(l.style, 0);
+    assert_string_equal(l.label, "disks");
+    assert_int_equal(sf_look_find("triangle", "inradius", &l), SF_OK);
+    assert_string_equal(l.label, "triangles, same apothem");
+    assert_int_equal(sf_look_find("heptagon", "area", &l), SF_OK);
+    assert_string_equal(l.shape_label, "heptagons");
+    /* names outside the table: an error and a look of their own */
+    assert_int_equal(sf_look_find("ellipse", "area", &l), SF_ERR_INVALID);
+    assert_string_equal(l.label, "other grains");
+    assert_int_equal(sf_look_find("square", "volume", &l), SF_ERR_INVALID);
+    sf_plot_series se;
+    memset(&se, 0, sizeof se);
+    const sf_look sq = sf_look_of(SF_GRAIN_SQUARE, SF_MATCH_SIDE);
+    sf_look_apply(&sq, &se);
+    assert_true(se.style == sq.style && se.marker == SF_MARKER_SQUARE && se.line == sq.line);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(looks_one_per_shape_and_rule),
         cmocka_unit_test(table_reads_quotes_and_numbers),
         cmocka_unit_test(table_errors_name_the_line),
         cmocka_unit_test(table_append_matches_columns_by_name),

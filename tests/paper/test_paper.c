@@ -195,6 +195,59 @@ static void assert_png(const char *path)
     assert_true(in.nonwhite_fraction > 0.01);
 }
 
+/* Every curve of every item: the same condition (shape, size rule) has the same look in every
+ * figure (the looks table's), two different conditions never share one; curves coloured by
+ * friction keep the shape's marker and one colour per friction. */
+static void check_looks(const sf_paper_item_info *infos, int count)
+{
+    const sf_paper_series *all[SF_PAPER_ITEM_COUNT * SF_PAPER_MAX_SERIES];
+    const char *where[SF_PAPER_ITEM_COUNT * SF_PAPER_MAX_SERIES];
+    int n = 0, by_rule = 0;
+    for (int i = 0; i < count; i++) {
+        assert_true(infos[i].series_count <= SF_PAPER_MAX_SERIES);
+        for (int k = 0; k < infos[i].series_count; k++) {
+            where[n] = sf_paper_item_name(infos[i].item);
+            all[n++] = &infos[i].series[k];
+        }
+    }
+    for (int a = 0; a < n; a++) {
+        const sf_paper_series *x = all[a];
+        sf_look lx;
+        assert_int_equal(sf_look_find(x->shape, x->rule, &lx), SF_OK);
+        assert_int_equal(x->marker, lx.marker);
+        if (isnan(x->friction)) {
+            by_rule += strcmp(x->rule, "area") != 0 && strcmp(x->shape, "disk") != 0;
+            if (x->style != lx.style || x->line != lx.line)
+                fail_msg("%s: %s/%s drawn in style %d line %d, the table's %d %d", where[a],
+                         x->shape, x->rule, x->style, x->line, lx.style, lx.line);
+        }
+        for (int b = 0; b < n; b++) {
+            const sf_paper_series *y = all[b];
+            if (isnan(x->friction) != isnan(y->friction))
+                continue;
+            const bool same_shape = strcmp(x->shape, y->shape) == 0;
+            if (!isnan(x->friction)) {
+                if ((fabs(x->friction - y->friction) < 1e-9) != (x->style == y->style))
+                    fail_msg("%s, %s: frictions %g and %g in styles %d and %d", where[a], where[b],
+                             x->friction, y->friction, x->style, y->style);
+                continue;
+            }
+            const bool same = same_shape &&
+                              (strcmp(x->rule, y->rule) == 0 || strcmp(x->shape, "disk") == 0);
+            const bool look = x->style == y->style && x->marker == y->marker && x->line == y->line;
+            if (same != look)
+                fail_msg("%s %s/%s and %s %s/%s: looks %s", where[a], x->shape, x->rule, where[b],
+                         y->shape, y->rule, same ? "differ" : "are the same");
+        }
+    }
+    /* the walk saw the figures that compare size rules (7 and 8) and those by friction (3) */
+    assert_true(by_rule >= 8);
+    bool friction = false;
+    for (int a = 0; a < n; a++)
+        friction = friction || !isnan(all[a]->friction);
+    assert_true(friction);
+}
+
 static void every_item_draws_with_its_provenance(void **state)
 {
     (void)state;
@@ -252,6 +305,8 @@ static void every_item_draws_with_its_provenance(void **state)
     /* Figure 1 has no SVG; the others do. */
     assert_non_null(strstr(infos[1].notes, "PNG and PDF only"));
     assert_non_null(strstr(infos[3].files, "fig3.svg"));
+
+    check_looks(infos, SF_PAPER_ITEM_COUNT);
 
     sf_paper_report_meta meta = {"0.1.0", true, 2, 12.5, "siloflow paper --quick"};
     assert_int_equal(sf_paper_report(out, infos, SF_PAPER_ITEM_COUNT, &meta, msg, sizeof msg),
