@@ -8,11 +8,11 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 #include "cli.h"
 #include "cmd_paper.h"
+#include "progress.h"
 #include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/run.h"
@@ -22,7 +22,7 @@ void sf_cmd_paper_help(FILE *out)
 {
     fprintf(out,
             "usage: siloflow paper --out DIR [-j N] [--quick] [--format png,pdf,svg]\n"
-            "                      [--draw-only] [--quiet]\n"
+            "                      [--draw-only] [--quiet] [--progress-every S]\n"
             "\n"
             "Reproduces Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1 to 8: runs\n"
             "the paper's studies (built in; written to DIR/studies/ for reference) through the\n"
@@ -39,7 +39,10 @@ void sf_cmd_paper_help(FILE *out)
             "                realisations, fewer frictions (minutes instead of hours)\n"
             "  --format F    comma list of png, pdf, svg (default png,pdf)\n"
             "  --draw-only   run nothing: draw from what DIR already holds\n"
-            "  --quiet       no progress line\n"
+            "  --quiet       no progress lines\n"
+            "  --progress-every S\n"
+            "                without a terminal, a progress line on stderr every S seconds\n"
+            "                (default 10)\n"
             "  -h, --help    this help\n"
             "\n"
             "Exit status: 0 everything run and drawn, 1 some runs failed or some item could not\n"
@@ -52,47 +55,6 @@ static void on_signal(int sig)
 {
     (void)sig;
     stop_flag = 1;
-}
-
-typedef struct progress_state {
-    const char *study;
-    int quiet;
-    double last_line; /* wall time of the last line written to a log, s */
-    bool ended;       /* the final line was written to the log */
-} progress_state;
-
-static double now_seconds(void);
-
-static void progress_line(const sf_sweep_progress *p, void *user)
-{
-    progress_state *s = user;
-    if (s->quiet)
-        return;
-    char eta[32] = "?";
-    if (p->eta >= 0)
-        snprintf(eta, sizeof eta, "%.0fs", p->eta);
-    /* On a terminal one line rewritten in place; in a log, a line a minute. */
-    bool tty = isatty(STDERR_FILENO);
-    if (!tty) {
-        double t = now_seconds();
-        bool end = p->done >= p->total;
-        if ((t - s->last_line < 60.0 && !end) || (end && s->ended))
-            return;
-        s->last_line = t;
-        s->ended = end;
-    }
-    fprintf(stderr, "%spaper: study %s: %d/%d runs done, %d failed, %d clogged, %d running, "
-                    "%.0fs, ETA %s%s",
-            tty ? "\r" : "", s->study, p->done, p->total, p->failed, p->clogged, p->running,
-            p->elapsed, eta, tty ? "\033[K" : "\n");
-    fflush(stderr);
-}
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* Writes DIR/studies/NAME.ini unless it already holds the same text. */
@@ -126,6 +88,7 @@ int sf_cmd_paper(int argc, char **argv)
 {
     const char *out = NULL;
     int jobs = 0, quick = 0, draw_only = 0, quiet = 0;
+    double progress_every = 0.0;
     sf_paper_draw_options opts = sf_paper_default_draw_options();
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -159,6 +122,10 @@ int sf_cmd_paper(int argc, char **argv)
             draw_only = 1;
         } else if (strcmp(a, "--quiet") == 0 || strcmp(a, "-q") == 0) {
             quiet = 1;
+        } else if (strcmp(a, "--progress-every") == 0) {
+            if (!sf_progress_parse_every("paper", next, &progress_every))
+                return SF_EXIT_USAGE;
+            i++;
         } else if (strcmp(a, "--format") == 0) {
             if (!next) {
                 fprintf(stderr, "siloflow paper: --format needs a value\n");
@@ -168,8 +135,9 @@ int sf_cmd_paper(int argc, char **argv)
                 return SF_EXIT_USAGE;
         } else {
             static const char *const names[] = {"--out",       "--jobs",  "--quick", "--format",
-                                                "--draw-only", "--quiet", "--help"};
-            const char *near = a[0] == '-' ? sf_config_nearest(a, names, 7) : NULL;
+                                                "--draw-only", "--quiet", "--help",
+                                                "--progress-every"};
+            const char *near = a[0] == '-' ? sf_config_nearest(a, names, 8) : NULL;
             fprintf(stderr, "siloflow paper: unknown %s '%s'%s%s%s\n",
                     a[0] == '-' ? "option" : "argument", a, near ? " (did you mean '" : "",
                     near ? near : "", near ? "'?)" : "");
@@ -186,7 +154,7 @@ int sf_cmd_paper(int argc, char **argv)
         fprintf(stderr, "siloflow paper: %s\n", msg);
         return SF_EXIT_USAGE;
     }
-    double t0 = now_seconds();
+    double t0 = sf_progress_now();
     int run_failures = 0;
 
     if (!draw_only) {
@@ -218,16 +186,21 @@ int sf_cmd_paper(int argc, char **argv)
             if (jobs > 0)
                 o.jobs = jobs;
             o.stop = &stop_flag;
-            progress_state ps = {name, quiet, now_seconds(), false};
-            o.progress = progress_line;
-            o.progress_user = &ps;
+            char what[64];
+            snprintf(what, sizeof what, "paper: study %s", name);
+            sf_sweep_meter meter = {.what = what};
+            sf_progress_init(&meter.pr, quiet, progress_every);
+            if (meter.pr.on) {
+                o.progress = sf_progress_sweep;
+                o.progress_user = &meter;
+            }
             sf_sweep_progress res;
             memset(&res, 0, sizeof res);
-            double ts = now_seconds();
+            double ts = sf_progress_now();
             int rc = sf_sweep(st, sdir, &o, &res, msg, sizeof msg);
             sf_study_free(st);
-            if (!quiet && isatty(STDERR_FILENO))
-                fprintf(stderr, "\n");
+            if (meter.pr.shown)
+                fprintf(stderr, "\n"); /* the study's last bar stays on the screen */
             if (rc == SF_ERR_INTERRUPTED || stop_flag) {
                 fprintf(stderr, "siloflow paper: interrupted; run the same command to resume\n");
                 return SF_EXIT_INTERRUPTED;
@@ -235,7 +208,7 @@ int sf_cmd_paper(int argc, char **argv)
             printf("study %-5s %4d runs (%d run now, %d already done, %d failed, %d clogged) in "
                    "%.1f s\n",
                    name, res.total, res.ran, res.skipped, res.failed, res.clogged,
-                   now_seconds() - ts);
+                   sf_progress_now() - ts);
             if (rc != SF_OK) {
                 fprintf(stderr, "siloflow paper: study %s: %s\n", name, msg);
                 run_failures += res.failed > 0 ? res.failed : 1;
@@ -296,7 +269,7 @@ int sf_cmd_paper(int argc, char **argv)
     if (quick)
         printf("  %s\n", sf_paper_quick_note());
 
-    double wall = now_seconds() - t0;
+    double wall = sf_progress_now() - t0;
     char command[1024] = "siloflow";
     for (int i = 0; i < argc; i++) {
         size_t n = strlen(command);

@@ -68,32 +68,6 @@ static void on_signal(int sig)
     stop_flag = 1;
 }
 
-static void progress_line(const sf_sweep_progress *p, void *user)
-{
-    sf_progress *pr = user;
-    if (!sf_progress_due(pr, p->total > 0 && p->done + p->busy >= p->total && p->running == 0))
-        return;
-    char eta[32], el[32], busy[48] = "", line[320];
-    sf_progress_duration(p->eta, eta, sizeof eta);
-    sf_progress_duration(p->elapsed, el, sizeof el);
-    if (p->busy)
-        snprintf(busy, sizeof busy, ", %d busy in another sweep", p->busy);
-    if (pr->tty) {
-        char bar[32];
-        sf_progress_bar(p->total > 0 ? (double)p->done / p->total : 0.0, 20, bar, sizeof bar);
-        snprintf(line, sizeof line,
-                 "sweep %s %d/%d runs done, %d clogged, %d failed, %d running%s, %s, ETA %s", bar,
-                 p->done, p->total, p->clogged, p->failed, p->running, busy, el, eta);
-    } else {
-        snprintf(line, sizeof line,
-                 "sweep: %d/%d runs done, %d clogged, %d failed, %d running%s, %s elapsed, %s%s "
-                 "left",
-                 p->done, p->total, p->clogged, p->failed, p->running, busy, el,
-                 p->eta > 0 ? "about " : "", eta);
-    }
-    sf_progress_print(pr, line);
-}
-
 static int parse_int(const char *opt, const char *s, int min, int *out)
 {
     char *end;
@@ -343,11 +317,11 @@ int sf_cmd_sweep(int argc, char **argv)
         o.tasks = tasks;
     }
     o.stop = &stop_flag;
-    sf_progress pr;
-    sf_progress_init(&pr, quiet, progress_every);
-    if (pr.on) {
-        o.progress = progress_line;
-        o.progress_user = &pr;
+    sf_sweep_meter meter = {.what = "sweep"};
+    sf_progress_init(&meter.pr, quiet, progress_every);
+    if (meter.pr.on) {
+        o.progress = sf_progress_sweep;
+        o.progress_user = &meter;
     }
 
     struct sigaction sa;
@@ -363,7 +337,7 @@ int sf_cmd_sweep(int argc, char **argv)
     rc = sf_sweep(st, out, &o, &p, msg, sizeof msg);
     sigaction(SIGINT, &old_int, NULL);
     sigaction(SIGTERM, &old_term, NULL);
-    if (pr.shown)
+    if (meter.pr.shown)
         fprintf(stderr, "\n"); /* the last state of the bar stays on the screen */
 
     /* Name the failed runs with the first line of their error. */

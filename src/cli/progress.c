@@ -1,4 +1,4 @@
-/* Progress lines on standard error, shared by run and sweep. */
+/* Progress lines on standard error, shared by run, sweep and paper. */
 #include "progress.h"
 
 #include <math.h>
@@ -110,4 +110,32 @@ bool sf_progress_parse_every(const char *command, const char *text, double *ever
     }
     *every = v;
     return true;
+}
+
+void sf_progress_sweep(const sf_sweep_progress *p, void *meter)
+{
+    sf_sweep_meter *m = meter;
+    sf_progress *pr = &m->pr;
+    if (!sf_progress_due(pr, p->total > 0 && p->done + p->busy >= p->total && p->running == 0))
+        return;
+    char eta[32], el[32], busy[48] = "", line[384];
+    sf_progress_duration(p->eta, eta, sizeof eta);
+    sf_progress_duration(p->elapsed, el, sizeof el);
+    if (p->busy)
+        snprintf(busy, sizeof busy, ", %d busy in another sweep", p->busy);
+    if (pr->tty) {
+        char bar[32];
+        sf_progress_bar(p->total > 0 ? (double)p->done / p->total : 0.0, 20, bar, sizeof bar);
+        snprintf(line, sizeof line,
+                 "%s %s %d/%d runs done, %d clogged, %d failed, %d running%s, %s, ETA %s",
+                 m->what, bar, p->done, p->total, p->clogged, p->failed, p->running, busy, el,
+                 eta);
+    } else {
+        snprintf(line, sizeof line,
+                 "%s: %d/%d runs done, %d clogged, %d failed, %d running%s, %s elapsed, %s%s "
+                 "left",
+                 m->what, p->done, p->total, p->clogged, p->failed, p->running, busy, el,
+                 p->eta > 0 ? "about " : "", eta);
+    }
+    sf_progress_print(pr, line);
 }

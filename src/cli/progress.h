@@ -6,6 +6,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "siloflow/study.h"
+
 /* Default seconds between two lines when standard error is not a terminal. */
 #define SF_PROGRESS_EVERY 10.0
 
@@ -43,5 +45,16 @@ void sf_progress_duration(double s, char *buf, size_t len);
 /* Parses the value of --progress-every (seconds > 0); prints the error and returns false on
  * bad input. */
 bool sf_progress_parse_every(const char *command, const char *text, double *every);
+
+/* The progress of a sweep under a name ("sweep", "paper: study fig2"), for sf_progress_sweep. */
+typedef struct sf_sweep_meter {
+    sf_progress pr;
+    const char *what;
+} sf_sweep_meter;
+
+/* The sweep runner's progress callback (sf_sweep_options.progress, user an sf_sweep_meter): on a
+ * terminal "WHAT [bar] 6/9 runs done, ... ETA 1m07s", in a log "WHAT: 6/9 runs done, ...,
+ * 2m14s elapsed, about 1m07s left" (docs/cli.md, "Progress"). */
+void sf_progress_sweep(const sf_sweep_progress *p, void *meter);
 
 #endif

@@ -10,8 +10,27 @@ trap 'rm -rf "$dir"' EXIT
 start=$(date +%s)
 # Every output honours the umask: under 022, files 0644 and folders 0755.
 umask 022
-"$siloflow" paper --quick --out "$dir/paper" -j 2
+# Without a terminal (stderr is a file): steady progress lines of the sweeps' form, per study
+# a first one, some in between and a last one with every run done (docs/cli.md, "Progress").
+"$siloflow" paper --quick --out "$dir/paper" -j 2 --progress-every 2 2> "$dir/progress.log"
 echo "first pass: $(( $(date +%s) - start )) s"
+cat "$dir/progress.log"
+line_re='^paper: study fig[0-9]: [0-9]+/[0-9]+ runs done, [0-9]+ clogged, [0-9]+ failed, [0-9]+ running, [0-9hms]+ elapsed, (about )?[0-9hms?]+ left$'
+if grep -q $'[\r\033]' "$dir/progress.log" || grep -Evq "$line_re" "$dir/progress.log"; then
+  echo "FAIL: stderr holds something else than progress lines without a terminal:"
+  grep -Ev "$line_re" "$dir/progress.log" || true
+  exit 1
+fi
+for study in fig1 fig2 fig3 fig7 fig8; do
+  first=$(grep -E "^paper: study $study: " "$dir/progress.log" | head -n 1)
+  last=$(grep -E "^paper: study $study: " "$dir/progress.log" | tail -n 1)
+  n=$(echo "$last" | sed -E 's|^[^:]*: study [^:]*: ([0-9]+)/([0-9]+) .*|\1 \2|')
+  case "$first" in *": 0/"*) ;; *) echo "FAIL: study $study: first line '$first'"; exit 1 ;; esac
+  [ "${n% *}" = "${n#* }" ] && [[ "$last" == *" 0 running, "* ]] ||
+    { echo "FAIL: study $study: last line '$last' does not have every run done"; exit 1; }
+done
+[ "$(grep -c '^paper: study fig2: ' "$dir/progress.log")" -ge 3 ] ||
+  { echo "FAIL: no progress line between the first and the last of study fig2"; exit 1; }
 "$check" "$dir/paper"
 badmode=$(find "$dir/paper" \( -type f ! -perm 0644 \) -o \( -type d ! -perm 0755 \))
 if [ -n "$badmode" ]; then
@@ -19,8 +38,9 @@ if [ -n "$badmode" ]; then
   ls -l $badmode
   exit 1
 fi
-again=$("$siloflow" paper --quick --out "$dir/paper" -j 2)
+again=$("$siloflow" paper --quick --out "$dir/paper" -j 2 --quiet 2> "$dir/quiet.log")
 echo "$again"
+[ ! -s "$dir/quiet.log" ] || { echo "FAIL: --quiet wrote to stderr:"; cat "$dir/quiet.log"; exit 1; }
 if echo "$again" | grep -E '^study' | grep -vq ' (0 run now'; then
   echo "FAIL: the second pass ran runs again"
   exit 1
