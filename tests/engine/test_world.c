@@ -203,6 +203,58 @@ static void test_worlds_independent(void **state)
     sf_world_destroy(b);
 }
 
+/*
+ * Removals between two steps give the same world whether they are applied one by one (a view by
+ * index after each forces the bodies to be compacted at once) or all together; in between, the
+ * views already leave the removed bodies out.
+ */
+static uint64_t remove_scene(sf_engine_kind kind, int views_between)
+{
+    sf_world *w = scene_world(kind, (sf_vec2){0, -G});
+    assert_int_equal(scene_pile(w, 80, 1), 0);
+    for (int s = 0; s < 400; ++s) /* a pile at rest, so that check_contacts applies */
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+    const int before = sf_world_body_count(w);
+    sf_body_view first;
+    assert_int_equal(sf_world_get_body(w, 0, &first), SF_OK);
+    const sf_body_id victims[] = {first.id + 40, first.id + 9, first.id + 10, first.id + 60,
+                                  first.id + 3};
+    const int nv = (int)(sizeof victims / sizeof victims[0]);
+    for (int v = 0; v < nv; ++v) {
+        assert_true(has_body(w, victims[v]));
+        assert_int_equal(sf_world_remove_body(w, victims[v]), SF_OK);
+        assert_int_equal(sf_world_remove_body(w, victims[v]), SF_ERR_NOT_FOUND);
+        assert_false(has_body(w, victims[v]));
+        assert_int_equal(sf_world_body_count(w), before - v - 1);
+        if (views_between) {
+            /* every body by index, in increasing id order, none of the removed ones */
+            sf_body_id last = -1;
+            for (int i = 0; i < sf_world_body_count(w); ++i) {
+                sf_body_view b;
+                assert_int_equal(sf_world_get_body(w, i, &b), SF_OK);
+                assert_true(b.id > last);
+                last = b.id;
+                for (int u = 0; u <= v; ++u)
+                    assert_true(b.id != victims[u]);
+            }
+            check_contacts(w);
+        }
+    }
+    for (int s = 0; s < 200; ++s)
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+    const uint64_t h = sf_world_state_hash(w);
+    sf_world_destroy(w);
+    return h;
+}
+
+static void test_removals_batched_or_not(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e)
+        assert_true(remove_scene(k[e], 1) == remove_scene(k[e], 0));
+}
+
 /* Many-sided polygons (beyond Box2D's 8) collide and rest on the native engine. */
 static void test_many_sided_polygons(void **state)
 {
@@ -295,6 +347,7 @@ int main(void)
         cmocka_unit_test(test_views),
         cmocka_unit_test(test_remove_leaves_no_contact),
         cmocka_unit_test(test_same_scene_same_hash),
+        cmocka_unit_test(test_removals_batched_or_not),
         cmocka_unit_test(test_worlds_independent),
         cmocka_unit_test(test_many_sided_polygons),
         cmocka_unit_test(test_fast_grain_stopped_by_wall),

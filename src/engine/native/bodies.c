@@ -57,7 +57,7 @@ int nv_grow_bodies(nv_world *w, int need)
         return SF_ERR_NOMEM;
     G(id) G(type) G(is_static) G(px) G(py) G(angle) G(mass) G(inertia) G(area) G(radius)
     G(friction) G(restitution) G(user) G(half_extents) G(p1) G(p2) G(vert_off) G(vert_count)
-    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(remap) G(asleep) G(rest_time) G(active)
+    G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(dead) G(new_index) G(asleep) G(rest_time) G(active)
 #undef G
     if (grow((void **)&w->box, 4 * sizeof *w->box, cap) != SF_OK)
         return SF_ERR_NOMEM;
@@ -87,7 +87,7 @@ int nv_find_index(const nv_world *w, sf_body_id id)
     while (lo <= hi) {
         const int mid = lo + (hi - lo) / 2;
         if (w->id[mid] == id)
-            return mid;
+            return w->dead[mid] ? -1 : mid;
         if (w->id[mid] < id)
             lo = mid + 1;
         else
@@ -180,74 +180,90 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
     w->sin_a[i] = sin(d->angle);
     w->margin[i] = 0.0;
     w->asleep[i] = 0;
+    w->dead[i] = 0;
     w->rest_time[i] = 0.0;
     w->n++;
     nv_update_world_vertices(w, i);
     return SF_OK;
 }
 
+/*
+ * Removal marks the body and leaves it in the arrays: a silo removes its grains a few at a time
+ * between steps, and shifting every array for each of them cost O(N) per grain. The arrays are
+ * compacted once for all pending removals (compact_bodies) when the bodies are next used by
+ * index (the next step, an index view, a contact view), so bodies stay in id order and the
+ * result is the same as removing them one by one.
+ */
 int nv_backend_remove_body(void *impl, sf_body_id id)
 {
     nv_world *w = impl;
-    const int k = nv_find_index(w, id);
+    int k = nv_find_index(w, id);
     if (k < 0)
         return SF_ERR_NOT_FOUND;
     if (w->nsleeping > 0) {
         /* What rested on the body must not stay held where it was: wake its whole pile now. */
         nv_flush_removals(w);
+        k = nv_find_index(w, id);
         nv_wake_connected(w, k);
     }
-    const int tail = w->n - k - 1;
     w->nsleeping -= w->asleep[k];
-    const int off = w->vert_off[k], removed = w->vert_count[k];
-#define SHIFT(field) memmove(w->field + k, w->field + k + 1, (size_t)tail * sizeof *w->field)
-    SHIFT(id); SHIFT(type); SHIFT(is_static); SHIFT(px); SHIFT(py); SHIFT(angle); SHIFT(mass);
-    SHIFT(inertia); SHIFT(area); SHIFT(radius); SHIFT(friction); SHIFT(restitution); SHIFT(user);
-    SHIFT(half_extents); SHIFT(p1); SHIFT(p2); SHIFT(vert_count); SHIFT(state); SHIFT(cos_a);
-    SHIFT(sin_a); SHIFT(margin); SHIFT(asleep); SHIFT(rest_time);
-#undef SHIFT
-    /* Boxes of sleeping bodies are kept from step to step. */
-    memmove(w->box + 4 * k, w->box + 4 * (k + 1), 4 * (size_t)tail * sizeof *w->box);
-    memmove(w->vert_off + k, w->vert_off + k + 1, (size_t)tail * sizeof *w->vert_off);
-    if (removed > 0) {
-        const int rest = w->nverts - off - removed;
-        memmove(w->local + off, w->local + off + removed, (size_t)rest * sizeof *w->local);
-        memmove(w->world_v + off, w->world_v + off + removed, (size_t)rest * sizeof *w->world_v);
-        memmove(w->world_n + off, w->world_n + off + removed, (size_t)rest * sizeof *w->world_n);
-        memmove(w->local_n + off, w->local_n + off + removed, (size_t)rest * sizeof *w->local_n);
-        w->nverts -= removed;
-        for (int i = k; i < w->n - 1; ++i)
-            w->vert_off[i] -= removed;
-    }
-    w->n--;
-    /*
-     * The contacts still name bodies by their index before this removal. Rather than rewrite
-     * the contact list for every grain that leaves, keep a map from the indices the contacts use
-     * to the current ones (-1: removed) and apply it once, when the contacts are next used.
-     */
-    if (!w->remap_dirty) {
-        for (int i = 0; i <= w->n; ++i)
-            w->remap[i] = i;
-        w->remap_n = w->n + 1;
-        w->remap_dirty = 1;
-    }
-    for (int i = 0; i < w->remap_n; ++i) {
-        if (w->remap[i] == k)
-            w->remap[i] = -1;
-        else if (w->remap[i] > k)
-            w->remap[i]--;
-    }
+    w->asleep[k] = 0;
+    w->dead[k] = 1;
+    w->ndead++;
     return SF_OK;
+}
+
+/* Drops the dead bodies from every array in one pass and records where the others went. */
+static void compact_bodies(nv_world *w)
+{
+    const int n = w->n;
+    int *to = w->new_index;
+    int m = 0, voff = 0;
+    for (int i = 0; i < n; ++i) {
+        if (w->dead[i]) {
+            to[i] = -1;
+            continue;
+        }
+        to[i] = m;
+        const int off = w->vert_off[i], cnt = w->vert_count[i];
+        if (cnt > 0 && off != voff) {
+            memmove(w->local + voff, w->local + off, (size_t)cnt * sizeof *w->local);
+            memmove(w->world_v + voff, w->world_v + off, (size_t)cnt * sizeof *w->world_v);
+            memmove(w->world_n + voff, w->world_n + off, (size_t)cnt * sizeof *w->world_n);
+            memmove(w->local_n + voff, w->local_n + off, (size_t)cnt * sizeof *w->local_n);
+        }
+        if (m != i) {
+#define MOVE(field) w->field[m] = w->field[i]
+            MOVE(id); MOVE(type); MOVE(is_static); MOVE(px); MOVE(py); MOVE(angle); MOVE(mass);
+            MOVE(inertia); MOVE(area); MOVE(radius); MOVE(friction); MOVE(restitution); MOVE(user);
+            MOVE(half_extents); MOVE(p1); MOVE(p2); MOVE(vert_count); MOVE(state); MOVE(cos_a);
+            MOVE(sin_a); MOVE(margin); MOVE(asleep); MOVE(rest_time);
+#undef MOVE
+            /* Boxes of sleeping bodies are kept from step to step. */
+            memcpy(w->box + 4 * m, w->box + 4 * i, 4 * sizeof *w->box);
+            w->dead[m] = 0;
+        }
+        w->vert_off[m] = voff;
+        voff += cnt;
+        m++;
+    }
+    w->nverts = voff;
+    w->n = m;
+    w->ndead = 0;
 }
 
 void nv_flush_removals(nv_world *w)
 {
-    if (!w->remap_dirty)
+    if (w->ndead == 0)
         return;
+    compact_bodies(w);
+    /* The contacts named bodies by their index before the compaction: rename them, and drop
+     * those of removed bodies. */
+    const int *to = w->new_index;
     int m = 0;
     for (int c = 0; c < w->ncontacts; ++c) {
         nv_contact *ct = &w->contacts[c];
-        const int a = w->remap[ct->a], b = w->remap[ct->b];
+        const int a = to[ct->a], b = to[ct->b];
         if (a < 0 || b < 0)
             continue;
         if (m != c)
@@ -257,10 +273,13 @@ void nv_flush_removals(nv_world *w)
         m++;
     }
     w->ncontacts = m;
-    w->remap_dirty = 0;
 }
 
-int nv_backend_body_count(const void *impl) { return ((const nv_world *)impl)->n; }
+int nv_backend_body_count(const void *impl)
+{
+    const nv_world *w = impl;
+    return w->n - w->ndead;
+}
 
 static void fill_view(const nv_world *w, int i, sf_body_view *out)
 {
@@ -291,6 +310,10 @@ static void fill_view(const nv_world *w, int i, sf_body_view *out)
 
 int nv_backend_get_body(const void *impl, int index, sf_body_view *out)
 {
+    /* Index views see the bodies compacted; applying pending removals changes only how the
+     * world stores them, so the const interface holds. */
+    if (((const nv_world *)impl)->ndead > 0)
+        nv_flush_removals((nv_world *)impl);
     const nv_world *w = impl;
     if (index < 0 || index >= w->n || !out)
         return SF_ERR_INVALID;
@@ -314,6 +337,7 @@ int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle
                                  double omega)
 {
     nv_world *w = impl;
+    nv_flush_removals(w);
     const int i = nv_find_index(w, id);
     if (i < 0)
         return SF_ERR_NOT_FOUND;
@@ -327,10 +351,8 @@ int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle
     w->state[i].w = omega;
     /* A body set elsewhere moves, and what touched it loses a neighbour: wake its pile. */
     nv_wake(w, i);
-    if (w->nsleeping > 0) {
-        nv_flush_removals(w);
+    if (w->nsleeping > 0)
         nv_wake_connected(w, i);
-    }
     return SF_OK;
 }
 

@@ -130,9 +130,10 @@ typedef struct nv_world {
     int *color_order;   /* contacts by solver colour, 2 * cap_wide */
     uint64_t *body_colors; /* colours used at each body while colouring, cap */
 
-    /* removals not yet applied to the contacts (see nv_flush_removals) */
-    int *remap;
-    int remap_n, remap_dirty;
+    /* removals not yet applied to the body arrays and the contacts (see nv_flush_removals) */
+    uint8_t *dead;      /* removed, still in the arrays until the next compaction */
+    int ndead;
+    int *new_index;     /* compaction scratch: each body's index after it, -1 if removed */
 
     nv_grid grid;
     double dt;     /* the current step, s */
@@ -158,6 +159,8 @@ int nv_grow_doubles(double **p, int *cap, int need);
 int nv_find_index(const nv_world *w, sf_body_id id);
 void nv_update_world_vertices(nv_world *w, int i);
 
+/* Applies pending removals: compacts the body arrays (one pass for all the bodies removed since
+ * the last one, keeping id order), then renames or drops the contacts' bodies. */
 void nv_flush_removals(nv_world *w);
 
 /* Sleeping (sleep.c) */
