@@ -202,7 +202,7 @@ int nv_backend_remove_body(void *impl, sf_body_id id)
         return SF_ERR_NOT_FOUND;
     if (w->nsleeping > 0) {
         /* What rested on the body must not stay held where it was: wake its whole pile now. */
-        nv_flush_removals(w);
+        nv_pack_contacts(w);
         k = nv_find_index(w, id);
         nv_wake_connected(w, k);
     }
@@ -213,40 +213,56 @@ int nv_backend_remove_body(void *impl, sf_body_id id)
     return SF_OK;
 }
 
-/* Drops the dead bodies from every array in one pass and records where the others went. */
+/* Moves the bodies [i0, i1) to index m, with their vertices to vertex offset voff. */
+static void move_run(nv_world *w, int i0, int i1, int m, int voff)
+{
+    if (i0 == m || i0 >= i1)
+        return;
+    const size_t k = (size_t)(i1 - i0);
+#define MOVE(field) memmove(w->field + m, w->field + i0, k * sizeof *w->field)
+    MOVE(id); MOVE(type); MOVE(is_static); MOVE(px); MOVE(py); MOVE(angle); MOVE(mass);
+    MOVE(inertia); MOVE(area); MOVE(radius); MOVE(friction); MOVE(restitution); MOVE(user);
+    MOVE(half_extents); MOVE(p1); MOVE(p2); MOVE(vert_count); MOVE(state); MOVE(cos_a);
+    MOVE(sin_a); MOVE(margin); MOVE(asleep); MOVE(rest_time); MOVE(dead);
+#undef MOVE
+    /* Boxes of sleeping bodies are kept from step to step. */
+    memmove(w->box + 4 * m, w->box + 4 * i0, 4 * k * sizeof *w->box);
+    /* The vertices of consecutive bodies are consecutive (bodies are added in id order). */
+    const int off = w->vert_off[i0];
+    const int end = w->vert_off[i1 - 1] + w->vert_count[m + (int)k - 1];
+    if (off != voff && end > off) {
+        const size_t nv = (size_t)(end - off);
+        memmove(w->local + voff, w->local + off, nv * sizeof *w->local);
+        memmove(w->world_v + voff, w->world_v + off, nv * sizeof *w->world_v);
+        memmove(w->world_n + voff, w->world_n + off, nv * sizeof *w->world_n);
+        memmove(w->local_n + voff, w->local_n + off, nv * sizeof *w->local_n);
+    }
+    for (int i = i0; i < i1; ++i)
+        w->vert_off[m + i - i0] = w->vert_off[i] - off + voff;
+}
+
+/*
+ * Drops the dead bodies from every array, moving each run of live bodies between two dead ones
+ * once, and records where every body went (new_index, -1 if removed).
+ */
 static void compact_bodies(nv_world *w)
 {
     const int n = w->n;
     int *to = w->new_index;
-    int m = 0, voff = 0;
+    int m = 0, voff = 0, run = 0, run_m = 0, run_voff = 0;
     for (int i = 0; i < n; ++i) {
         if (w->dead[i]) {
+            move_run(w, run, i, run_m, run_voff);
             to[i] = -1;
+            run = i + 1;
+            run_m = m;
+            run_voff = voff;
             continue;
         }
-        to[i] = m;
-        const int off = w->vert_off[i], cnt = w->vert_count[i];
-        if (cnt > 0 && off != voff) {
-            memmove(w->local + voff, w->local + off, (size_t)cnt * sizeof *w->local);
-            memmove(w->world_v + voff, w->world_v + off, (size_t)cnt * sizeof *w->world_v);
-            memmove(w->world_n + voff, w->world_n + off, (size_t)cnt * sizeof *w->world_n);
-            memmove(w->local_n + voff, w->local_n + off, (size_t)cnt * sizeof *w->local_n);
-        }
-        if (m != i) {
-#define MOVE(field) w->field[m] = w->field[i]
-            MOVE(id); MOVE(type); MOVE(is_static); MOVE(px); MOVE(py); MOVE(angle); MOVE(mass);
-            MOVE(inertia); MOVE(area); MOVE(radius); MOVE(friction); MOVE(restitution); MOVE(user);
-            MOVE(half_extents); MOVE(p1); MOVE(p2); MOVE(vert_count); MOVE(state); MOVE(cos_a);
-            MOVE(sin_a); MOVE(margin); MOVE(asleep); MOVE(rest_time);
-#undef MOVE
-            /* Boxes of sleeping bodies are kept from step to step. */
-            memcpy(w->box + 4 * m, w->box + 4 * i, 4 * sizeof *w->box);
-            w->dead[m] = 0;
-        }
-        w->vert_off[m] = voff;
-        voff += cnt;
-        m++;
+        to[i] = m++;
+        voff += w->vert_count[i];
     }
+    move_run(w, run, n, run_m, run_voff);
     w->nverts = voff;
     w->n = m;
     w->ndead = 0;
@@ -257,22 +273,39 @@ void nv_flush_removals(nv_world *w)
     if (w->ndead == 0)
         return;
     compact_bodies(w);
-    /* The contacts named bodies by their index before the compaction: rename them, and drop
-     * those of removed bodies. */
+    /* The contacts named bodies by their index before the compaction: rename them in place, and
+     * mark those of removed bodies (moving the others up would copy the whole list). */
     const int *to = w->new_index;
-    int m = 0;
     for (int c = 0; c < w->ncontacts; ++c) {
         nv_contact *ct = &w->contacts[c];
+        if (ct->a < 0)
+            continue;
         const int a = to[ct->a], b = to[ct->b];
-        if (a < 0 || b < 0)
+        if (a < 0 || b < 0) {
+            ct->a = ct->b = -1;
+            w->contact_holes = 1;
+        } else {
+            ct->a = a;
+            ct->b = b;
+        }
+    }
+}
+
+void nv_pack_contacts(nv_world *w)
+{
+    nv_flush_removals(w);
+    if (!w->contact_holes)
+        return;
+    int m = 0;
+    for (int c = 0; c < w->ncontacts; ++c) {
+        if (w->contacts[c].a < 0)
             continue;
         if (m != c)
-            w->contacts[m] = *ct;
-        w->contacts[m].a = a;
-        w->contacts[m].b = b;
+            w->contacts[m] = w->contacts[c];
         m++;
     }
     w->ncontacts = m;
+    w->contact_holes = 0;
 }
 
 int nv_backend_body_count(const void *impl)
@@ -337,7 +370,7 @@ int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle
                                  double omega)
 {
     nv_world *w = impl;
-    nv_flush_removals(w);
+    nv_pack_contacts(w);
     const int i = nv_find_index(w, id);
     if (i < 0)
         return SF_ERR_NOT_FOUND;

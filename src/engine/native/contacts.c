@@ -38,16 +38,20 @@ int nv_begin_contacts(nv_world *w)
         return SF_ERR_NOMEM;
     for (int i = 0; i < w->n; ++i)
         w->prev_head[i] = -1;
+    /* (Contacts that lost a body to a removal have a = -1 and are left out.) */
     for (int c = w->nprev - 1; c >= 0; --c) {
         const int a = w->prev[c].a;
+        if (a < 0)
+            continue;
         w->prev_next[c] = w->prev_head[a];
         w->prev_head[a] = c;
     }
+    w->contact_holes = 0;
     /* Contacts between bodies that do not move stay as they are (sleep.c). */
     if (w->nsleeping > 0) {
         for (int c = 0; c < w->nprev; ++c) {
             const nv_contact *p = &w->prev[c];
-            if (!nv_still(w, p->a) || !nv_still(w, p->b))
+            if (p->a < 0 || !nv_still(w, p->a) || !nv_still(w, p->b))
                 continue;
             if (grow_contacts(w) != SF_OK)
                 return SF_ERR_NOMEM;
@@ -111,7 +115,8 @@ int nv_collide_pair(nv_world *w, int a, int b)
     const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;
     for (int k = 0; k < m.count; ++k) {
         nv_point *p = &c->p[k];
-        memset(p, 0, sizeof *p);
+        p->normal_impulse = p->tangent_impulse = 0.0;
+        p->total_normal = p->total_tangent = 0.0;
         p->rax = m.point[k].x - w->px[a];
         p->ray = m.point[k].y - w->py[a];
         p->rbx = m.point[k].x - w->px[b];
@@ -140,13 +145,13 @@ int nv_collide_pair(nv_world *w, int a, int b)
  */
 int nv_backend_contact_count(const void *impl)
 {
-    nv_flush_removals((nv_world *)impl);
+    nv_pack_contacts((nv_world *)impl);
     return ((const nv_world *)impl)->ncontacts;
 }
 
 int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out)
 {
-    nv_flush_removals((nv_world *)impl);
+    nv_pack_contacts((nv_world *)impl);
     const nv_world *w = impl;
     if (index < 0 || index >= w->ncontacts || !out)
         return SF_ERR_INVALID;

@@ -134,6 +134,7 @@ typedef struct nv_world {
     uint8_t *dead;      /* removed, still in the arrays until the next compaction */
     int ndead;
     int *new_index;     /* compaction scratch: each body's index after it, -1 if removed */
+    int contact_holes;  /* some contacts lost a body to a removal (a = b = -1), see nv_pack_contacts */
 
     nv_grid grid;
     double dt;     /* the current step, s */
@@ -162,6 +163,10 @@ void nv_update_world_vertices(nv_world *w, int i);
 /* Applies pending removals: compacts the body arrays (one pass for all the bodies removed since
  * the last one, keeping id order), then renames or drops the contacts' bodies. */
 void nv_flush_removals(nv_world *w);
+/* nv_flush_removals, then drops the contacts it left without bodies, so that the list holds only
+ * contacts between current bodies (for the views and for walks over the contacts). The step
+ * needs no packing: it skips those contacts when it takes the list as its previous one. */
+void nv_pack_contacts(nv_world *w);
 
 /* Sleeping (sleep.c) */
 void nv_wake(nv_world *w, int i);
