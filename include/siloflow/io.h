@@ -86,10 +86,6 @@ extern const int sf_exits_csv_column_count;
 int sf_csv_write_exits(const char *path, const sf_exit_event *events, int count, char *msg,
                        size_t msg_len);
 
-/**
- * Writes a numeric table: a header of ncols names, then nrows rows of ncols values taken
- * row-major from `values`. Non-finite values are written as empty fields.
- */
 /** Columns of avalanches.csv, in order (docs/outputs.md). */
 extern const char *const sf_avalanches_csv_columns[];
 extern const int sf_avalanches_csv_column_count;
@@ -98,6 +94,20 @@ extern const int sf_avalanches_csv_column_count;
 int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
                             int count, char *msg, size_t msg_len);
 
+/**
+ * Reads back the sizes of avalanches.csv as the analysis layer takes them: *n rows, (*sizes)[i]
+ * the size of avalanche i and (*censored)[i] true when it did not end `clogged` (malloc'ed;
+ * the caller frees both, NULL when *n is 0). SF_ERR_IO when it cannot be read, SF_ERR_INVALID
+ * (with the line in msg) for a header other than sf_avalanches_csv_columns, a size that is not a
+ * non-negative integer, an unknown end or indices out of order; nothing is returned then.
+ */
+int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censored, int *n,
+                                char *msg, size_t msg_len);
+
+/**
+ * Writes a numeric table: a header of ncols names, then nrows rows of ncols values taken
+ * row-major from `values`. Non-finite values are written as empty fields.
+ */
 int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
                        const double *values, int nrows, char *msg, size_t msg_len);
 

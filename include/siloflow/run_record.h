@@ -101,6 +101,7 @@ typedef struct sf_run_record {
     int grains_exited, grain_count, target_exits, escaped;
     uint64_t seed;
     double wall_seconds;    /**< s */
+    double cpu_seconds;     /**< s of processor time of the run's process (NaN in older files) */
     long steps;
     double dt, sim_time, discharge_time; /**< s */
     char version[32];       /**< sf_version() of the program that ran it */

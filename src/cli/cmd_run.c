@@ -142,8 +142,8 @@ static void print_summary(const sf_config *cfg, const sf_run_result *r, const ch
         const sf_avalanche_stats *a = &r->avalanches;
         printf("  avalanches           %d recorded (%s restart), %d clogged, %d censored\n",
                a->count, sf_restart_names[d->restart], a->clogged, a->censored);
-        printf("  mean size            <s> = %.6g +/- %.2g grains, J50 = %.4g\n", a->mean_size,
-               a->mean_size_stderr, a->J50);
+        printf("  mean size            <s> = %.6g +/- %.2g grains, J50 = %.4g +/- %.2g\n",
+               a->mean_size, a->mean_size_stderr, a->J50, a->J50_stderr);
     }
     if (r->flow.status != SF_FLOW_NOT_MEASURED && d->restart == SF_RESTART_NONE) {
         if (r->flow.status == SF_FLOW_PARTIAL)

@@ -1,6 +1,11 @@
 /* CSV tables: a header line naming every column, then plain rows; no comment lines. */
+#include <errno.h>
+#include <limits.h>
 #include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/types.h>
 
 #include "siloflow/io.h"
 
@@ -109,4 +114,116 @@ int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_av
         fprintf(s, ",%.17g,%d\n", a[i].last_exit_time, a[i].restarted);
     }
     return sf_atomic_commit(f, msg, msg_len);
+}
+
+/* The end named by the first `len` characters of `text`; -1 when none. */
+static int end_of_name(const char *text, size_t len)
+{
+    for (int e = SF_AVALANCHE_CLOGGED; e <= SF_AVALANCHE_TIME_LIMIT; e++) {
+        const char *name = sf_avalanche_end_name((sf_avalanche_end)e);
+        if (strlen(name) == len && strncmp(text, name, len) == 0)
+            return e;
+    }
+    return -1;
+}
+
+/* Row `index` of avalanches.csv: its size and whether it was censored. */
+static bool parse_avalanche_row(const char *line, int index, double *size, bool *censored)
+{
+    char *end;
+    errno = 0;
+    long i = strtol(line, &end, 10);
+    if (end == line || *end != ',' || i != index)
+        return false;
+    const char *p = end + 1;
+    long s = strtol(p, &end, 10);
+    if (end == p || *end != ',' || s < 0 || s > INT_MAX || errno)
+        return false;
+    p = end + 1;
+    for (int skip = 0; skip < 2; skip++) { /* start_time, end_time */
+        p = strchr(p, ',');
+        if (!p)
+            return false;
+        p++;
+    }
+    const int e = end_of_name(p, strcspn(p, ",\r\n"));
+    if (e < 0)
+        return false;
+    *size = (double)s;
+    *censored = e != SF_AVALANCHE_CLOGGED;
+    return true;
+}
+
+int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censored, int *n,
+                                char *msg, size_t msg_len)
+{
+    *sizes = NULL;
+    *censored = NULL;
+    *n = 0;
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: cannot be read: %s", path, strerror(errno));
+        return SF_ERR_IO;
+    }
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t got;
+    int rc = SF_OK, rows = 0, room = 0;
+    double *s = NULL;
+    bool *c = NULL;
+    char header[512] = "";
+    for (int j = 0; j < sf_avalanches_csv_column_count; j++) {
+        strncat(header, j ? "," : "", sizeof header - strlen(header) - 1);
+        strncat(header, sf_avalanches_csv_columns[j], sizeof header - strlen(header) - 1);
+    }
+    if ((got = getline(&line, &cap, f)) < 0 || strncmp(line, header, strlen(header)) != 0 ||
+        strspn(line + strlen(header), "\r\n") != strlen(line + strlen(header))) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s:1: expected the header %s", path, header);
+        rc = SF_ERR_INVALID;
+    }
+    while (rc == SF_OK && (got = getline(&line, &cap, f)) >= 0) {
+        if (rows == room) {
+            room = room ? 2 * room : 256;
+            double *s2 = realloc(s, (size_t)room * sizeof *s2);
+            if (s2)
+                s = s2;
+            bool *c2 = realloc(c, (size_t)room * sizeof *c2);
+            if (c2)
+                c = c2;
+            if (!s2 || !c2) {
+                if (msg && msg_len)
+                    snprintf(msg, msg_len, "%s: out of memory", path);
+                rc = SF_ERR_NOMEM;
+                break;
+            }
+        }
+        if (!parse_avalanche_row(line, rows, &s[rows], &c[rows])) {
+            if (msg && msg_len)
+                snprintf(msg, msg_len,
+                         "%s:%d: expected row %d: its index, a size (a whole number >= 0), two "
+                         "times and an end (clogged, emptied or time_limit)",
+                         path, rows + 2, rows);
+            rc = SF_ERR_INVALID;
+            break;
+        }
+        rows++;
+    }
+    if (rc == SF_OK && ferror(f)) {
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: read error", path);
+        rc = SF_ERR_IO;
+    }
+    free(line);
+    fclose(f);
+    if (rc != SF_OK || rows == 0) {
+        free(s);
+        free(c);
+        return rc;
+    }
+    *sizes = s;
+    *censored = c;
+    *n = rows;
+    return SF_OK;
 }

@@ -10,6 +10,35 @@ sf_avalanche_arch sf_avalanche_arch_none(void)
     return (sf_avalanche_arch){NAN, NAN, NAN, NAN};
 }
 
+void sf_avalanche_sizes(const sf_avalanche *a, int n, double *sizes, bool *censored)
+{
+    for (int i = 0; i < n; ++i) {
+        sizes[i] = a[i].size;
+        censored[i] = a[i].end != SF_AVALANCHE_CLOGGED;
+    }
+}
+
+int sf_avalanche_size_stats(const double *sizes, const bool *censored, int n,
+                            sf_avalanche_stats *out)
+{
+    out->count = n > 0 ? n : 0;
+    out->clogged = out->censored = 0;
+    out->mean_size = out->mean_size_stderr = out->J50 = out->J50_stderr = NAN;
+    if (n <= 0)
+        return SF_OK;
+    sf_size_summary sum;
+    const int rc = sf_size_summary_of(sizes, censored, (size_t)n, SF_AVALANCHE_J_N, &sum);
+    if (rc != SF_OK)
+        return rc;
+    out->censored = (int)sum.censored;
+    out->clogged = n - out->censored;
+    out->mean_size = sum.mean;
+    out->mean_size_stderr = sum.mean_se;
+    out->J50 = sum.J;
+    out->J50_stderr = sum.J_se;
+    return SF_OK;
+}
+
 int sf_avalanche_stats_of(const sf_avalanche *a, const sf_avalanche_arch *arch, int n,
                           sf_avalanche_stats *out)
 {
@@ -17,35 +46,23 @@ int sf_avalanche_stats_of(const sf_avalanche *a, const sf_avalanche_arch *arch, 
                                 .mean_size = NAN,
                                 .mean_size_stderr = NAN,
                                 .J50 = NAN,
+                                .J50_stderr = NAN,
                                 .arch_size_mean = NAN,
                                 .arch_size_stderr = NAN,
                                 .side_to_side_mean = NAN};
     if (n <= 0)
         return SF_OK;
     double *x = malloc((size_t)n * sizeof *x);
-    if (!x)
+    bool *cens = malloc((size_t)n * sizeof *cens);
+    if (!x || !cens) {
+        free(x);
+        free(cens);
         return SF_ERR_NOMEM;
-    int m = 0, known = 0, small = 0;
-    for (int i = 0; i < n; ++i) {
-        const bool clogged = a[i].end == SF_AVALANCHE_CLOGGED;
-        if (clogged)
-            x[m++] = a[i].size;
-        else
-            out->censored++;
-        if (clogged || a[i].size >= SF_AVALANCHE_J_N) {
-            known++;
-            small += clogged && a[i].size < SF_AVALANCHE_J_N;
-        }
     }
-    out->clogged = m;
-    out->J50_known = known;
-    if (m > 0) {
-        out->mean_size = sf_mean(x, (size_t)m);
-        out->mean_size_stderr = m > 1 ? sf_stderr_mean(x, (size_t)m) : NAN;
-    }
-    if (known > 0)
-        out->J50 = (double)small / known;
-    if (arch) {
+    sf_avalanche_sizes(a, n, x, cens);
+    int rc = sf_avalanche_size_stats(x, cens, n, out);
+    free(cens);
+    if (rc == SF_OK && arch) {
         int k = 0, q = 0;
         for (int i = 0; i < n; ++i)
             if (isfinite(arch[i].size))
@@ -62,5 +79,5 @@ int sf_avalanche_stats_of(const sf_avalanche *a, const sf_avalanche_arch *arch, 
             out->side_to_side_mean = sf_mean(x, (size_t)q);
     }
     free(x);
-    return SF_OK;
+    return rc;
 }

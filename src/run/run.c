@@ -323,13 +323,23 @@ static int build_record(const sf_config *cfg, const sf_silo *silo, const sf_run_
     return rec->config ? SF_OK : SF_ERR_NOMEM;
 }
 
+/* Processor time of this process (a forked sweep worker starts from zero). */
+static double cpu_now(void)
+{
+    struct timespec ts;
+    if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0)
+        return NAN;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
-                    sf_run_result *res, char *msg, size_t msg_len, double wall0);
+                    sf_run_result *res, char *msg, size_t msg_len, double wall0, double cpu0);
 
 int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *res, char *msg,
            size_t msg_len)
 {
     const double wall0 = now_seconds();
+    const double cpu0 = cpu_now();
     sf_gsl_handler_off(); /* the outlet-profile fits report by status, never abort */
     if (msg && msg_len)
         msg[0] = '\0';
@@ -350,7 +360,7 @@ int sf_run(const sf_config *cfg, const sf_run_options *opt_in, sf_run_result *re
         }
         return rc;
     }
-    rc = run_silo(cfg, silo, opt_in, res, msg, msg_len, wall0);
+    rc = run_silo(cfg, silo, opt_in, res, msg, msg_len, wall0, cpu0);
     sf_silo_destroy(silo);
     return rc;
 }
@@ -360,11 +370,12 @@ int sf_run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_i
 {
     if (!silo)
         return fail(msg, msg_len, SF_ERR_INVALID, "no silo given");
-    return run_silo(cfg, silo, opt_in, res, msg, msg_len, now_seconds());
+    return run_silo(cfg, silo, opt_in, res, msg, msg_len, now_seconds(), cpu_now());
 }
 
 static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *opt_in,
-                    sf_run_result *res, char *msg, size_t msg_len, double wall0)
+                    sf_run_result *res, char *msg, size_t msg_len, double wall0,
+                    double cpu0)
 {
     sf_run_result local;
     sf_run_result *r = res ? res : &local;
@@ -505,6 +516,7 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
     /* The observers' time is part of the run's cost. */
     r->wall_seconds = now_seconds() - wall0;
     record.wall_seconds = r->wall_seconds;
+    record.cpu_seconds = cpu_now() - cpu0;
     if (sf_path_join(path, sizeof path, opt.out_dir, "summary.json") != SF_OK) {
         sf_run_record_free(&record);
         rc = fail(msg, msg_len, SF_ERR_INVALID, "output folder name too long");

@@ -43,6 +43,9 @@ typedef struct run_rec {
     double q[NQ];               /* NaN when absent */
     bool aval;                  /* a run with a restart: its avalanches */
     sf_avalanche_stats av;
+    double *sizes;              /* its avalanches.csv: sizes and censored flags, nav of each */
+    bool *censored;
+    int nav;
 } run_rec;
 
 typedef struct table {
@@ -131,6 +134,8 @@ static void free_table(table *t)
 {
     for (int i = 0; i < t->n; i++) {
         free(t->r[i].key);
+        free(t->r[i].sizes);
+        free(t->r[i].censored);
         for (int c = 0; c < 4 + MAX_EXTRA; c++)
             free(t->r[i].cols[c]);
     }
@@ -219,6 +224,24 @@ static int read_run(table *t, const char *run_dir, const char *name)
         snprintf(reason, sizeof reason, "%s", w ? w : why);
         failed = 1;
     }
+    /* The sizes of a run with a restart, for the estimators that need them all. */
+    double *sizes = NULL;
+    bool *censored = NULL;
+    int nav = 0;
+    if (!failed && record.avalanches.present) {
+        snprintf(path, sizeof path, "%s/avalanches.csv", run_dir);
+        char m[1024];
+        if (sf_csv_read_avalanche_sizes(path, &sizes, &censored, &nav, m, sizeof m) != SF_OK) {
+            const char *w = strstr(m, "avalanches.csv");
+            snprintf(reason, sizeof reason, "%s", w ? w : m);
+            failed = 1;
+        } else if (nav != record.avalanches.stats.count) {
+            snprintf(reason, sizeof reason,
+                     "avalanches.csv has %d avalanches, summary.json counts %d", nav,
+                     record.avalanches.stats.count);
+            failed = 1;
+        }
+    }
     snprintf(path, sizeof path, "%s/config.ini", run_dir);
     char *ini = sf_study_read_text(path, NULL);
     cJSON *study = read_json(run_dir, "study.json");
@@ -244,6 +267,8 @@ static int read_run(table *t, const char *run_dir, const char *name)
             config_from_json(record.config, &cfg, m2, sizeof m2) != SF_OK) {
             problem(t, name, "%s; its condition is unknown, so it is in no row", reason);
             free(ini);
+            free(sizes);
+            free(censored);
             cJSON_Delete(study);
             sf_run_record_free(&record);
             return 0;
@@ -258,6 +283,8 @@ static int read_run(table *t, const char *run_dir, const char *name)
     cJSON_ArrayForEach(item, varied)
     {
         if (cJSON_IsString(item) && add_extra(t, item->valuestring) != 0) {
+            free(sizes);
+            free(censored);
             cJSON_Delete(study);
             sf_run_record_free(&record);
             return SF_ERR_NOMEM;
@@ -268,6 +295,8 @@ static int read_run(table *t, const char *run_dir, const char *name)
         int cap = t->cap ? 2 * t->cap : 64;
         run_rec *r = realloc(t->r, (size_t)cap * sizeof *r);
         if (!r) {
+            free(sizes);
+            free(censored);
             sf_run_record_free(&record);
             return SF_ERR_NOMEM;
         }
@@ -285,6 +314,14 @@ static int read_run(table *t, const char *run_dir, const char *name)
         rec->q[q] = failed ? NAN : *(const double *)((const char *)&record + quantity_offsets[q]);
     rec->aval = !failed && record.avalanches.present;
     rec->av = record.avalanches.stats;
+    if (rec->aval) {
+        rec->sizes = sizes;
+        rec->censored = censored;
+        rec->nav = nav;
+    } else {
+        free(sizes);
+        free(censored);
+    }
     sf_run_record_free(&record);
     /* The condition columns are filled once every run is read (the extra columns are the union
      * of all runs' varied keys); keep the configuration's values now. */
@@ -378,48 +415,64 @@ static int finish_keys(table *t)
     return SF_OK;
 }
 
-/* The avalanche columns of one condition: its runs' avalanches pooled (avalanches.h). */
-static void pool_avalanches(sf_text *b, const table *t, const int *use, int nseen)
+/* The avalanche columns of one condition: its runs' avalanches pooled (avalanches.h), the
+ * sizes by the estimators of summary.json over every avalanche of every run. */
+static int pool_avalanches(sf_text *b, const table *t, const int *use, int nseen)
 {
-    double n[nseen > 0 ? nseen : 1], m[nseen > 0 ? nseen : 1], se[nseen > 0 ? nseen : 1];
     double an[nseen > 0 ? nseen : 1], am[nseen > 0 ? nseen : 1], ase[nseen > 0 ? nseen : 1];
-    int count = 0, k = 0, known = 0, arches = 0;
-    double small = 0.0, sts = 0.0;
+    int k = 0, arches = 0, total = 0;
+    double sts = 0.0;
+    for (int u = 0; u < nseen; u++) {
+        const run_rec *rec = &t->r[use[u]];
+        if (rec->aval)
+            total += rec->nav;
+    }
+    double *sizes = malloc(((size_t)total + 1) * sizeof *sizes);
+    bool *censored = malloc(((size_t)total + 1) * sizeof *censored);
+    if (!sizes || !censored) {
+        free(sizes);
+        free(censored);
+        return SF_ERR_NOMEM;
+    }
+    int n = 0;
     for (int u = 0; u < nseen; u++) {
         const run_rec *rec = &t->r[use[u]];
         if (!rec->aval)
             continue;
         const sf_avalanche_stats *a = &rec->av;
-        count += a->count;
-        n[k] = a->clogged;
-        m[k] = a->mean_size;
-        se[k] = a->mean_size_stderr;
+        for (int i = 0; i < rec->nav; i++, n++) {
+            sizes[n] = rec->sizes[i];
+            censored[n] = rec->censored[i];
+        }
         an[k] = a->arches;
         am[k] = a->arch_size_mean;
         ase[k] = a->arch_size_stderr;
         k++;
-        if (a->J50_known > 0 && isfinite(a->J50)) {
-            known += a->J50_known;
-            small += a->J50 * a->J50_known;
-        }
         if (a->arches > 0 && isfinite(a->side_to_side_mean)) {
             arches += a->arches;
             sts += a->side_to_side_mean * a->arches;
         }
     }
+    sf_avalanche_stats st;
+    int rc = k > 0 ? sf_avalanche_size_stats(sizes, censored, n, &st) : SF_OK;
+    free(sizes);
+    free(censored);
+    if (rc != SF_OK)
+        return rc;
     if (k == 0) {
-        sf_text_printf(b, ",,,,,,");
-        return;
+        sf_text_printf(b, ",,,,,,,");
+        return SF_OK;
     }
-    double mean, mean_se, arch, arch_se;
-    sf_pool_groups(n, m, se, (size_t)k, &mean, &mean_se);
+    double arch, arch_se;
     sf_pool_groups(an, am, ase, (size_t)k, &arch, &arch_se);
-    sf_text_printf(b, ",%d", count);
-    sf_study_csv_number(b, mean);
-    sf_study_csv_number(b, mean_se);
-    sf_study_csv_number(b, known > 0 ? small / known : NAN);
+    sf_text_printf(b, ",%d", st.count);
+    sf_study_csv_number(b, st.mean_size);
+    sf_study_csv_number(b, st.mean_size_stderr);
+    sf_study_csv_number(b, st.J50);
+    sf_study_csv_number(b, st.J50_stderr);
     sf_study_csv_number(b, arch);
     sf_study_csv_number(b, arches > 0 ? sts / arches : NAN);
+    return SF_OK;
 }
 
 static char *render(table *t, int *rows)
@@ -439,7 +492,7 @@ static char *render(table *t, int *rows)
     for (int i = 0; i < t->n; i++)
         restarts = restarts || t->r[i].aval;
     if (restarts)
-        sf_text_printf(&b, ",avalanches,mean_avalanche,mean_avalanche_stderr,J50,arch_size,"
+        sf_text_printf(&b, ",avalanches,mean_avalanche,mean_avalanche_stderr,J50,J50_stderr,arch_size,"
                            "side_to_side");
     sf_text_printf(&b, "\n");
     int *use = malloc(((size_t)t->n + 1) * sizeof *use);
@@ -499,8 +552,8 @@ static char *render(table *t, int *rows)
             sf_study_csv_number(&b, mean[q]);
             sf_study_csv_number(&b, se[q]);
         }
-        if (restarts)
-            pool_avalanches(&b, t, use, nseen);
+        if (restarts && pool_avalanches(&b, t, use, nseen) != SF_OK)
+            b.oom = 1;
         sf_text_printf(&b, "\n");
         nrows++;
         i = j;

@@ -16,6 +16,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "sf_test.h"
 #include "siloflow/io.h"
 
 static char msg[1024];
@@ -255,6 +256,57 @@ static void test_exits_csv_reads_back(void **state)
     free(dir);
 }
 
+/* avalanches.csv reads back as sizes and censored flags; a broken file is refused, naming it. */
+static void test_avalanche_sizes_read_back(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    char path[256];
+    sf_path_join(path, sizeof path, dir, "avalanches.csv");
+    sf_avalanche a[3] = {{.size = 0, .end = SF_AVALANCHE_CLOGGED},
+                         {.size = 1234, .start_time = 1.5, .end_time = 9.25,
+                          .end = SF_AVALANCHE_EMPTIED},
+                         {.size = 7, .end = SF_AVALANCHE_TIME_LIMIT}};
+    assert_int_equal(sf_csv_write_avalanches(path, a, NULL, 3, msg, sizeof msg), SF_OK);
+    double *sz;
+    bool *cens;
+    int n;
+    assert_int_equal(sf_csv_read_avalanche_sizes(path, &sz, &cens, &n, msg, sizeof msg), SF_OK);
+    assert_int_equal(n, 3);
+    assert_true(sz[0] == 0 && sz[1] == 1234 && sz[2] == 7);
+    assert_true(!cens[0] && cens[1] && cens[2]);
+    free(sz);
+    free(cens);
+    /* no avalanches: the header alone */
+    assert_int_equal(sf_csv_write_avalanches(path, NULL, NULL, 0, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_csv_read_avalanche_sizes(path, &sz, &cens, &n, msg, sizeof msg), SF_OK);
+    assert_int_equal(n, 0);
+    assert_null(sz);
+    char *head = read_all(path, NULL);
+    const char *bad[] = {"0,5,0,1,stuck,,,,,1,0\n", "0,-5,0,1,clogged,,,,,1,0\n",
+                         "1,5,0,1,clogged,,,,,1,0\n", "0,5.5,0,1,clogged,,,,,1,0\n", "0,5\n"};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char text[1024];
+        snprintf(text, sizeof text, "%s%s", head, bad[k]);
+        sf_test_write_file(path, text);
+        assert_int_equal(sf_csv_read_avalanche_sizes(path, &sz, &cens, &n, msg, sizeof msg),
+                         SF_ERR_INVALID);
+        assert_contains(msg, "avalanches.csv:2: expected row 0");
+        assert_null(sz);
+        assert_int_equal(n, 0);
+    }
+    free(head);
+    sf_test_write_file(path, "index,size\n0,5\n");
+    assert_int_equal(sf_csv_read_avalanche_sizes(path, &sz, &cens, &n, msg, sizeof msg),
+                     SF_ERR_INVALID);
+    assert_contains(msg, "avalanches.csv:1: expected the header index,size,start_time");
+    sf_path_join(path, sizeof path, dir, "missing.csv");
+    assert_int_equal(sf_csv_read_avalanche_sizes(path, &sz, &cens, &n, msg, sizeof msg), SF_ERR_IO);
+    assert_contains(msg, "missing.csv: cannot be read");
+    remove_tree(dir);
+    free(dir);
+}
+
 static void test_csv_table(void **state)
 {
     (void)state;
@@ -415,6 +467,7 @@ int main(void)
         cmocka_unit_test(test_path_join),
         cmocka_unit_test(test_atomic_clear_leftovers),
         cmocka_unit_test(test_exits_csv_reads_back),
+        cmocka_unit_test(test_avalanche_sizes_read_back),
         cmocka_unit_test(test_csv_table),
         cmocka_unit_test(test_json_write),
         cmocka_unit_test(test_colour_scale),

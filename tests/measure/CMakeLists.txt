@@ -15,3 +15,4 @@ sf_test(test_fields_run SOURCES test_fields_run.c LIBS sf_run)
 set_tests_properties(test_fields_io test_fields_run PROPERTIES ENVIRONMENT
                      "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp:print_suppressions=0")
 sf_test(test_contacts SOURCES test_contacts.c LIBS sf_measure sf_silo)
+sf_test(test_avalanches SOURCES test_avalanches.c LIBS sf_measure)

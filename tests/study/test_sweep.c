@@ -21,6 +21,7 @@
 #include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "sf_test.h"
+#include "siloflow/avalanches.h"
 #include "siloflow/run_record.h"
 #include "siloflow/silo.h"
 #include "siloflow/study.h"
@@ -463,6 +464,89 @@ static void test_table_broken_runs(void **state)
     remove_dir(dir);
 }
 
+/* A stand-in run with a local restart: realisation 0 records a clog at 10 and a time limit at
+ * 20 grains, realisation 1 a clog at 60, in avalanches.csv and summary.json as a run does. */
+static int fake_restart_run(const sf_config *c, const char *dir, char *msg, size_t msg_len,
+                            void *user)
+{
+    (void)user;
+    sf_avalanche a[2] = {{.size = 10, .end = SF_AVALANCHE_CLOGGED},
+                         {.size = 20, .end = SF_AVALANCHE_TIME_LIMIT}};
+    int n = 2;
+    if (c->silo.seed != sf_study_seed(5, 0)) {
+        a[0].size = 60;
+        n = 1;
+    }
+    char path[4096];
+    snprintf(path, sizeof path, "%s/avalanches.csv", dir);
+    int rc = sf_csv_write_avalanches(path, a, NULL, n, msg, msg_len);
+    if (rc != SF_OK)
+        return rc;
+    sf_run_record rec;
+    sf_run_record_init(&rec);
+    rec.end = SF_END_COMPLETED;
+    rec.avalanches.present = true;
+    sf_avalanche_stats_of(a, NULL, n, &rec.avalanches.stats);
+    rec.config = cJSON_Parse("{\"silo\": {\"aperture\": 3}}");
+    snprintf(path, sizeof path, "%s/summary.json", dir);
+    rc = sf_run_record_write(path, &rec, msg, msg_len);
+    sf_run_record_free(&rec);
+    return rc;
+}
+
+/* table.csv pools the avalanches of a condition by the estimators of summary.json over all its
+ * runs' avalanches: Kaplan-Meier J50 with its Greenwood error, censored avalanches at risk up to
+ * their sizes. Pooled sizes 10 (clogged), 20 (time limit), 60 (clogged): S = 1 - 1/3 below 50,
+ * J50 = 1/3 +- (2/3) sqrt(1 / (3 * 2)); mean of the clogged 35 +- 25. A run whose avalanches.csv
+ * is lost counts as failed. */
+static void test_table_avalanches(void **state)
+{
+    (void)state;
+    char *dir = make_dir();
+    sf_study *st = load("[silo]\nwidth = 10\naperture = 3\n[grains]\ncount = 50\n"
+                        "[protocol]\nrestart = local\n[sweep]\nrealizations = 2\nbase_seed = 5\n");
+    sf_sweep_options o = sf_default_sweep_options();
+    o.jobs = 1;
+    o.run = fake_restart_run;
+    sf_sweep_progress p;
+    char msg[1024], path[4400];
+    assert_int_equal(sf_sweep(st, dir, &o, &p, msg, sizeof msg), SF_OK);
+    snprintf(path, sizeof path, "%s/table.csv", dir);
+    char *text = read_all(path);
+    assert_non_null(text);
+    const char *head = "avalanches,mean_avalanche,mean_avalanche_stderr,J50,J50_stderr,arch_size,"
+                       "side_to_side\n";
+    const char *h = strstr(text, head);
+    if (!h)
+        fail_msg("no avalanche columns:\n%s", text);
+    /* the row's last seven fields */
+    const char *row = h + strlen(head);
+    int commas = 0;
+    for (const char *q = row; *q && *q != '\n'; q++)
+        commas += *q == ',';
+    const char *f = row;
+    for (int k = 0; k < commas - 6; k++)
+        f = strchr(f, ',') + 1;
+    int count;
+    double mean, mean_se, j50, j50_se;
+    assert_int_equal(sscanf(f, "%d,%lf,%lf,%lf,%lf,", &count, &mean, &mean_se, &j50, &j50_se), 5);
+    assert_int_equal(count, 3);
+    assert_near(mean, 35.0, 1e-9);
+    assert_near(mean_se, 25.0, 1e-9);
+    assert_near(j50, 1.0 / 3.0, 1e-9);
+    assert_near(j50_se, (2.0 / 3.0) * sqrt(1.0 / 6.0), 1e-9);
+    free(text);
+    snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D3_r001/avalanches.csv", dir);
+    assert_int_equal(unlink(path), 0);
+    sf_table_report rep;
+    assert_int_equal(sf_study_table_report(dir, &rep, msg, sizeof msg), SF_OK);
+    assert_int_equal(rep.problem_runs, 1);
+    assert_non_null(strstr(rep.problems, "runs/disk_area_mu0.5_D3_r001: avalanches.csv"));
+    sf_table_report_free(&rep);
+    sf_study_free(st);
+    remove_dir(dir);
+}
+
 static void test_slurm_script(void **state)
 {
     (void)state;
@@ -643,6 +727,7 @@ int main(void)
         cmocka_unit_test(test_kill_and_resume),
         cmocka_unit_test(test_table_rebuild),
         cmocka_unit_test(test_table_broken_runs),
+        cmocka_unit_test(test_table_avalanches),
         cmocka_unit_test(test_slurm_script),
         cmocka_unit_test(test_packing_reuse_exact),
         cmocka_unit_test(test_hold_and_aperture),
