@@ -56,6 +56,14 @@ int sf_clog_write_png(const sf_silo *silo, const sf_clog_record *rec,
 int sf_clog_save(const sf_silo *silo, const sf_clog_record *rec, const char *dir, int index,
                  const sf_clog_save_def *def, char *msg, size_t msg_len);
 
+/**
+ * Removes what sf_clog_save writes in DIR: every clog_N.json and clog_N.png (N of four digits or
+ * more) and the temporaries a killed writer left of them (.clog_N.json.HEX); then DIR itself when
+ * nothing else is in it. Other files are kept. A missing DIR is fine. SF_ERR_IO (naming the file)
+ * when one cannot be removed.
+ */
+int sf_clog_clear(const char *dir, char *msg, size_t msg_len);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,9 +1,12 @@
 /* One saved clog: its grains, contacts and arch as JSON, and a picture of the contact network
  * and the arch over the grains. */
 #include <cairo.h>
+#include <dirent.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "io/draw_internal.h"
 #include "siloflow/clog_io.h"
@@ -384,4 +387,61 @@ int sf_clog_save(const sf_silo *silo, const sf_clog_record *rec, const char *dir
         return rc;
     }
     return sf_clog_write_png(silo, rec, &def, index, path, msg, msg_len);
+}
+
+/* "clog_N.json" or "clog_N.png" with N of four digits or more, or the temporary of one of them
+ * (".clog_N.json.HEX", HEX of six hex digits or more). */
+static bool is_clog_file(const char *name)
+{
+    const bool temp = name[0] == '.';
+    const char *p = name + temp;
+    if (strncmp(p, "clog_", 5) != 0)
+        return false;
+    p += 5;
+    const size_t digits = strspn(p, "0123456789");
+    if (digits < 4)
+        return false;
+    p += digits;
+    size_t ext = strncmp(p, ".json", 5) == 0 ? 5 : strncmp(p, ".png", 4) == 0 ? 4 : 0;
+    if (ext == 0)
+        return false;
+    p += ext;
+    if (!temp)
+        return *p == '\0';
+    if (*p != '.' || strlen(p + 1) < 6)
+        return false;
+    return strspn(p + 1, "0123456789abcdefABCDEF") == strlen(p + 1);
+}
+
+int sf_clog_clear(const char *dir, char *msg, size_t msg_len)
+{
+    DIR *dp = opendir(dir);
+    if (!dp) {
+        if (errno == ENOENT)
+            return SF_OK;
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: cannot read the folder: %s", dir, strerror(errno));
+        return SF_ERR_IO;
+    }
+    int rc = SF_OK;
+    struct dirent *e;
+    char path[4096];
+    while (rc == SF_OK && (e = readdir(dp)) != NULL) {
+        if (!is_clog_file(e->d_name))
+            continue;
+        if (sf_path_join(path, sizeof path, dir, e->d_name) != SF_OK) {
+            if (msg && msg_len)
+                snprintf(msg, msg_len, "%s: folder name too long", dir);
+            rc = SF_ERR_INVALID;
+        } else if (unlink(path) != 0 && errno != ENOENT) {
+            if (msg && msg_len)
+                snprintf(msg, msg_len, "%s: cannot remove the previous clog: %s", path,
+                         strerror(errno));
+            rc = SF_ERR_IO;
+        }
+    }
+    closedir(dp);
+    if (rc == SF_OK)
+        (void)rmdir(dir); /* only when empty: another file of the user's stays, and the folder */
+    return rc;
 }

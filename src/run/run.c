@@ -23,6 +23,7 @@
 
 #include "run_internal.h"
 #include "siloflow/analysis.h"
+#include "siloflow/clog_io.h"
 #include "siloflow/flow_rate.h"
 #include "siloflow/io.h"
 
@@ -200,7 +201,10 @@ static int clear_previous(const char *dir, char *msg, size_t len)
             return fail(msg, len, SF_ERR_IO, "%s: cannot remove the previous result: %s", path,
                         strerror(errno));
     }
-    return SF_OK;
+    /* the saved clogs of a run with a restart (avalanche_observer.c), whatever this run saves */
+    if (sf_path_join(path, sizeof path, dir, "arches") != SF_OK)
+        return fail(msg, len, SF_ERR_INVALID, "output folder name too long");
+    return sf_clog_clear(path, msg, len);
 }
 
 static int measure_flow(const sf_config *cfg, const sf_silo *silo, sf_run_flow *out,

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cmocka.h>
 
@@ -210,10 +211,45 @@ static void test_save_and_read_back(void **state)
     sf_silo_destroy(s);
 }
 
+/* sf_clog_clear removes the saved clogs and only them, then the folder once it is empty. */
+static void test_clear(void **state)
+{
+    (void)state;
+    char *tmp = sf_test_tmpdir("clogclear");
+    char dir[512], p[600], msg[512];
+    snprintf(dir, sizeof dir, "%s/arches", tmp);
+    assert_int_equal(sf_clog_clear(dir, msg, sizeof msg), SF_OK); /* missing: fine */
+    assert_int_equal(sf_make_dirs(dir, msg, sizeof msg), SF_OK);
+    const char *gone[] = {"clog_0000.json", "clog_0000.png", "clog_12345.json",
+                          ".clog_0001.png.0a1b2c", ".clog_0002.json.ABCDEF12"};
+    const char *kept[] = {"clog_001.json", "clog_0001.jsonx", "clog_0001.txt", "clog_0001.json~",
+                          "xclog_0001.json", ".clog_0001.json.0a1b2", ".clog_0001.json.0a1b2g",
+                          "notes.txt"};
+    for (size_t k = 0; k < sizeof gone / sizeof gone[0]; k++)
+        sf_test_write_file(sf_test_path(p, sizeof p, dir, gone[k]), "x");
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++)
+        sf_test_write_file(sf_test_path(p, sizeof p, dir, kept[k]), "x");
+    assert_int_equal(sf_clog_clear(dir, msg, sizeof msg), SF_OK);
+    for (size_t k = 0; k < sizeof gone / sizeof gone[0]; k++)
+        if (access(sf_test_path(p, sizeof p, dir, gone[k]), F_OK) == 0)
+            fail_msg("%s was left", gone[k]);
+    for (size_t k = 0; k < sizeof kept / sizeof kept[0]; k++) {
+        if (access(sf_test_path(p, sizeof p, dir, kept[k]), F_OK) != 0)
+            fail_msg("%s was removed", kept[k]);
+        unlink(p);
+    }
+    /* nothing but clogs: the folder goes too */
+    sf_test_write_file(sf_test_path(p, sizeof p, dir, "clog_0003.png"), "x");
+    assert_int_equal(sf_clog_clear(dir, msg, sizeof msg), SF_OK);
+    assert_int_equal(access(dir, F_OK), -1);
+    sf_test_rmtree(tmp);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_save_and_read_back),
+        cmocka_unit_test(test_clear),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

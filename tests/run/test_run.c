@@ -482,6 +482,21 @@ static void test_local_restart_run(void **state)
     assert_int_equal(r.avalanches.count, 3);
     sf_run_record_free(&rec);
     free(csv);
+    /* --force replaces the result: clogs saved by an earlier run (and a killed writer's
+     * temporary of one) go, as they would pass for this run's; a file of the user's stays. */
+    char arches[512];
+    snprintf(arches, sizeof arches, "%s/arches", dir);
+    assert_int_equal(mkdir(arches, 0777), 0);
+    const char *stale[] = {"clog_0007.json", "clog_0007.png", ".clog_0003.json.a1b2c3"};
+    for (size_t i = 0; i < 3; i++)
+        sf_test_write_file(sf_test_path(path, sizeof path, arches, stale[i]), "old");
+    sf_test_write_file(sf_test_path(path, sizeof path, arches, "notes.txt"), "mine");
+    if (run_into(&c, dir, true, &r) != SF_OK)
+        fail_msg("%s", msg);
+    for (size_t i = 0; i < 3; i++)
+        if (exists(arches, stale[i]))
+            fail_msg("arches/%s of the earlier run is still there", stale[i]);
+    assert_true(exists(arches, "notes.txt"));
     remove_tree(dir);
     free(dir);
 }
