@@ -54,27 +54,36 @@ static int test_none(sf_silo *s)
 
 static const sf_protocol protocol_none = {"none", NULL, test_none};
 
+/* protocol.max_time after the first opening: with a restart it bounds the whole run. */
+static bool past_time_limit(const sf_silo *s)
+{
+    return s->open_time >= 0.0 && s->time - s->open_time >= s->def.max_time;
+}
+
 /*
- * Shared by the restart protocols after an iteration: the trigger of an avalanche at each
- * opening, and the time limit over the whole run. Returns true when the run has ended.
+ * Shared by the restart protocols after an iteration: the time limit over the whole run, and
+ * the trigger of an avalanche at each opening. Returns true when the run has ended. At the time
+ * limit an avalanche that is flowing is recorded as time_limit (censored); one that has not
+ * started (a global refill still settling, or an outlet opening in this very step) is not
+ * recorded: no grain of it could have left.
  */
 static int restart_common(sf_silo *s, bool *ended)
 {
     *ended = false;
-    if (s->phase == SF_PHASE_DISCHARGE && !s->flowing && s->pending_act == ACT_NONE) {
-        /* the outlet has just opened: the first avalanche of this fill starts there */
-        s->flowing = true;
-        s->avalanche_t0 = s->opened_at;
-        s->avalanche_exits0 = s->exits_at_open;
-        s->restarted = 0;
-    }
-    if (s->open_time >= 0.0 && s->time - s->open_time >= s->def.max_time) {
+    if (past_time_limit(s)) {
         int rc = SF_OK;
         if (s->flowing)
             rc = sf_silo_record_avalanche(s, SF_AVALANCHE_TIME_LIMIT);
         end_run(s, SF_END_TIME_LIMIT);
         *ended = true;
         return rc;
+    }
+    if (s->phase == SF_PHASE_DISCHARGE && !s->flowing && s->pending_act == ACT_NONE) {
+        /* the outlet has just opened: the first avalanche of this fill starts there */
+        s->flowing = true;
+        s->avalanche_t0 = s->opened_at;
+        s->avalanche_exits0 = s->exits_at_open;
+        s->restarted = 0;
     }
     return SF_OK;
 }
@@ -151,9 +160,10 @@ static int act_global(sf_silo *s)
 
 static int test_global(sf_silo *s)
 {
-    if (s->phase == SF_PHASE_SETTLE)
-        return sf_protocol_settle_test(s);
     bool ended;
+    /* a refill still settling when the time runs out: nothing has started, nothing is recorded */
+    if (s->phase == SF_PHASE_SETTLE && !past_time_limit(s))
+        return sf_protocol_settle_test(s);
     int rc = restart_common(s, &ended);
     if (rc != SF_OK || ended || !s->flowing)
         return rc;

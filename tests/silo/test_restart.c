@@ -258,6 +258,54 @@ static void test_global_refills_and_censors(void **state)
     sf_silo_destroy(s);
 }
 
+/* Runs a silo to its end; returns its avalanche count and copies up to 4 of them into av. */
+static int run_to_end(const sf_silo_def *def, sf_avalanche *av, sf_end_reason *why, double *t)
+{
+    sf_silo *s = make(def);
+    while (sf_silo_phase(s) != SF_PHASE_DONE)
+        step_ok(s);
+    const int n = sf_silo_avalanche_count(s);
+    memcpy(av, sf_silo_avalanches(s), (size_t)(n < 4 ? n : 4) * sizeof *av);
+    *why = sf_silo_end_reason(s);
+    *t = sf_silo_time(s) - sf_silo_open_time(s);
+    sf_silo_destroy(s);
+    return n;
+}
+
+/* protocol.max_time under global restarts: reached while a refill settles, the run ends there
+ * with no record of the avalanche that had not started; reached while one flows, that one is
+ * recorded as time_limit with the grains it had let out. */
+static void test_global_time_limit(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_GLOBAL);
+    def.clogs = 2;
+    sf_avalanche av[4], cut[4];
+    sf_end_reason why;
+    double t;
+    assert_int_equal(run_to_end(&def, av, &why, &t), 2);
+    assert_int_equal(why, SF_END_COMPLETED);
+    sf_silo *probe = make(&def);
+    const double dt = sf_silo_dt(probe);
+    sf_silo_destroy(probe);
+    /* in the middle of the second fill's settling */
+    def.max_time = 0.5 * (av[0].end_time + av[1].start_time);
+    assert_int_equal(run_to_end(&def, cut, &why, &t), 1);
+    assert_int_equal(why, SF_END_TIME_LIMIT);
+    assert_memory_equal(&cut[0], &av[0], sizeof av[0]);
+    assert_true(t >= def.max_time - 1e-9 && t < def.max_time + dt + 1e-9);
+    /* while the second avalanche flows, two steps before its last exit */
+    assert_true(av[1].size > 0);
+    def.max_time = av[1].last_exit_time - 2.0 * dt;
+    assert_int_equal(run_to_end(&def, cut, &why, &t), 2);
+    assert_int_equal(why, SF_END_TIME_LIMIT);
+    assert_memory_equal(&cut[0], &av[0], sizeof av[0]);
+    assert_int_equal(cut[1].end, SF_AVALANCHE_TIME_LIMIT);
+    assert_true(cut[1].start_time == av[1].start_time);
+    assert_true(cut[1].size >= 0 && cut[1].size < av[1].size);
+    assert_true(cut[1].end_time >= def.max_time - 1e-9);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -266,6 +314,7 @@ int main(void)
         cmocka_unit_test(test_reinjection_never_overlaps),
         cmocka_unit_test(test_local_records_the_clogs_asked_for),
         cmocka_unit_test(test_global_refills_and_censors),
+        cmocka_unit_test(test_global_time_limit),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
