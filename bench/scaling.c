@@ -7,9 +7,10 @@
  * 20 sqrt(N / 2000) d wide: N grains on a triangular lattice of pitch 1.01 d from the floor up,
  * so that the box is wider and the pile taller in proportion (N = 2000: 19 grains to a row,
  * 106 rows). The pile is stepped WARM steps to let it take its load, then STEPS more are timed
- * (thread CPU time and wall clock per step). Every grain has the same neighbourhood whatever N,
- * so a flat cost per grain is what a linear engine gives; ns_per_grain_step is from the CPU time,
- * which waiting for a core on a shared machine does not inflate. The state hash after the last step is reported so
+ * (the process's CPU time, all threads together, and wall clock per step). Every grain has the
+ * same neighbourhood whatever N, so a flat cost per grain is what a linear engine gives;
+ * ns_per_grain_step is from the CPU time, which waiting for a core on a shared machine does not
+ * inflate. The state hash after the last step is reported so
  * runs can be compared bit for bit (with --threads, across thread counts).
  *
  * Sizes run in increasing order in one process; rss_mb is the process's peak resident memory
@@ -59,6 +60,7 @@ static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
     r->grains = n;
     r->threads = threads;
     sf_world_def def = sf_default_world_def();
+    def.threads = threads;
     sf_world *w = NULL;
     int rc = sf_world_create(SF_ENGINE_NATIVE, &def, &w, msg, len);
     if (rc != SF_OK)
@@ -95,10 +97,10 @@ static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
     const double dt = 0.025 * sqrt(d / 9.81);
     for (int s = 0; s < WARM && rc == SF_OK; ++s)
         rc = sf_world_step(w, dt);
-    const double c0 = bench_clock_s(CLOCK_THREAD_CPUTIME_ID), t0 = bench_clock_s(CLOCK_MONOTONIC);
+    const double c0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID), t0 = bench_clock_s(CLOCK_MONOTONIC);
     for (int s = 0; s < STEPS && rc == SF_OK; ++s)
         rc = sf_world_step(w, dt);
-    const double c1 = bench_clock_s(CLOCK_THREAD_CPUTIME_ID), t1 = bench_clock_s(CLOCK_MONOTONIC);
+    const double c1 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID), t1 = bench_clock_s(CLOCK_MONOTONIC);
     if (rc != SF_OK) {
         snprintf(msg, len, "stepping the pile of %d grains: %s", n, sf_world_error(w));
         sf_world_destroy(w);
@@ -161,14 +163,13 @@ int sf_bench_scaling_main(int argc, char **argv)
             char *end = NULL;
             errno = 0;
             const long t = strtol(argv[++i], &end, 10);
-            if (errno || end == argv[i] || *end || t != 1)
-                return bad("--threads \"%s\": allowed 1 (the native engine steps on one thread)",
-                           argv[i]);
+            if (errno || end == argv[i] || *end || t < 1 || t > SF_MAX_THREADS)
+                return bad("--threads \"%s\": allowed an integer from 1 to 64", argv[i]);
             threads = (int)t;
         } else if (strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
             json = argv[++i];
         } else {
-            return bad("\"%s\": allowed --scaling LIST [--threads 1] [--json FILE]", argv[i]);
+            return bad("\"%s\": allowed --scaling LIST [--threads N] [--json FILE]", argv[i]);
         }
     }
     if (nsizes == 0)

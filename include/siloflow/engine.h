@@ -65,7 +65,12 @@ typedef struct sf_world_def {
     bool sleep;                   /**< [native] let grains at rest sleep (docs/engine.md); default off */
     double sleep_speed;           /**< [native] a grain slower than this (|v| + |w| R) is at rest, m/s, > 0 */
     double sleep_time;            /**< [native] at rest this long, a grain falls asleep, s, > 0 */
+    int threads;                  /**< [native] threads a step runs on, 1..SF_MAX_THREADS; results are
+                                       bit-identical whatever the count; default 1 */
 } sf_world_def;
+
+/** Most threads a native world steps with. */
+#define SF_MAX_THREADS 64
 
 /** Defaults; see docs/engine.md for why each value was chosen. */
 sf_world_def sf_default_world_def(void);

@@ -88,6 +88,8 @@ const sf_key_entry sf_config_keys[] = {
         "[native] broad-phase cell; 0 = from the grain size"),
     BOOL("engine", "sleep", silo.world.sleep,
          "[native] grains at rest sleep until something touching them moves"),
+    INT("engine", "threads", 1, SF_MAX_THREADS, silo.world.threads,
+        "[native] threads each step runs on; results are identical for any count"),
 
     NUM("protocol", "settle_ke", "m g d", 0, INF, true, false, silo.settle_ke,
         "settled when the mean kinetic energy per grain stays below this"),

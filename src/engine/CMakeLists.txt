@@ -1,6 +1,7 @@
 file(GLOB SF_NATIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/native/*.c)
 add_library(sf_engine STATIC world.c shape.c ${SF_NATIVE_SOURCES})
-target_link_libraries(sf_engine PUBLIC sf_base ${MATH_LIBRARY})
+find_package(Threads REQUIRED)
+target_link_libraries(sf_engine PUBLIC sf_base ${MATH_LIBRARY} Threads::Threads)
 if(SILOFLOW_HAVE_BOX2D)
   target_sources(sf_engine PRIVATE box2d/box2d_world.cpp)
   target_compile_definitions(sf_engine PRIVATE SILOFLOW_HAVE_BOX2D=1)

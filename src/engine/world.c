@@ -114,6 +114,8 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
     REQUIRE(d->cell_size >= 0.0, "cell_size %g; allowed >= 0 (0 = automatic)", d->cell_size);
     REQUIRE(d->sleep_speed > 0.0, "sleep_speed %g; allowed > 0", d->sleep_speed);
     REQUIRE(d->sleep_time > 0.0, "sleep_time %g; allowed > 0", d->sleep_time);
+    REQUIRE(d->threads >= 1 && d->threads <= SF_MAX_THREADS, "threads %d; allowed 1..%d",
+            d->threads, SF_MAX_THREADS);
 #undef REQUIRE
     return SF_OK;
 }
@@ -321,5 +323,6 @@ sf_world_def sf_default_world_def(void)
     d.sleep = false;
     d.sleep_speed = 0.01;
     d.sleep_time = 0.5;
+    d.threads = 1;
     return d;
 }

@@ -14,6 +14,7 @@
 
 #include "../backend.h"
 #include "collide.h"
+#include "pool.h"
 
 /* Solver state of one body; static bodies have zero inverse mass and never move. */
 typedef struct nv_state {
@@ -69,6 +70,23 @@ typedef struct nv_extra {
     double restitution;
     double total_normal, total_tangent; /* N s */
 } nv_extra;
+
+/*
+ * The solver's schedule (solver.c). The constraints fall into groups (one chunk of contacts, one
+ * colour, first or second points) whose wides share no moving body; a segment is a range of
+ * wides swept either split among the threads (one group) or by thread 0 alone (small groups in
+ * a row), with a barrier after each. With one thread the whole sweep is one segment.
+ */
+typedef struct nv_solver_buf {
+    int cap_order;
+    int *chunk_start; /* per chunk, the colour starts (NV_COLORS + 1) of its contact order */
+    int *chunk_two;   /* per chunk and colour, the contacts with two points */
+    int *group_q;     /* first wide of each group, and the end past the last */
+    int *seg;         /* 3 per segment: first wide, end, split (1) or thread 0 alone (0) */
+    int cap_chunk_start, cap_chunk_two, cap_group_q, cap_seg, nseg;
+    uint64_t *used[SF_MAX_THREADS]; /* colours used at each body while colouring, per thread */
+    int cap_used[SF_MAX_THREADS];
+} nv_solver_buf;
 
 /* The broad-phase grid's buffers, reused from step to step. */
 typedef struct nv_grid {
@@ -127,8 +145,8 @@ typedef struct nv_world {
     int nwide, cap_wide;
     nv_wide *wide;
     nv_extra *extra;
-    int *color_order;   /* contacts by solver colour, 2 * cap_wide */
-    uint64_t *body_colors; /* colours used at each body while colouring, cap */
+    int *color_order;   /* contacts by solver colour, then each contact's colour (sb.cap_order) */
+    uint64_t *body_colors; /* per-body scratch of sleep.c, cap */
 
     /* removals not yet applied to the body arrays and the contacts (see nv_flush_removals) */
     uint8_t *dead;      /* removed, still in the arrays until the next compaction */
@@ -142,7 +160,28 @@ typedef struct nv_world {
     double h;      /* substep of the current step, s */
     double last_h; /* substep of the previous step, s (0 before the first) */
     sf_step_profile profile;
+
+    /* threads of a step: the pool (NULL for one thread) and per-thread scratch */
+    nv_pool *pool;
+    int threads;
+    nv_solver_buf sb;
 } nv_world;
+
+/* Runs job(arg, t) on each of the world's threads (t = 0 on the caller) and waits for all. */
+static inline void nv_run(nv_world *w, nv_job job, void *arg)
+{
+    if (w->pool)
+        nv_pool_run(w->pool, job, arg);
+    else
+        job(arg, 0);
+}
+
+/* Barrier of the world's threads inside a job. */
+static inline void nv_sync(nv_world *w)
+{
+    if (w->pool)
+        nv_pool_sync(w->pool);
+}
 
 /* bodies.c */
 int nv_backend_add_body(void *impl, const sf_valid_body *b, sf_body_id id, char *msg, size_t len);

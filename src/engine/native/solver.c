@@ -89,19 +89,38 @@ enum {
      * cell order), so that the bodies one chunk touches stay in cache while its colours are
      * swept; a pile of a few thousand grains is one chunk.
      */
-    NV_CHUNK = 8192
+    NV_CHUNK = 8192,
+    /* A group is split among the threads only when each gets at least this many wides; smaller
+     * groups in a row are swept by thread 0 alone, with one barrier after them all. */
+    NV_MIN_SPLIT = 24
 };
 
 static int grow_constraints(nv_world *w, int points, int contacts)
 {
-    /* Each colour's two point sets of each chunk may leave one lane empty: room for that too.
-     * The order array holds a chunk's order and then, past it, every contact's colour. */
+    /* Each colour's two point sets of each chunk may leave one lane empty: room for that too. */
     const int chunks = contacts / NV_CHUNK + 1;
-    const int need = points / 2 + chunks * 2 * NV_COLORS + 2, need_order = (contacts < NV_CHUNK ? contacts : NV_CHUNK) + contacts;
-    if (need <= w->cap_wide && need_order <= 2 * w->cap_wide)
+    const int need = points / 2 + chunks * 2 * NV_COLORS + 2;
+    nv_solver_buf *b = &w->sb;
+    /* The order array holds every contact's place in its chunk's order, then its colour. */
+    if (nv_grow_ints(&w->color_order, &b->cap_order, 2 * contacts + 1) != SF_OK ||
+        nv_grow_ints(&b->chunk_start, &b->cap_chunk_start, chunks * (NV_COLORS + 1)) != SF_OK ||
+        nv_grow_ints(&b->chunk_two, &b->cap_chunk_two, chunks * NV_COLORS) != SF_OK ||
+        nv_grow_ints(&b->group_q, &b->cap_group_q, chunks * 2 * NV_COLORS + 1) != SF_OK ||
+        nv_grow_ints(&b->seg, &b->cap_seg, 3 * (chunks * 2 * NV_COLORS + 1)) != SF_OK)
+        return SF_ERR_NOMEM;
+    for (int t = 0; t < w->threads; ++t) {
+        if (b->cap_used[t] >= w->n)
+            continue;
+        uint64_t *u = realloc(b->used[t], sizeof *u * (size_t)w->cap);
+        if (!u)
+            return SF_ERR_NOMEM;
+        b->used[t] = u;
+        b->cap_used[t] = w->cap;
+    }
+    if (need <= w->cap_wide)
         return SF_OK;
     int cap = w->cap_wide ? w->cap_wide : 512;
-    while (cap < need || 2 * cap < need_order)
+    while (cap < need)
         cap *= 2;
     nv_wide *c = realloc(w->wide, sizeof *c * (size_t)cap);
     if (!c)
@@ -111,28 +130,28 @@ static int grow_constraints(nv_world *w, int points, int contacts)
     if (!e)
         return SF_ERR_NOMEM;
     w->extra = e;
-    int *o = realloc(w->color_order, 2 * sizeof *o * (size_t)cap);
-    if (!o)
-        return SF_ERR_NOMEM;
-    w->color_order = o;
     w->cap_wide = cap;
     return SF_OK;
 }
 
+static int chunk_count(const nv_world *w) { return (w->ncontacts + NV_CHUNK - 1) / NV_CHUNK; }
 
 /*
- * Orders the contacts c0..c1-1 by a greedy colouring in which no two contacts of one colour share
- * a moving body; the last colour takes whatever does not fit in the others (its points are never
- * paired). Kept contacts (frozen) are left out. Returns the colour starts in start[0..NV_COLORS],
- * as offsets into order.
+ * Orders the contacts of chunk ch by a greedy colouring in which no two contacts of one colour
+ * share a moving body; the last colour takes whatever does not fit in the others (its points are
+ * never paired). Kept contacts (frozen) are left out. The chunk's colour starts go to
+ * chunk_start (offsets from the chunk's first contact in color_order) and the number of its
+ * contacts with two points per colour to chunk_two. `used` is the colouring thread's own.
  */
-static void color_contacts(nv_world *w, int c0, int c1, int *order, int *start)
+static void color_chunk(nv_world *w, int ch, uint64_t *used)
 {
-    /* each contact's colour, past the room for one chunk's order */
-    int *color = w->color_order + (w->ncontacts < NV_CHUNK ? w->ncontacts : NV_CHUNK);
-    uint64_t *used = w->body_colors;
+    const int c0 = ch * NV_CHUNK, c1 = w->ncontacts - c0 > NV_CHUNK ? c0 + NV_CHUNK : w->ncontacts;
+    int *order = w->color_order + c0, *color = w->color_order + w->ncontacts;
+    int *start = w->sb.chunk_start + ch * (NV_COLORS + 1), *two = w->sb.chunk_two + ch * NV_COLORS;
     for (int k = 0; k <= NV_COLORS; ++k)
         start[k] = 0;
+    for (int k = 0; k < NV_COLORS; ++k)
+        two[k] = 0;
     for (int c = c0; c < c1; ++c)
         used[w->contacts[c].a] = used[w->contacts[c].b] = 0;
     for (int c = c0; c < c1; ++c) {
@@ -154,6 +173,7 @@ static void color_contacts(nv_world *w, int c0, int c1, int *order, int *start)
         }
         color[c] = k;
         start[k + 1]++;
+        two[k] += w->contacts[c].count == 2;
     }
     for (int k = 0; k < NV_COLORS; ++k)
         start[k + 1] += start[k];
@@ -165,14 +185,13 @@ static void color_contacts(nv_world *w, int c0, int c1, int *order, int *start)
             order[fill[color[c]]++] = c;
 }
 
-/* Fills lane `l` of wide `q` from point k of contact ct. */
-static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
+/* Fills lane `l` of wide `q` from point k of contact ct; held bodies write `sink`. */
+static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, nv_state *sink)
 {
     const nv_state *A = &w->state[ct->a], *B = &w->state[ct->b];
     const nv_point *p = &ct->p[k];
     nv_wide *s = &w->wide[q];
     const double nx = ct->nx, ny = ct->ny, tx = ny, ty = -nx;
-    nv_state *sink = &w->state[w->n];
     /*
      * A sleeping body is held where it is: nothing is applied to it (its side writes the sink).
      * The contact keeps the spring and the effective mass it had with both bodies free, so the
@@ -216,11 +235,11 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l)
 }
 
 /* An empty lane: reads the zero body, writes the sink, has no mass and so no impulse. */
-static void empty_lane(nv_world *w, int q, int l)
+static void empty_lane(nv_world *w, int q, int l, nv_state *sink)
 {
     nv_wide *s = &w->wide[q];
     s->ra[l] = s->rb[l] = &w->state[w->n + 1];
-    s->wa[l] = s->wb[l] = &w->state[w->n];
+    s->wa[l] = s->wb[l] = sink;
     s->ma[l] = s->mb[l] = s->ia[l] = s->ib[l] = 0.0;
     s->wall[l] = 0.0;
     s->nx[l] = 1.0;
@@ -231,56 +250,151 @@ static void empty_lane(nv_world *w, int q, int l)
 }
 
 /*
- * Constraints from the manifolds. Within each colour the first points of its contacts, then the
- * second points, are paired lane by lane; the overflow colour is not paired.
+ * The sink of thread t: thread 0 writes slot n (after the bodies; n + 1 is the zero body that
+ * empty lanes read), thread t > 0 slot n + 1 + t. Each thread writes only its own sink, so
+ * sweeping constraints on walls in parallel writes no memory twice.
  */
+static nv_state *sink_of(nv_world *w, int t) { return &w->state[t == 0 ? w->n : w->n + 1 + t]; }
+
+/* The wides [lo, hi) that thread t sweeps of segment [q0, q1): split at even offsets, so that
+ * the side-by-side pairs (next_free) stay with one thread. */
+static void seg_range(const nv_world *w, const int *seg, int t, int *lo, int *hi)
+{
+    const int q0 = seg[0], q1 = seg[1];
+    if (!seg[2]) {
+        *lo = q0;
+        *hi = t == 0 ? q1 : q0;
+        return;
+    }
+    int u0, u1;
+    nv_split((q1 - q0 + 1) / 2, t, w->threads, &u0, &u1);
+    *lo = q0 + 2 * u0;
+    *hi = q0 + 2 * u1 < q1 ? q0 + 2 * u1 : q1;
+}
+
+static inline int group_split(const nv_world *w, int k, int q0, int q1)
+{
+    return w->threads > 1 && k < NV_COLORS - 1 && q1 - q0 >= NV_MIN_SPLIT * w->threads;
+}
+
+/* Lanes of chunk ch: within each colour the first points of its contacts, then the second
+ * points, are paired lane by lane; the overflow colour is not paired. */
+static void fill_chunk(nv_world *w, int ch)
+{
+    const int c0 = ch * NV_CHUNK;
+    const int *order = w->color_order + c0, *start = w->sb.chunk_start + ch * (NV_COLORS + 1);
+    for (int k = 0; k < NV_COLORS; ++k) {
+        const int pairable = k < NV_COLORS - 1;
+        for (int pt = 0; pt < 2; ++pt) {
+            const int g = (ch * NV_COLORS + k) * 2 + pt;
+            const int q0 = w->sb.group_q[g], q1 = w->sb.group_q[g + 1];
+            int q = q0, lane = 0;
+            /* the thread that sweeps wide q, whose sink its held sides write */
+            const int seg[3] = {q0, q1, group_split(w, k, q0, q1)};
+            int t = 0, lo, hi;
+            seg_range(w, seg, 0, &lo, &hi);
+            nv_state *sink = sink_of(w, 0);
+            for (int o = start[k]; o < start[k + 1]; ++o) {
+                nv_contact *ct = &w->contacts[order[o]];
+                if (ct->count <= pt)
+                    continue;
+                while (q >= hi && t + 1 < w->threads) {
+                    seg_range(w, seg, ++t, &lo, &hi);
+                    sink = sink_of(w, t);
+                }
+                fill_lane(w, ct, pt, q, lane, sink);
+                if (lane == 1 || !pairable) {
+                    if (lane == 0)
+                        empty_lane(w, q, 1, sink);
+                    q++;
+                    lane = 0;
+                } else {
+                    lane = 1;
+                }
+            }
+            if (lane == 1) {
+                empty_lane(w, q, 1, sink);
+                q++;
+            }
+            /* The wides of one colour and point share no moving body: pair them up. */
+            for (int r = q0; r < q; ++r)
+                w->wide[r].next_free = 0;
+            if (pairable)
+                for (int r = q0; r + 1 < q; r += 2)
+                    w->wide[r].next_free = 1;
+        }
+    }
+}
+
+static void color_job(void *arg, int t)
+{
+    nv_world *w = arg;
+    int lo, hi;
+    nv_split(chunk_count(w), t, w->threads, &lo, &hi);
+    for (int ch = lo; ch < hi; ++ch)
+        color_chunk(w, ch, w->sb.used[t]);
+}
+
+static void fill_job(void *arg, int t)
+{
+    nv_world *w = arg;
+    int lo, hi;
+    nv_split(chunk_count(w), t, w->threads, &lo, &hi);
+    for (int ch = lo; ch < hi; ++ch)
+        fill_chunk(w, ch);
+}
+
+/*
+ * Where each group's wides go (group_q), and the segments of a sweep: a group large enough is
+ * split among the threads; smaller ones in a row, and everything with one thread, are swept
+ * by thread 0 in one segment.
+ */
+static void schedule(nv_world *w)
+{
+    nv_solver_buf *b = &w->sb;
+    const int chunks = chunk_count(w);
+    int q = 0, g = 0, nseg = 0;
+    for (int ch = 0; ch < chunks; ++ch) {
+        const int *start = b->chunk_start + ch * (NV_COLORS + 1), *two = b->chunk_two + ch * NV_COLORS;
+        for (int k = 0; k < NV_COLORS; ++k) {
+            for (int pt = 0; pt < 2; ++pt, ++g) {
+                const int points = pt ? two[k] : start[k + 1] - start[k];
+                const int q0 = q;
+                b->group_q[g] = q0;
+                q += k < NV_COLORS - 1 ? (points + 1) / 2 : points;
+                if (q == q0)
+                    continue;
+                const int split = group_split(w, k, q0, q);
+                int *last = nseg > 0 ? b->seg + 3 * (nseg - 1) : NULL;
+                if (!split && last && !last[2]) {
+                    last[1] = q;
+                    continue;
+                }
+                b->seg[3 * nseg] = q0;
+                b->seg[3 * nseg + 1] = q;
+                b->seg[3 * nseg + 2] = split;
+                nseg++;
+            }
+        }
+    }
+    b->group_q[g] = q;
+    b->nseg = nseg;
+    w->nwide = q;
+}
+
+/* Constraints from the manifolds, coloured and filled chunk by chunk on the world's threads. */
 static int prepare(nv_world *w)
 {
     int points = 0;
     for (int c = 0; c < w->ncontacts; ++c)
         points += w->contacts[c].frozen ? 0 : w->contacts[c].count;
-    if (grow_constraints(w, points, w->ncontacts) != SF_OK || nv_grow_bodies(w, w->n + 2) != SF_OK)
+    if (nv_grow_bodies(w, w->n + 1 + w->threads) != SF_OK ||
+        grow_constraints(w, points, w->ncontacts) != SF_OK)
         return SF_ERR_NOMEM;
-    memset(&w->state[w->n], 0, 2 * sizeof w->state[0]);
-    int start[NV_COLORS + 1];
-    int *order = w->color_order;
-    int q = 0;
-    for (int c0 = 0; c0 < w->ncontacts; c0 += NV_CHUNK) {
-        const int c1 = w->ncontacts - c0 > NV_CHUNK ? c0 + NV_CHUNK : w->ncontacts;
-        color_contacts(w, c0, c1, order, start);
-        for (int k = 0; k < NV_COLORS; ++k) {
-            const int pairable = k < NV_COLORS - 1;
-            for (int pt = 0; pt < 2; ++pt) {
-                const int q0 = q;
-                int lane = 0;
-                for (int o = start[k]; o < start[k + 1]; ++o) {
-                    nv_contact *ct = &w->contacts[order[o]];
-                    if (ct->count <= pt)
-                        continue;
-                    fill_lane(w, ct, pt, q, lane);
-                    if (lane == 1 || !pairable) {
-                        if (lane == 0)
-                            empty_lane(w, q, 1);
-                        q++;
-                        lane = 0;
-                    } else {
-                        lane = 1;
-                    }
-                }
-                if (lane == 1) {
-                    empty_lane(w, q, 1);
-                    q++;
-                }
-                /* The wides of one colour and point share no moving body: pair them up. */
-                for (int r = q0; r < q; ++r)
-                    w->wide[r].next_free = 0;
-                if (pairable)
-                    for (int r = q0; r + 1 < q; r += 2)
-                        w->wide[r].next_free = 1;
-            }
-        }
-    }
-    w->nwide = q;
+    memset(&w->state[w->n], 0, (size_t)(1 + w->threads) * sizeof w->state[0]);
+    nv_run(w, color_job, w);
+    schedule(w);
+    nv_run(w, fill_job, w);
     return SF_OK;
 }
 
@@ -350,9 +464,9 @@ static inline void warm_one(nv_wide *s, side *a, side *b)
  * Two wide constraints that share no moving body (next_free) are loaded, solved and stored side
  * by side, so that their dependency chains overlap; the result is that of one after the other.
  */
-static void warm_start(nv_world *w, int with_totals)
+static void warm_start(nv_world *w, int q0, int q1, int with_totals)
 {
-    for (int q = 0; q < w->nwide; ++q) {
+    for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
         if (s->next_free) {
@@ -434,14 +548,19 @@ static inline void solve_one(nv_wide *s, side *a, side *b, const solve_params *P
     apply_along(s, a, b, it, tx, ty, rta, rtb);
 }
 
-/* One Gauss-Seidel pass over all constraints in their fixed order (pairs as in warm_start). */
-static void solve(nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
+static solve_params make_params(const nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
 {
-    const solve_params P = {splat(inv_h), splat(-w->def.max_push_speed),
-                            splat(dyn.bias_rate), splat(dyn.mass_scale), splat(dyn.impulse_scale),
-                            splat(fix.bias_rate), splat(fix.mass_scale), splat(fix.impulse_scale),
-                            use_bias};
-    for (int q = 0; q < w->nwide; ++q) {
+    return (solve_params){splat(inv_h), splat(-w->def.max_push_speed),
+                          splat(dyn.bias_rate), splat(dyn.mass_scale), splat(dyn.impulse_scale),
+                          splat(fix.bias_rate), splat(fix.mass_scale), splat(fix.impulse_scale),
+                          use_bias};
+}
+
+/* One Gauss-Seidel pass over the constraints q0..q1-1 in their fixed order (pairs as in
+ * warm_start). */
+static void solve(nv_world *w, int q0, int q1, const solve_params *P)
+{
+    for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
         if (s->next_free) {
@@ -449,24 +568,24 @@ static void solve(nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
             side a1, b1;
             gather(s, &a0, &b0);
             gather(t, &a1, &b1);
-            solve_one(s, &a0, &b0, &P);
-            solve_one(t, &a1, &b1, &P);
+            solve_one(s, &a0, &b0, P);
+            solve_one(t, &a1, &b1, P);
             scatter(s, &a0, &b0);
             scatter(t, &a1, &b1);
             ++q;
         } else {
             gather(s, &a0, &b0);
-            solve_one(s, &a0, &b0, &P);
+            solve_one(s, &a0, &b0, P);
             scatter(s, &a0, &b0);
         }
     }
 }
 
 /* Aim for -e times the approach speed where the bodies met faster than the threshold. */
-static void restitution(nv_world *w)
+static void restitution(nv_world *w, int q0, int q1)
 {
     const double threshold = w->def.restitution_threshold;
-    for (int q = 0; q < w->nwide; ++q) {
+    for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         for (int l = 0; l < 2; ++l) {
             nv_extra *x = &w->extra[2 * q + l];
@@ -492,32 +611,58 @@ static void restitution(nv_world *w)
     }
 }
 
-int nv_solve(nv_world *w, double dt)
+enum sweep_kind { WARM, WARM_TOTALS, SOLVE, RESTITUTION };
+
+/*
+ * One sweep of every constraint by thread t: segment by segment, each followed by a barrier,
+ * so that a group starts only when everything before it in the order is done. Within a split
+ * segment the wides share no moving body, so the split does not change the result.
+ */
+static void sweep(nv_world *w, int t, enum sweep_kind kind, const solve_params *P)
 {
-    const int n = w->def.substeps;
-    const double h = dt / n, inv_h = 1.0 / h;
-    const double gx = w->def.gravity.x, gy = w->def.gravity.y;
-    /* A spring faster than a quarter of the substep rate is not resolved by the integrator. */
-    const double hz = min2(w->def.contact_hz, 0.25 * inv_h);
-    const soft dyn = make_soft(hz, w->def.contact_damping, h);
-    /* Against a wall only one body moves, so the same overlap is held by a stiffer spring. */
-    const soft fix = make_soft(min2(2.0 * hz, 0.25 * inv_h), w->def.contact_damping, h);
-    if (prepare(w) != SF_OK)
-        return SF_ERR_NOMEM;
+    const int *seg = w->sb.seg;
+    for (int k = 0; k < w->sb.nseg; ++k, seg += 3) {
+        int lo, hi;
+        seg_range(w, seg, t, &lo, &hi);
+        if (kind == SOLVE)
+            solve(w, lo, hi, P);
+        else if (kind == RESTITUTION)
+            restitution(w, lo, hi);
+        else
+            warm_start(w, lo, hi, kind == WARM_TOTALS);
+        nv_sync(w);
+    }
+}
+
+typedef struct substep_job {
+    nv_world *w;
+    double h;
+    solve_params biased, relax;
+} substep_job;
+
+/* The substeps on thread t: bodies split evenly by index, constraints by segment. */
+static void substeps(void *arg, int t)
+{
+    const substep_job *J = arg;
+    nv_world *w = J->w;
+    const double h = J->h, gx = w->def.gravity.x, gy = w->def.gravity.y;
     nv_state *st = w->state;
     /* Only the awake dynamic bodies move; the others keep zero displacement. */
-    const int na = w->nactive, *act = w->active;
-    for (int k = 0; k < na; ++k)
+    const int *act = w->active;
+    int k0, k1;
+    nv_split(w->nactive, t, w->threads, &k0, &k1);
+    for (int k = k0; k < k1; ++k)
         st[act[k]].dpx = st[act[k]].dpy = st[act[k]].dq = 0.0;
-    for (int s = 0; s < n; ++s) {
-        for (int k = 0; k < na; ++k) {
+    for (int s = 0; s < w->def.substeps; ++s) {
+        for (int k = k0; k < k1; ++k) {
             const int i = act[k];
             st[i].vx += h * gx;
             st[i].vy += h * gy;
         }
-        warm_start(w, s > 0);
-        solve(w, inv_h, dyn, fix, 1);
-        for (int k = 0; k < na; ++k) {
+        nv_sync(w);
+        sweep(w, t, s > 0 ? WARM_TOTALS : WARM, NULL);
+        sweep(w, t, SOLVE, &J->biased);
+        for (int k = k0; k < k1; ++k) {
             const int i = act[k];
             const double dx = h * st[i].vx, dy = h * st[i].vy, da = h * st[i].w;
             w->px[i] += dx;
@@ -527,24 +672,46 @@ int nv_solve(nv_world *w, double dt)
             st[i].dpy += dy;
             st[i].dq += da;
         }
+        nv_sync(w);
         for (int r = 0; r < w->def.relax_iterations; ++r)
-            solve(w, inv_h, dyn, fix, 0);
+            sweep(w, t, SOLVE, &J->relax);
     }
-    for (int q = 0; q < w->nwide; ++q) {
+    int q0, q1;
+    nv_split(w->nwide, t, w->threads, &q0, &q1);
+    for (int q = q0; q < q1; ++q) {
         for (int l = 0; l < 2; ++l) {
             w->extra[2 * q + l].total_normal += w->wide[q].ln[l];
             w->extra[2 * q + l].total_tangent += w->wide[q].lt[l];
         }
     }
-    restitution(w);
+    nv_sync(w);
+    sweep(w, t, RESTITUTION, NULL);
+}
+
+int nv_solve(nv_world *w, double dt)
+{
+    const int n = w->def.substeps;
+    const double h = dt / n, inv_h = 1.0 / h;
+    /* A spring faster than a quarter of the substep rate is not resolved by the integrator. */
+    const double hz = min2(w->def.contact_hz, 0.25 * inv_h);
+    const soft dyn = make_soft(hz, w->def.contact_damping, h);
+    /* Against a wall only one body moves, so the same overlap is held by a stiffer spring. */
+    const soft fix = make_soft(min2(2.0 * hz, 0.25 * inv_h), w->def.contact_damping, h);
+    if (prepare(w) != SF_OK)
+        return SF_ERR_NOMEM;
+    substep_job job = {w, h, make_params(w, inv_h, dyn, fix, 1), make_params(w, inv_h, dyn, fix, 0)};
+    nv_run(w, substeps, &job);
     return SF_OK;
 }
 
 /* Copies impulses back to the manifolds and moves their points and separations to the step's end. */
-void nv_finish_contacts(nv_world *w)
+static void finish_job(void *arg, int t)
 {
+    nv_world *w = arg;
     const nv_state *st = w->state;
-    for (int c = 0; c < w->ncontacts; ++c) {
+    int c0, c1;
+    nv_split(w->ncontacts, t, w->threads, &c0, &c1);
+    for (int c = c0; c < c1; ++c) {
         nv_contact *ct = &w->contacts[c];
         if (ct->frozen)
             continue; /* kept as it was when its bodies stopped */
@@ -569,3 +736,5 @@ void nv_finish_contacts(nv_world *w)
         }
     }
 }
+
+void nv_finish_contacts(nv_world *w) { nv_run(w, finish_job, w); }

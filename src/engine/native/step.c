@@ -26,6 +26,12 @@ static int native_create(const sf_world_def *def, void **impl, char *msg, size_t
         return SF_ERR_NOMEM;
     }
     w->def = *def;
+    w->threads = def->threads > 1 ? def->threads : 1;
+    if (w->threads > 1 && !(w->pool = nv_pool_create(w->threads))) {
+        snprintf(msg, msg_len, "could not start %d threads for a native world", w->threads);
+        free(w);
+        return SF_ERR_NOMEM;
+    }
     *impl = w;
     return SF_OK;
 }
@@ -44,6 +50,12 @@ static void native_destroy(void *impl)
                       w->grid.cell_of_small, w->grid.sbox, w->grid.awake};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; ++k)
         free(arrays[k]);
+    nv_pool_destroy(w->pool);
+    void *sb[] = {w->sb.chunk_start, w->sb.chunk_two, w->sb.group_q, w->sb.seg};
+    for (size_t k = 0; k < sizeof sb / sizeof sb[0]; ++k)
+        free(sb[k]);
+    for (int t = 0; t < SF_MAX_THREADS; ++t)
+        free(w->sb.used[t]);
     free(w);
 }
 
