@@ -35,6 +35,12 @@ FILE *sf_atomic_stream(sf_atomic_file *f);
  * destination is untouched.
  */
 int sf_atomic_commit(sf_atomic_file *f, char *msg, size_t msg_len);
+/**
+ * The temporary file's name, for a writer that opens its file by name itself (PLplot): it writes
+ * the whole file under this name and nothing through sf_atomic_stream, closes it, and then
+ * sf_atomic_commit puts it in place (or sf_atomic_abort removes it).
+ */
+const char *sf_atomic_temp_path(const sf_atomic_file *f);
 /** Discards the temporary file; the destination is untouched. Frees f (NULL is fine). */
 void sf_atomic_abort(sf_atomic_file *f);
 /** Writes len bytes atomically to path. */

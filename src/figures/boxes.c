@@ -176,11 +176,10 @@ int sf_plot_boxes(const char *path, const sf_page *page, const sf_box_panel *pan
         return rc;
     for (int k = 0; k < panel_count && rc == SF_OK; k++)
         rc = draw_panel(page, k, &panels[k]);
-    int rc2 = sf_page_close(path, msg, msg_len);
     if (rc != SF_OK) {
+        sf_page_discard();
         set_msg(msg, msg_len, "figure %s: out of memory", path);
-        remove(path);
         return rc;
     }
-    return rc2;
+    return sf_page_close(path, msg, msg_len);
 }

@@ -412,6 +412,9 @@ int sf_plot_fields(const char *path, const sf_page *page, const sf_field_panel *
         if (rc != SF_OK)
             set_msg(msg, msg_len, "figure %s: panel %d shows no rows of its grid", path, k);
     }
-    int rc2 = sf_page_close(path, msg, msg_len);
-    return rc != SF_OK ? rc : rc2;
+    if (rc != SF_OK) {
+        sf_page_discard();
+        return rc;
+    }
+    return sf_page_close(path, msg, msg_len);
 }

@@ -36,12 +36,6 @@ static const double OUTLINE = 0.05;     /* grain outline width */
 static const double PDF_PT_PER_D = 8.0; /* PDF points per d */
 static const double TOP_ROOM = 2.0;     /* shown above the highest grain */
 
-static cairo_status_t write_stream(void *closure, const unsigned char *data, unsigned int length)
-{
-    FILE *s = closure;
-    return fwrite(data, 1, length, s) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
-}
-
 typedef struct loaded {
     sf_table *t;
     int cg, cs, cv, cx, cy, cr;
@@ -306,7 +300,7 @@ int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains
         cairo_surface_t *surf =
             page->format == SF_PLOT_PNG
                 ? cairo_image_surface_create(CAIRO_FORMAT_RGB24, (int)ceil(s * w), (int)ceil(s * h))
-                : cairo_pdf_surface_create_for_stream(write_stream, sf_atomic_stream(file), s * w,
+                : cairo_pdf_surface_create_for_stream(sf_page_cairo_write, sf_atomic_stream(file), s * w,
                                                       s * h);
         cairo_t *cr = cairo_create(surf);
         cairo_scale(cr, s, s);
@@ -315,7 +309,7 @@ int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains
         cairo_status_t st;
         if (page->format == SF_PLOT_PNG) {
             st = rc == SF_OK
-                     ? cairo_surface_write_to_png_stream(surf, write_stream, sf_atomic_stream(file))
+                     ? cairo_surface_write_to_png_stream(surf, sf_page_cairo_write, sf_atomic_stream(file))
                      : CAIRO_STATUS_SUCCESS;
         } else {
             cairo_surface_finish(surf);

@@ -8,9 +8,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "siloflow/status.h"
+#include "figures/page.h"
 #include "siloflow/figures.h"
 #include "siloflow/io.h"
+#include "siloflow/status.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {
@@ -258,6 +259,18 @@ static void montage_draw(cairo_t *cr, const montage *m, const char *const *capti
     }
 }
 
+/* Ends a montage written through an atomic file: in place on success, else removed. */
+static int montage_done(sf_atomic_file *file, cairo_status_t st, const char *path,
+                        const char *what, char *msg, size_t msg_len)
+{
+    if (st != CAIRO_STATUS_SUCCESS) {
+        sf_atomic_abort(file);
+        set_msg(msg, msg_len, "%s: cannot write %s: %s", path, what, cairo_status_to_string(st));
+        return SF_ERR_IO;
+    }
+    return sf_atomic_commit(file, msg, msg_len);
+}
+
 int sf_png_montage(const char *path, const char *const *images, const char *const *captions,
                    int count, const sf_montage_def *def, char *msg, size_t msg_len)
 {
@@ -265,19 +278,22 @@ int sf_png_montage(const char *path, const char *const *images, const char *cons
     int rc = montage_load(&m, images, count, def, msg, msg_len);
     if (rc != SF_OK)
         return rc;
+    sf_atomic_file *file = NULL;
+    rc = sf_atomic_open(path, &file, msg, msg_len);
+    if (rc != SF_OK) {
+        montage_free(&m);
+        return rc;
+    }
     int w = (int)(m.width + 0.5), h = (int)(m.height + m.caption + 16.0 + 0.5);
     cairo_surface_t *out = cairo_image_surface_create(CAIRO_FORMAT_RGB24, w, h);
     cairo_t *cr = cairo_create(out);
     montage_draw(cr, &m, captions);
     cairo_destroy(cr);
-    cairo_status_t st = cairo_surface_write_to_png(out, path);
+    cairo_status_t st = cairo_surface_write_to_png_stream(out, sf_page_cairo_write,
+                                                          sf_atomic_stream(file));
     cairo_surface_destroy(out);
     montage_free(&m);
-    if (st != CAIRO_STATUS_SUCCESS) {
-        set_msg(msg, msg_len, "%s: cannot write PNG: %s", path, cairo_status_to_string(st));
-        return SF_ERR_IO;
-    }
-    return SF_OK;
+    return montage_done(file, st, path, "PNG", msg, msg_len);
 }
 
 int sf_pdf_montage(const char *path, const char *const *images, const char *const *captions,
@@ -287,9 +303,16 @@ int sf_pdf_montage(const char *path, const char *const *images, const char *cons
     int rc = montage_load(&m, images, count, def, msg, msg_len);
     if (rc != SF_OK)
         return rc;
+    sf_atomic_file *file = NULL;
+    rc = sf_atomic_open(path, &file, msg, msg_len);
+    if (rc != SF_OK) {
+        montage_free(&m);
+        return rc;
+    }
     /* Points at half the pixel size, as the PLplot vector pages. */
     cairo_surface_t *out =
-        cairo_pdf_surface_create(path, 0.5 * m.width, 0.5 * (m.height + m.caption + 16.0));
+        cairo_pdf_surface_create_for_stream(sf_page_cairo_write, sf_atomic_stream(file),
+                                            0.5 * m.width, 0.5 * (m.height + m.caption + 16.0));
     cairo_t *cr = cairo_create(out);
     cairo_scale(cr, 0.5, 0.5);
     montage_draw(cr, &m, captions);
@@ -298,9 +321,5 @@ int sf_pdf_montage(const char *path, const char *const *images, const char *cons
     cairo_status_t st = cairo_surface_status(out);
     cairo_surface_destroy(out);
     montage_free(&m);
-    if (st != CAIRO_STATUS_SUCCESS) {
-        set_msg(msg, msg_len, "%s: cannot write PDF: %s", path, cairo_status_to_string(st));
-        return SF_ERR_IO;
-    }
-    return SF_OK;
+    return montage_done(file, st, path, "PDF", msg, msg_len);
 }

@@ -1,6 +1,7 @@
 /* One PLplot stream per page: device, size, palette, and the panel grid. */
 #include <errno.h>
 #include <math.h>
+#include <stdbool.h>
 #include <plplot.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -8,6 +9,7 @@
 #include <sys/stat.h>
 
 #include "figures/page.h"
+#include "siloflow/io.h"
 #include "siloflow/status.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
@@ -50,6 +52,10 @@ static const unsigned char series_rgb[SF_SERIES_COLORS][3] = {
     /* The ordered ramp (viridis-like, its light end darkened to read on white). */
     {68, 1, 84}, {59, 82, 139}, {33, 145, 140}, {53, 183, 121}, {170, 175, 20}};
 
+/* The temporary file of the page being drawn (PLplot has one current stream) and its format. */
+static sf_atomic_file *current = NULL;
+static sf_plot_format current_format = SF_PLOT_PNG;
+
 int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len)
 {
     if (!path || !page) {
@@ -75,22 +81,29 @@ int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_le
                 (int)page->format);
         return SF_ERR_INVALID;
     }
-    /* PLplot exits the process when it cannot open its output, so find out first. */
-    FILE *probe = fopen(path, "wb");
-    if (!probe) {
-        set_msg(msg, msg_len, "figure %s: cannot write: %s", path, strerror(errno));
+    if (current) {
+        set_msg(msg, msg_len, "figure %s: another page is being drawn", path);
+        return SF_ERR_INVALID;
+    }
+    /* PLplot exits the process when it cannot open its output, so the temporary it writes is
+     * made first (and any failure to make it is ours to report). */
+    char why[600];
+    if (sf_atomic_open(path, &current, why, sizeof why) != SF_OK) {
+        set_msg(msg, msg_len, "figure %s: cannot write: %s", path, why);
         return SF_ERR_IO;
     }
-    fclose(probe);
 
     PLINT strm = -1;
     plmkstrm(&strm);
     if (strm < 0) {
+        sf_atomic_abort(current);
+        current = NULL;
         set_msg(msg, msg_len, "figure %s: PLplot has no free stream", path);
         return SF_ERR_NOMEM;
     }
     plsdev(dev);
-    plsfnam(path);
+    plsfnam(sf_atomic_temp_path(current));
+    current_format = page->format;
     /* Vector pages in points at 1/2 of the pixel size keep the text proportions of the PNG. */
     int w = page->width, h = page->height;
     if (page->format != SF_PLOT_PNG) {
@@ -120,15 +133,68 @@ int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_le
     return SF_OK;
 }
 
+/* Whether the file ends as a whole file of its format ends (PLplot does not report a failed
+ * write, so a file cut short, e.g. by a full disk, is told by its end): PNG's IEND chunk, PDF's
+ * %%EOF, SVG's closing tag. */
+static bool complete(const char *tmp, sf_plot_format format)
+{
+    FILE *f = fopen(tmp, "rb");
+    if (!f)
+        return false;
+    char tail[64] = "";
+    size_t n = 0;
+    if (fseek(f, -(long)(sizeof tail - 1), SEEK_END) != 0)
+        rewind(f);
+    n = fread(tail, 1, sizeof tail - 1, f);
+    fclose(f);
+    while (n > 0 && (tail[n - 1] == '\n' || tail[n - 1] == '\r' || tail[n - 1] == ' '))
+        n--;
+    static const char png_end[] = "IEND\xae\x42\x60\x82";
+    const char *end = format == SF_PLOT_PNG   ? png_end
+                      : format == SF_PLOT_PDF ? "%%EOF"
+                                              : "</svg>";
+    size_t m = strlen(end);
+    return n >= m && memcmp(tail + n - m, end, m) == 0;
+}
+
 int sf_page_close(const char *path, char *msg, size_t msg_len)
 {
     plend1();
+    sf_atomic_file *f = current;
+    current = NULL;
     struct stat st;
-    if (stat(path, &st) != 0 || st.st_size == 0) {
+    if (stat(sf_atomic_temp_path(f), &st) != 0 || st.st_size == 0) {
+        sf_atomic_abort(f);
         set_msg(msg, msg_len, "figure %s: PLplot wrote nothing", path);
         return SF_ERR_IO;
     }
+    if (!complete(sf_atomic_temp_path(f), current_format)) {
+        sf_atomic_abort(f);
+        set_msg(msg, msg_len, "figure %s: the file was cut short at %lld bytes (disk full?)",
+                path, (long long)st.st_size);
+        return SF_ERR_IO;
+    }
+    char why[600];
+    if (sf_atomic_commit(f, why, sizeof why) != SF_OK) {
+        set_msg(msg, msg_len, "figure %s", why);
+        return SF_ERR_IO;
+    }
     return SF_OK;
+}
+
+void sf_page_discard(void)
+{
+    if (!current)
+        return;
+    plend1();
+    sf_atomic_abort(current);
+    current = NULL;
+}
+
+cairo_status_t sf_page_cairo_write(void *closure, const unsigned char *data, unsigned int length)
+{
+    FILE *s = closure;
+    return fwrite(data, 1, length, s) == length ? CAIRO_STATUS_SUCCESS : CAIRO_STATUS_WRITE_ERROR;
 }
 
 void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1)

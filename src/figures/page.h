@@ -2,6 +2,7 @@
 #ifndef SILOFLOW_FIGURES_PAGE_H
 #define SILOFLOW_FIGURES_PAGE_H
 
+#include <cairo.h>
 #include <stddef.h>
 
 #include "siloflow/figures.h"
@@ -10,10 +11,17 @@
 enum { SF_COL_WHITE = 0, SF_COL_BLACK = 1, SF_COL_GREY = 2, SF_COL_LIGHT = 3, SF_COL_SERIES = 4 };
 #define SF_SERIES_COLORS (SF_PLOT_RAMP + SF_PLOT_RAMP_COUNT)
 
-/* Opens a stream drawing into path; on failure nothing is left open. */
+/* Opens a stream drawing into a temporary file beside path (the io layer's atomic files: a dot
+ * name, mode 0666 less the umask); on failure nothing is left open or written. One page at a
+ * time, as PLplot has one current stream. */
 int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len);
-/* Ends the stream and checks that the file was written. */
+/* Ends the stream, checks that the file was written and renames it to path (a failure leaves
+ * neither the temporary nor a file at path). */
 int sf_page_close(const char *path, char *msg, size_t msg_len);
+/* Ends the stream of a page whose drawing failed and removes its temporary; path is untouched. */
+void sf_page_discard(void);
+/* cairo's write function for its *_stream writers, closure a FILE * (an atomic file's stream). */
+cairo_status_t sf_page_cairo_write(void *closure, const unsigned char *data, unsigned int length);
 /* Normalised device coordinates of panel k of the page grid: [x0, x1] x [y0, y1]. */
 void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1);
 /* The current character height in normalised device units of the whole page, horizontally and

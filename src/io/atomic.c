@@ -123,6 +123,8 @@ int sf_atomic_open(const char *path, sf_atomic_file **out, char *msg, size_t msg
 
 FILE *sf_atomic_stream(sf_atomic_file *f) { return f ? f->stream : NULL; }
 
+const char *sf_atomic_temp_path(const sf_atomic_file *f) { return f ? f->tmp : NULL; }
+
 void sf_atomic_abort(sf_atomic_file *f)
 {
     if (!f)

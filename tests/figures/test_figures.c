@@ -9,7 +9,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <dirent.h>
+#include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cmocka.h>
@@ -599,6 +603,147 @@ static void looks_one_per_shape_and_rule(void **state)
     assert_true(se.style == sq.style && se.marker == SF_MARKER_SQUARE && se.line == sq.line);
 }
 
+/* ---- files ------------------------------------------------------------------------------------ */
+
+static int file_mode(const char *path)
+{
+    struct stat st;
+    assert_int_equal(stat(path, &st), 0);
+    return (int)(st.st_mode & 0777);
+}
+
+static void assert_text(const char *path, const char *want)
+{
+    char got[64] = "";
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    size_t n = fread(got, 1, sizeof got - 1, f);
+    fclose(f);
+    got[n] = '\0';
+    assert_string_equal(got, want);
+}
+
+/* Every entry of a folder but . and .. (a temporary left behind would be a dot name). */
+static int entries(const char *dir)
+{
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    int n = 0;
+    for (struct dirent *e; (e = readdir(d)) != NULL;)
+        n += strcmp(e->d_name, ".") != 0 && strcmp(e->d_name, "..") != 0;
+    closedir(d);
+    return n;
+}
+
+/* A small curve page in any format, and a montage of two pictures. */
+static int draw_curve_page(const char *path, sf_plot_format format, char *msg, size_t len)
+{
+    static const double x[3] = {5, 7, 9}, y[3] = {1, 2, 3};
+    sf_plot_series se;
+    memset(&se, 0, sizeof se);
+    se.label = "disks";
+    se.n = 3;
+    se.x = x;
+    se.y = y;
+    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 1, &se, NAN, NAN, NAN, NAN, true, NULL, NULL,
+                       NULL, false};
+    sf_page page = {format, 800, 600, 1, 1, "title", 0};
+    return sf_plot_curves(path, &page, &p, 1, msg, len);
+}
+
+static int draw_montage(const char *path, bool pdf, char *msg, size_t len)
+{
+    char a[512];
+    snprintf(a, sizeof a, "%s", tmp("atomic_src.png"));
+    const char *imgs[2] = {a, a}, *caps[2] = {"a", "b"};
+    sf_montage_def def = {400, NULL, NULL, 2.0, "speed (m/s)"};
+    return pdf ? sf_pdf_montage(path, imgs, caps, 2, &def, msg, len)
+               : sf_png_montage(path, imgs, caps, 2, &def, msg, len);
+}
+
+/* Figure files are written to a temporary beside them and renamed: they honour the umask like
+ * every output, and a write that fails (here: a file size limit, as a full disk would) leaves
+ * the file that was there untouched and no temporary behind. */
+static void figure_files_are_atomic_and_honour_the_umask(void **state)
+{
+    (void)state;
+    char dir[512], msg[512];
+    snprintf(dir, sizeof dir, "%s", tmp("atomic"));
+    assert_int_equal(mkdir(dir, 0755), 0);
+    write_png(tmp("atomic_src.png"), 300, 300, false);
+    const char *const ext[3] = {"png", "pdf", "svg"};
+    char path[3][600], mont[2][600];
+    for (int f = 0; f < 3; f++)
+        snprintf(path[f], sizeof path[f], "%s/page.%s", dir, ext[f]);
+    snprintf(mont[0], sizeof mont[0], "%s/montage.png", dir);
+    snprintf(mont[1], sizeof mont[1], "%s/montage.pdf", dir);
+
+    const mode_t old = umask(022);
+    for (int f = 0; f < 3; f++) {
+        assert_int_equal(draw_curve_page(path[f], (sf_plot_format)f, msg, sizeof msg), SF_OK);
+        assert_int_equal(file_mode(path[f]), 0644);
+        assert_true(file_size(path[f]) > 4096);
+    }
+    for (int m = 0; m < 2; m++) {
+        assert_int_equal(draw_montage(mont[m], m == 1, msg, sizeof msg), SF_OK);
+        assert_int_equal(file_mode(mont[m]), 0644);
+        assert_true(file_size(mont[m]) > 4096);
+    }
+    /* the mode follows the umask (it is not a fixed one) */
+    umask(077);
+    assert_int_equal(draw_curve_page(path[0], SF_PLOT_PNG, msg, sizeof msg), SF_OK);
+    assert_int_equal(file_mode(path[0]), 0600);
+    umask(old);
+    assert_int_equal(entries(dir), 5);
+
+    /* Writes cut short at 4 KiB: every drawing fails with a message, the earlier files stay. */
+    for (int f = 0; f < 3; f++)
+        write_text(path[f], "earlier");
+    for (int m = 0; m < 2; m++)
+        write_text(mont[m], "earlier");
+    fflush(NULL);
+    pid_t pid = fork();
+    assert_true(pid >= 0);
+    if (pid == 0) {
+        signal(SIGXFSZ, SIG_IGN);
+        struct rlimit lim = {4096, 4096};
+        setrlimit(RLIMIT_FSIZE, &lim);
+        int bad = 0;
+        for (int f = 0; f < 3; f++) {
+            msg[0] = '\0';
+            if (draw_curve_page(path[f], (sf_plot_format)f, msg, sizeof msg) != SF_ERR_IO ||
+                !strstr(msg, path[f]))
+                bad |= 1 << f;
+        }
+        for (int m = 0; m < 2; m++) {
+            msg[0] = '\0';
+            if (draw_montage(mont[m], m == 1, msg, sizeof msg) != SF_ERR_IO ||
+                !strstr(msg, mont[m]))
+                bad |= 8 << m;
+        }
+        _exit(bad);
+    }
+    int status = 0;
+    assert_int_equal(waitpid(pid, &status, 0), pid);
+    assert_true(WIFEXITED(status));
+    if (WEXITSTATUS(status) != 0)
+        fail_msg("drawings that did not fail with SF_ERR_IO and a message naming the file: "
+                 "mask %d (1 png, 2 pdf, 4 svg, 8 png montage, 16 pdf montage)",
+                 WEXITSTATUS(status));
+    for (int f = 0; f < 3; f++)
+        assert_text(path[f], "earlier");
+    for (int m = 0; m < 2; m++)
+        assert_text(mont[m], "earlier");
+    assert_int_equal(entries(dir), 5);
+
+    /* a folder that does not exist: an error naming the file, nothing written */
+    char nowhere[600];
+    snprintf(nowhere, sizeof nowhere, "%s/none/page.png", dir);
+    assert_int_equal(draw_curve_page(nowhere, SF_PLOT_PNG, msg, sizeof msg), SF_ERR_IO);
+    assert_non_null(strstr(msg, nowhere));
+    assert_int_equal(entries(dir), 5);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -614,6 +759,7 @@ int main(void)
         cmocka_unit_test(field_average_weights_by_samples),
         cmocka_unit_test(field_maps_draw),
         cmocka_unit_test(montage_places_images_side_by_side),
+        cmocka_unit_test(figure_files_are_atomic_and_honour_the_umask),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }
