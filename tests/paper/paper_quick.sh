@@ -22,7 +22,7 @@ if grep -q $'[\r\033]' "$dir/progress.log" || grep -Evq "$line_re" "$dir/progres
   exit 1
 fi
 for study in fig1 fig2 fig3 fig7 fig8; do
-  first=$(grep -E "^paper: study $study: " "$dir/progress.log" | head -n 1)
+  first=$(grep -E "^paper: study $study: " "$dir/progress.log" | sed -n 1p)
   last=$(grep -E "^paper: study $study: " "$dir/progress.log" | tail -n 1)
   n=$(echo "$last" | sed -E 's|^[^:]*: study [^:]*: ([0-9]+)/([0-9]+) .*|\1 \2|')
   case "$first" in *": 0/"*) ;; *) echo "FAIL: study $study: first line '$first'"; exit 1 ;; esac
