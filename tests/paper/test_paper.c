@@ -412,6 +412,94 @@ static void clogged_conditions_are_marked(void **state)
     assert_null(strstr(a.caption, "Dashed"));
 }
 
+/* The text of an SVG written by PLplot (characters as &#xHEX; entities) as UTF-8. */
+static char *svg_text(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    static char raw[1 << 22];
+    size_t n = fread(raw, 1, sizeof raw - 1, f);
+    fclose(f);
+    raw[n] = '\0';
+    char *out = malloc(n + 1);
+    assert_non_null(out);
+    size_t k = 0;
+    for (const char *p = raw; *p;) {
+        unsigned c = 0;
+        int used = 0;
+        if (sscanf(p, "&#x%x;%n", &c, &used) == 1 && used > 0) {
+            p += used;
+            if (c < 0x80) {
+                out[k++] = (char)c;
+            } else if (c < 0x800) {
+                out[k++] = (char)(0xC0 | (c >> 6));
+                out[k++] = (char)(0x80 | (c & 0x3F));
+            } else {
+                out[k++] = (char)(0xE0 | (c >> 12));
+                out[k++] = (char)(0x80 | ((c >> 6) & 0x3F));
+                out[k++] = (char)(0x80 | (c & 0x3F));
+            }
+        } else {
+            out[k++] = *p++;
+        }
+    }
+    out[k] = '\0';
+    return out;
+}
+
+static int count_of(const char *text, const char *word)
+{
+    int n = 0;
+    for (const char *p = text; (p = strstr(p, word)) != NULL; p += strlen(word))
+        n++;
+    return n;
+}
+
+/* A point measured by a single unclogged run (no error bar) is drawn with the open marker of its
+ * shape at its place, never left out: here the pentagons at D = 7 of Figure 2 with two of
+ * their three runs clogged. The legend and the caption say what the open marker means; the same
+ * figure with three runs there has no open pentagon and says nothing of single runs. */
+static void single_run_points_are_marked(void **state)
+{
+    (void)state;
+    char msg[512], study[300], one[300], out_a[300], out_b[300], cmd[1400];
+    snprintf(study, sizeof study, "%s/single", root);
+    snprintf(one, sizeof one, "%s/single_one", root);
+    snprintf(out_a, sizeof out_a, "%s/single_a", root);
+    snprintf(out_b, sizeof out_b, "%s/single_b", root);
+    assert_int_equal(synth_study(study, 0.01, msg, sizeof msg), 0);
+    make_dir(one);
+    make_dir(out_a);
+    make_dir(out_b);
+    snprintf(cmd, sizeof cmd,
+             "sed 's/^pentagon,area,0.5,7,3,0,0,3,\\([^,]*\\),[^,]*,\\([^,]*\\),[^,]*,"
+             "\\([^,]*\\),[^,]*$/pentagon,area,0.5,7,3,2,0,1,\\1,,\\2,,\\3,/' '%s/table.csv' > "
+             "'%s/table.csv' && grep -q '^pentagon,area,0.5,7,3,2,0,1,' '%s/table.csv'",
+             study, one, one);
+    assert_int_equal(system(cmd), 0);
+    sf_paper_draw_options o = {false, false, true};
+    sf_paper_item_info a, b;
+    const char *dirs[1] = {one};
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG2, dirs, 1, out_a, &o, &a, msg, sizeof msg), SF_OK);
+    dirs[0] = study;
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG2, dirs, 1, out_b, &o, &b, msg, sizeof msg), SF_OK);
+    char *ta = svg_text(path_in(out_a, "fig2.svg")), *tb = svg_text(path_in(out_b, "fig2.svg"));
+    /* six filled pentagons (points) and one in the legend; with the single run, one of the
+     * points open */
+    assert_int_equal(count_of(tb, "⬟"), 7);
+    assert_int_equal(count_of(tb, "⬠"), 0);
+    assert_int_equal(count_of(ta, "⬟"), 6);
+    assert_int_equal(count_of(ta, "⬠"), 1);
+    assert_non_null(strstr(ta, "one run only"));
+    assert_null(strstr(tb, "one run only"));
+    assert_non_null(strstr(a.caption, "points from a single unclogged run"));
+    assert_null(strstr(b.caption, "single unclogged run"));
+    /* the pentagons keep their fit over the other five apertures */
+    assert_null(strstr(a.caption, "Dashed"));
+    free(ta);
+    free(tb);
+}
+
 /* Runs made before snapshot_mid.csv: Figure 1 shows their pictures and says so. */
 static void figure1_without_outlines_uses_the_pictures(void **state)
 {
@@ -464,6 +552,7 @@ int main(void)
         cmocka_unit_test(table1_recovers_known_parameters),
         cmocka_unit_test(every_item_draws_with_its_provenance),
         cmocka_unit_test(clogged_conditions_are_marked),
+        cmocka_unit_test(single_run_points_are_marked),
         cmocka_unit_test(figure1_without_outlines_uses_the_pictures),
         cmocka_unit_test(missing_studies_are_reported),
     };
