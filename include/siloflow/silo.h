@@ -218,7 +218,8 @@ typedef struct sf_avalanche {
     double start_time;     /**< the trigger (opening or restart), s since the first opening */
     double end_time;       /**< when it was declared over, s since the first opening */
     double last_exit_time; /**< its last exit (start_time when none), s since the first opening */
-    int restarted;         /**< grains the local restart that triggered it moved (0 otherwise) */
+    int restarted;         /**< grains the local restarts that triggered it moved (0 otherwise) */
+    int triggers;          /**< its triggers: 1, plus (local) the restarts that let no grain out */
     sf_avalanche_end end;
 } sf_avalanche;
 

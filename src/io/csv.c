@@ -82,7 +82,7 @@ int sf_csv_write_table(const char *path, const char *const *columns, int ncols,
 const char *const sf_avalanches_csv_columns[] = {
     "index",    "size",     "start_time",        "end_time",
     "end",      "arch_size", "arch_aspect_ratio", "arch_ycm",
-    "side_to_side_fraction", "last_exit_time", "restarted"};
+    "side_to_side_fraction", "last_exit_time", "restarted", "triggers"};
 const int sf_avalanches_csv_column_count =
     (int)(sizeof sf_avalanches_csv_columns / sizeof sf_avalanches_csv_columns[0]);
 
@@ -111,7 +111,7 @@ int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_av
         cell(s, m.aspect_ratio);
         cell(s, m.ycm);
         cell(s, m.side_to_side);
-        fprintf(s, ",%.17g,%d\n", a[i].last_exit_time, a[i].restarted);
+        fprintf(s, ",%.17g,%d,%d\n", a[i].last_exit_time, a[i].restarted, a[i].triggers);
     }
     return sf_atomic_commit(f, msg, msg_len);
 }

@@ -84,6 +84,7 @@ static int restart_common(sf_silo *s, bool *ended)
         s->avalanche_t0 = s->opened_at;
         s->avalanche_exits0 = s->exits_at_open;
         s->restarted = 0;
+        s->triggers = 1;
     }
     return SF_OK;
 }
@@ -98,7 +99,9 @@ static bool enough(sf_silo *s)
 }
 
 /* local: every exit goes back on top at once; at a clog, the grains with a clear line to the
- * outlet go on top and the next avalanche starts. */
+ * outlet go on top and the next avalanche starts. A trigger (the opening or a restart) after
+ * which no grain leaves before the clog timeout released nothing: it is retried by another
+ * restart, and the avalanche, counted from its first trigger, records how many it took. */
 static int act_local(sf_silo *s)
 {
     int rc = SF_OK;
@@ -124,9 +127,16 @@ static int act_local(sf_silo *s)
                    : sf_silo_reinject(s, which, k);
         free(which);
         s->flowing = true;
-        s->avalanche_t0 = s->time;
-        s->avalanche_exits0 = s->exit_count;
-        s->restarted = k;
+        if (s->retry) { /* the same avalanche, triggered again */
+            s->restarted += k;
+            s->triggers++;
+            s->retry = false;
+        } else {
+            s->avalanche_t0 = s->time;
+            s->avalanche_exits0 = s->exit_count;
+            s->restarted = k;
+            s->triggers = 1;
+        }
         s->last_exit_time = s->time; /* the clog timer starts again at the trigger */
     }
     return rc;
@@ -141,6 +151,12 @@ static int test_local(sf_silo *s)
     if (rc != SF_OK || ended)
         return rc;
     if (s->flowing && s->time - s->last_exit_time >= s->def.clog_timeout) {
+        if (s->exit_count == s->avalanche_exits0) {
+            /* a failed trigger: no grain got out before the arch formed again; trigger again */
+            s->retry = true;
+            s->pending_act = ACT_RESTART;
+            return SF_OK;
+        }
         if ((rc = sf_silo_record_avalanche(s, SF_AVALANCHE_CLOGGED)) != SF_OK)
             return rc;
         if (!enough(s))

@@ -64,7 +64,9 @@ struct sf_silo {
     bool flowing;          /* an avalanche is under way */
     int avalanche_exits0;  /* exit_count at its trigger */
     double avalanche_t0;   /* its trigger, s */
-    int restarted;         /* grains the triggering restart moved */
+    int restarted;         /* grains its triggering restarts moved */
+    int triggers;          /* its triggers so far: 1, plus the local restarts that let none out */
+    bool retry;            /* local: the pending restart retries a trigger that let none out */
     int reinjected_upto;   /* exits already reinjected (local) */
     enum { ACT_NONE, ACT_RESTART, ACT_REFILL } pending_act;
     sf_rng rng;            /* reinjection */

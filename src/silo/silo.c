@@ -566,6 +566,7 @@ int sf_silo_record_avalanche(sf_silo *s, sf_avalanche_end end)
     a->end_time = s->time - s->open_time;
     a->last_exit_time = size > 0 ? s->exits[s->exit_count - 1].t : a->start_time;
     a->restarted = s->restarted;
+    a->triggers = s->triggers;
     a->end = end;
     s->flowing = false;
     return SF_OK;

@@ -306,6 +306,37 @@ static void test_global_time_limit(void **state)
     assert_true(cut[1].end_time >= def.max_time - 1e-9);
 }
 
+/* Under local restarts a trigger that lets no grain out before the clog timeout (the arch forms
+ * again right away) is retried, not recorded as an avalanche of size 0; the avalanche counts its
+ * triggers and, from its first trigger, every grain and second until its clog. Seed 1 of this
+ * silo has such failed triggers (recorded as avalanches, 4 of its first 20 had size 0). */
+static void test_local_failed_trigger_is_retried(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_LOCAL);
+    def.seed = 1;
+    def.clogs = 20;
+    sf_silo *s = make(&def);
+    run_conserving(s);
+    assert_int_equal(sf_silo_avalanche_count(s), def.clogs);
+    const sf_avalanche *av = sf_silo_avalanches(s);
+    int retried = 0, total = 0;
+    for (int i = 0; i < def.clogs; ++i) {
+        assert_int_equal(av[i].end, SF_AVALANCHE_CLOGGED);
+        assert_true(av[i].size > 0);
+        assert_true(av[i].triggers >= 1);
+        /* a failed trigger costs at least one clog timeout more */
+        assert_true(av[i].end_time - av[i].start_time >= def.clog_timeout * av[i].triggers - 1e-9);
+        if (i > 0)
+            assert_true(av[i].start_time == av[i - 1].end_time);
+        retried += av[i].triggers > 1;
+        total += av[i].size;
+    }
+    assert_true(retried > 0);
+    assert_int_equal(total, sf_silo_exit_count(s));
+    sf_silo_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -315,6 +346,7 @@ int main(void)
         cmocka_unit_test(test_local_records_the_clogs_asked_for),
         cmocka_unit_test(test_global_refills_and_censors),
         cmocka_unit_test(test_global_time_limit),
+        cmocka_unit_test(test_local_failed_trigger_is_retried),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
