@@ -382,10 +382,16 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     PLFLT vals[2] = {lo, hi};
     const PLFLT *values[1] = {vals};
     PLFLT cw, ch;
+    /* Plain numbers on the bar ("0.015", not "1.5" under a "(x10^-2)" that PLplot would set
+     * over the top tick and shift the bar down by): up to 7 characters a number. */
+    PLINT digmax = 0, digits = 0;
+    plgyax(&digmax, &digits);
+    plsyax(7, 0);
     plcolorbar(&cw, &ch, PL_COLORBAR_IMAGE, PL_POSITION_RIGHT | PL_POSITION_OUTSIDE |
                    PL_POSITION_VIEWPORT, 0.04, 0.0, 0.06, 0.85, SF_COL_WHITE, SF_COL_BLACK, 1,
                0.0, 0.0, 0, 0.0, 1, label_opts, labels, 1, axis_opts, ticks, sub_ticks, n_values,
                (PLFLT_MATRIX)values);
+    plsyax(digmax, 0);
     return SF_OK;
 }
 

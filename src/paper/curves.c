@@ -288,7 +288,8 @@ static void build_caption(const paper_item *it, const double *mu, int nm, const 
             append_list(c, len, f->fitted, f->nfitted);
         }
         if (f->patterned_fits)
-            paper_append(c, len, ", solid for the same area, one dash pattern per other size rule");
+            paper_append(c, len, ", solid for disks and the same area, one dash pattern per other "
+                                 "size rule");
         paper_append(c, len, ".");
     }
     if (f->nunfitted > 0) {

@@ -460,6 +460,80 @@ static void field_average_weights_by_samples(void **state)
     assert_int_equal(sf_field_average(nosamples, 1, SF_FIELD_VX, &g, msg, sizeof msg), SF_ERR_IO);
 }
 
+/* Rows [top, bottom] of the rightmost block of columns holding coloured (not grey) pixels: the
+ * colour bar of a one-panel field page. */
+static void bar_rows(const char *path, int *top, int *bottom)
+{
+    cairo_surface_t *s = cairo_image_surface_create_from_png(path);
+    assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
+    cairo_surface_flush(s);
+    const int w = cairo_image_surface_get_width(s), h = cairo_image_surface_get_height(s);
+    const int stride = cairo_image_surface_get_stride(s);
+    const unsigned char *data = cairo_image_surface_get_data(s);
+    int x1 = -1, x0 = -1;
+    for (int x = w - 1; x >= 0; x--) {
+        int n = 0;
+        for (int y = 0; y < h; y++) {
+            uint32_t v;
+            memcpy(&v, data + (long)y * stride + 4L * x, 4);
+            int r = (v >> 16) & 255, g = (v >> 8) & 255, b = v & 255;
+            int hi = r > g ? (r > b ? r : b) : (g > b ? g : b);
+            int lo = r < g ? (r < b ? r : b) : (g < b ? g : b);
+            n += hi - lo > 60;
+        }
+        if (n > 10 && x1 < 0)
+            x1 = x;
+        if (n <= 10 && x1 >= 0) {
+            x0 = x + 1;
+            break;
+        }
+    }
+    assert_true(x1 > 0 && x0 > 0 && x0 <= x1);
+    *top = h;
+    *bottom = -1;
+    for (int y = 0; y < h; y++)
+        for (int x = x0; x <= x1; x++) {
+            uint32_t v;
+            memcpy(&v, data + (long)y * stride + 4L * x, 4);
+            int r = (v >> 16) & 255, g = (v >> 8) & 255, b = v & 255;
+            int hi = r > g ? (r > b ? r : b) : (g > b ? g : b);
+            int lo = r < g ? (r < b ? r : b) : (g < b ? g : b);
+            if (hi - lo > 60) {
+                *top = y < *top ? y : *top;
+                *bottom = y > *bottom ? y : *bottom;
+            }
+        }
+    cairo_surface_destroy(s);
+}
+
+/* A colour bar of small numbers (rotational energies of 0.01 J) stands where one of large
+ * numbers does, its ticks as plain numbers: PLplot's "(x10^-2)" over the top tick would shift it
+ * down beside its map. */
+static void field_bar_of_small_numbers_stays_in_place(void **state)
+{
+    (void)state;
+    int top[2], bottom[2];
+    for (int k = 0; k < 2; k++) {
+        const double scale = k == 0 ? 1.0 : 0.01;
+        sf_field_grid g = {20, 30, -9.5, 0.5, 1.0, malloc(600 * sizeof(double))};
+        assert_non_null(g.values);
+        for (int j = 0; j < 30; j++)
+            for (int i = 0; i < 20; i++)
+                g.values[j * 20 + i] = scale * (0.1 + 0.3 * exp(-(fabs(i - 9.5) + j) / 8.0));
+        sf_field_panel p = {"map", "kr (J)", &g, NAN, NAN, false, 20, 10, NAN, NAN};
+        sf_page page = {SF_PLOT_PNG, 500, 500, 1, 1, "bar", 0};
+        char msg[256], name[32];
+        snprintf(name, sizeof name, "bar%d.png", k);
+        assert_int_equal(sf_plot_fields(tmp(name), &page, &p, 1, msg, sizeof msg), SF_OK);
+        bar_rows(tmp(name), &top[k], &bottom[k]);
+        free(g.values);
+    }
+    if (abs(top[0] - top[1]) > 2 || abs(bottom[0] - bottom[1]) > 2)
+        fail_msg("colour bar rows %d..%d for values near 0.3, %d..%d near 0.003", top[0],
+                 bottom[0], top[1], bottom[1]);
+    assert_true(bottom[0] - top[0] > 100);
+}
+
 static void field_maps_draw(void **state)
 {
     (void)state;
@@ -758,6 +832,7 @@ int main(void)
         cmocka_unit_test(curves_reject_bad_pages),
         cmocka_unit_test(field_average_weights_by_samples),
         cmocka_unit_test(field_maps_draw),
+        cmocka_unit_test(field_bar_of_small_numbers_stays_in_place),
         cmocka_unit_test(montage_places_images_side_by_side),
         cmocka_unit_test(figure_files_are_atomic_and_honour_the_umask),
     };

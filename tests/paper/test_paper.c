@@ -307,6 +307,10 @@ static void every_item_draws_with_its_provenance(void **state)
     assert_non_null(strstr(infos[3].files, "fig3.svg"));
 
     check_looks(infos, SF_PAPER_ITEM_COUNT);
+    /* Figure 7's fits of the other size rules are dashed, and its caption says so */
+    assert_int_equal(infos[7].item, SF_PAPER_FIG7);
+    assert_non_null(strstr(infos[7].caption, "solid for disks and the same area, one dash pattern"));
+    assert_null(strstr(infos[7].caption, "Solid lines"));
 
     sf_paper_report_meta meta = {"0.1.0", true, 2, 12.5, "siloflow paper --quick"};
     assert_int_equal(sf_paper_report(out, infos, SF_PAPER_ITEM_COUNT, &meta, msg, sizeof msg),
