@@ -4,9 +4,11 @@
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include <cmocka.h>
 
+#include "engine/native/native.h"
 #include "near.h"
 #include "scenes.h"
 
@@ -255,6 +257,42 @@ static void test_removals_batched_or_not(void **state)
         assert_true(remove_scene(k[e], 1) == remove_scene(k[e], 0));
 }
 
+/*
+ * The solver's two-lane (SSE2 or plain C) and four-lane (AVX2, where the processor has it)
+ * paths give the same world bit for bit, on disks and on a mixed pile with a removal, and each
+ * repeats itself.
+ */
+static uint64_t lanes_scene(int lanes, int mixed)
+{
+    assert_int_equal(nv_solver_lanes(lanes), lanes);
+    sf_world *w = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    assert_int_equal(scene_pile(w, 80, mixed), 0);
+    for (int s = 0; s < 400; ++s) {
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+        if (s == 200)
+            assert_int_equal(sf_world_remove_body(w, 10), SF_OK);
+    }
+    const uint64_t h = sf_world_state_hash(w);
+    sf_world_destroy(w);
+    return h;
+}
+
+static void test_solver_lanes_agree(void **state)
+{
+    (void)state;
+    const int four = nv_solver_lanes(4) == 4;
+    printf("solver paths tested: 2 lanes%s\n", four ? " and 4 lanes (AVX2)" : " (no AVX2 here)");
+    for (int mixed = 0; mixed < 2; ++mixed) {
+        const uint64_t two = lanes_scene(2, mixed);
+        assert_true(lanes_scene(2, mixed) == two);
+        if (four) {
+            assert_true(lanes_scene(4, mixed) == two);
+            assert_true(lanes_scene(4, mixed) == two);
+        }
+    }
+    nv_solver_lanes(0);
+}
+
 /* Many-sided polygons (beyond Box2D's 8) collide and rest on the native engine. */
 static void test_many_sided_polygons(void **state)
 {
@@ -348,6 +386,7 @@ int main(void)
         cmocka_unit_test(test_remove_leaves_no_contact),
         cmocka_unit_test(test_same_scene_same_hash),
         cmocka_unit_test(test_removals_batched_or_not),
+        cmocka_unit_test(test_solver_lanes_agree),
         cmocka_unit_test(test_worlds_independent),
         cmocka_unit_test(test_many_sided_polygons),
         cmocka_unit_test(test_fast_grain_stopped_by_wall),

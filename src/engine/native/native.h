@@ -165,6 +165,8 @@ typedef struct nv_world {
     nv_pool *pool;
     int threads;
     nv_solver_buf sb;
+    int lanes;     /* solver lanes per instruction: 2 (SSE2 or plain C) or 4 (AVX2); 0 until the
+                    * first solve picks it (nv_solver_lanes) */
 } nv_world;
 
 /* Runs job(arg, t) on each of the world's threads (t = 0 on the caller) and waits for all. */
@@ -232,6 +234,13 @@ int nv_backend_contact_count(const void *impl);
 int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out);
 
 /* solver.c */
+/*
+ * Lanes the solver of worlds created from now on uses: 4 when the processor has AVX2 (and the
+ * build is for x86-64), else 2. `force` 2 or 4 sets it (4 only where AVX2 is there; returns the
+ * value in force), 0 goes back to the processor's choice. Both paths give the same results bit
+ * for bit: each lane does the same IEEE operations in the same order.
+ */
+int nv_solver_lanes(int force);
 int nv_solve(nv_world *w, double dt);
 void nv_finish_contacts(nv_world *w);
 

@@ -66,6 +66,36 @@ static inline double lo(v2 a) { return a.x[0]; }
 static inline double hi(v2 a) { return a.x[1]; }
 #endif
 
+/*
+ * The AVX2 path: two wides that share no moving body (next_free) are four lanes of one 256-bit
+ * vector, lanes 0 and 1 from the first wide and 2 and 3 from the second. Every lane does the
+ * operations of the two-lane path in the same order (no fused multiply-add), so the results are
+ * the same bit for bit; only the instruction count changes. Chosen at run time from the CPU.
+ */
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define NV_AVX2 1
+#include <immintrin.h>
+#define AVX2_FN static inline __attribute__((target("avx2"), always_inline))
+typedef __m256d v4;
+AVX2_FN v4 ld4(const double *p, const double *q)
+{
+    return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p)), _mm_loadu_pd(q), 1);
+}
+AVX2_FN void put4(double *p, double *q, v4 a)
+{
+    _mm_storeu_pd(p, _mm256_castpd256_pd128(a));
+    _mm_storeu_pd(q, _mm256_extractf128_pd(a, 1));
+}
+AVX2_FN v4 splat4(double a) { return _mm256_set1_pd(a); }
+AVX2_FN v4 add4(v4 a, v4 b) { return _mm256_add_pd(a, b); }
+AVX2_FN v4 sub4(v4 a, v4 b) { return _mm256_sub_pd(a, b); }
+AVX2_FN v4 mul4(v4 a, v4 b) { return _mm256_mul_pd(a, b); }
+AVX2_FN v4 max4(v4 a, v4 b) { return _mm256_max_pd(a, b); }
+AVX2_FN v4 min4(v4 a, v4 b) { return _mm256_min_pd(a, b); }
+AVX2_FN v4 gt4(v4 a, v4 b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+AVX2_FN v4 sel4(v4 m, v4 a, v4 b) { return _mm256_or_pd(_mm256_and_pd(m, a), _mm256_andnot_pd(m, b)); }
+#endif
+
 typedef struct soft {
     double bias_rate, mass_scale, impulse_scale;
 } soft;
@@ -464,11 +494,23 @@ static inline void warm_one(nv_wide *s, side *a, side *b)
  * Two wide constraints that share no moving body (next_free) are loaded, solved and stored side
  * by side, so that their dependency chains overlap; the result is that of one after the other.
  */
+#ifdef NV_AVX2
+__attribute__((target("avx2"))) static void warm_pair4(nv_wide *s, nv_wide *t);
+#endif
+
 static void warm_start(nv_world *w, int q0, int q1, int with_totals)
 {
+#ifdef NV_AVX2
+    const int four = w->lanes == 4;
+#endif
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
+#ifdef NV_AVX2
+        if (s->next_free && four) {
+            warm_pair4(s, s + 1);
+        } else
+#endif
         if (s->next_free) {
             nv_wide *t = s + 1;
             side a1, b1;
@@ -556,10 +598,210 @@ static solve_params make_params(const nv_world *w, double inv_h, soft dyn, soft 
                           use_bias};
 }
 
+#ifdef NV_AVX2
+/*
+ * Four bodies' records (nv_state: vx, vy, w, inv_mass, then inv_inertia, dpx, dpy, dq) are read
+ * as rows of four and transposed, so that one vector holds one field of the four lanes.
+ */
+AVX2_FN void transpose4(v4 r0, v4 r1, v4 r2, v4 r3, v4 *c0, v4 *c1, v4 *c2, v4 *c3)
+{
+    const v4 t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
+    const v4 t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
+    *c0 = _mm256_permute2f128_pd(t0, t2, 0x20);
+    *c1 = _mm256_permute2f128_pd(t1, t3, 0x20);
+    *c2 = _mm256_permute2f128_pd(t0, t2, 0x31);
+    *c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/* vx, vy, w (and inv_mass, kept for the store) of the four bodies p[0..1], q[0..1]. */
+AVX2_FN void load_vel4(nv_state *const *p, nv_state *const *q, v4 *vx, v4 *vy, v4 *w, v4 *im)
+{
+    transpose4(_mm256_loadu_pd(&p[0]->vx), _mm256_loadu_pd(&p[1]->vx), _mm256_loadu_pd(&q[0]->vx),
+               _mm256_loadu_pd(&q[1]->vx), vx, vy, w, im);
+}
+
+/* dpx, dpy, dq of the four bodies. */
+AVX2_FN void load_disp4(nv_state *const *p, nv_state *const *q, v4 *dx, v4 *dy, v4 *dq)
+{
+    v4 ii;
+    transpose4(_mm256_loadu_pd(&p[0]->inv_inertia), _mm256_loadu_pd(&p[1]->inv_inertia),
+               _mm256_loadu_pd(&q[0]->inv_inertia), _mm256_loadu_pd(&q[1]->inv_inertia), &ii, dx,
+               dy, dq);
+}
+
+/* Writes vx, vy, w and inv_mass (unchanged: as read) of the four bodies, in lane order. */
+AVX2_FN void store_vel4(nv_state *const *p, nv_state *const *q, v4 vx, v4 vy, v4 w, v4 im)
+{
+    const v4 t0 = _mm256_permute2f128_pd(vx, w, 0x20), t2 = _mm256_permute2f128_pd(vx, w, 0x31);
+    const v4 t1 = _mm256_permute2f128_pd(vy, im, 0x20), t3 = _mm256_permute2f128_pd(vy, im, 0x31);
+    _mm256_storeu_pd(&p[0]->vx, _mm256_unpacklo_pd(t0, t1));
+    _mm256_storeu_pd(&p[1]->vx, _mm256_unpackhi_pd(t0, t1));
+    _mm256_storeu_pd(&q[0]->vx, _mm256_unpacklo_pd(t2, t3));
+    _mm256_storeu_pd(&q[1]->vx, _mm256_unpackhi_pd(t2, t3));
+}
+
+/* Velocities of one side of two wides, four lanes, with the inverse masses read with them. */
+typedef struct side4 {
+    v4 vx, vy, w, im;
+} side4;
+
+AVX2_FN void gather4(const nv_wide *s, const nv_wide *t, side4 *a, side4 *b)
+{
+    load_vel4(s->ra, t->ra, &a->vx, &a->vy, &a->w, &a->im);
+    load_vel4(s->rb, t->rb, &b->vx, &b->vy, &b->w, &b->im);
+}
+
+/*
+ * The writes of scatter(s) and scatter(t). Two lanes write one record only when both write a
+ * sink, which nothing reads; a record written is one read (or the sink), so the inverse mass
+ * stored back is its own.
+ */
+AVX2_FN void scatter4(const nv_wide *s, const nv_wide *t, const side4 *a, const side4 *b)
+{
+    store_vel4(s->wa, t->wa, a->vx, a->vy, a->w, a->im);
+    store_vel4(s->wb, t->wb, b->vx, b->vy, b->w, b->im);
+}
+
+#define LD4(f) ld4(s->f, t->f)
+
+AVX2_FN void apply_along4(const nv_wide *s, const nv_wide *t, side4 *a, side4 *b, v4 imp, v4 dx,
+                          v4 dy, v4 ra, v4 rb)
+{
+    const v4 ia = mul4(LD4(ma), imp), ib = mul4(LD4(mb), imp);
+    const v4 ja = mul4(LD4(ia), imp), jb = mul4(LD4(ib), imp);
+    a->vx = sub4(a->vx, mul4(ia, dx));
+    a->vy = sub4(a->vy, mul4(ia, dy));
+    a->w = sub4(a->w, mul4(ja, ra));
+    b->vx = add4(b->vx, mul4(ib, dx));
+    b->vy = add4(b->vy, mul4(ib, dy));
+    b->w = add4(b->w, mul4(jb, rb));
+}
+
+/* warm_one of s and t (apply of the two-lane path, term by term). */
+__attribute__((target("avx2"))) static void warm_pair4(nv_wide *s, nv_wide *t)
+{
+    side4 a, b;
+    gather4(s, t, &a, &b);
+    const v4 ln = LD4(ln), lt = LD4(lt), nx = LD4(nx), ny = LD4(ny);
+    const v4 Px = add4(mul4(ln, nx), mul4(lt, ny)), Py = sub4(mul4(ln, ny), mul4(lt, nx));
+    const v4 la = add4(mul4(ln, LD4(rna)), mul4(lt, LD4(rta)));
+    const v4 lb = add4(mul4(ln, LD4(rnb)), mul4(lt, LD4(rtb)));
+    const v4 ma = LD4(ma), mb = LD4(mb);
+    a.vx = sub4(a.vx, mul4(ma, Px));
+    a.vy = sub4(a.vy, mul4(ma, Py));
+    a.w = sub4(a.w, mul4(LD4(ia), la));
+    b.vx = add4(b.vx, mul4(mb, Px));
+    b.vy = add4(b.vy, mul4(mb, Py));
+    b.w = add4(b.w, mul4(LD4(ib), lb));
+    scatter4(s, t, &a, &b);
+}
+
+typedef struct solve_params4 {
+    v4 ih, neg_push;
+    v4 br_d, ms_d, is_d, br_f, ms_f, is_f;
+    int use_bias;
+} solve_params4;
+
+/* solve_one of s and t. */
+__attribute__((target("avx2"))) static void solve_pair4(nv_wide *s, nv_wide *t,
+                                                       const solve_params4 *P)
+{
+    side4 a, b;
+    gather4(s, t, &a, &b);
+    const v4 zero = splat4(0.0), one = splat4(1.0);
+    const v4 nx = LD4(nx), ny = LD4(ny), rna = LD4(rna), rnb = LD4(rnb);
+    v4 dxa, dya, dqa, dxb, dyb, dqb;
+    load_disp4(s->ra, t->ra, &dxa, &dya, &dqa);
+    load_disp4(s->rb, t->rb, &dxb, &dyb, &dqb);
+    const v4 ddx = sub4(dxb, dxa), ddy = sub4(dyb, dya);
+    const v4 sep = sub4(add4(add4(add4(LD4(sep0), mul4(nx, ddx)), mul4(ny, ddy)), mul4(dqb, rnb)),
+                        mul4(dqa, rna));
+    const v4 apart = gt4(sep, zero);
+    v4 bias, mscale, iscale;
+    if (P->use_bias) {
+        const v4 wall = gt4(LD4(wall), zero);
+        const v4 push = max4(mul4(sel4(wall, P->br_f, P->br_d), sep), P->neg_push);
+        bias = sel4(apart, mul4(sep, P->ih), push);
+        mscale = sel4(apart, one, sel4(wall, P->ms_f, P->ms_d));
+        iscale = sel4(apart, zero, sel4(wall, P->is_f, P->is_d));
+    } else {
+        bias = sel4(apart, mul4(sep, P->ih), zero);
+        mscale = one;
+        iscale = zero;
+    }
+    const v4 vn = sub4(add4(add4(mul4(sub4(b.vx, a.vx), nx), mul4(sub4(b.vy, a.vy), ny)),
+                            mul4(b.w, rnb)),
+                       mul4(a.w, rna));
+    const v4 ln0 = LD4(ln);
+    v4 imp = sub4(mul4(sub4(zero, mul4(LD4(nmass), mscale)), add4(vn, bias)), mul4(iscale, ln0));
+    const v4 ln = max4(add4(ln0, imp), zero);
+    imp = sub4(ln, ln0);
+    put4(s->ln, t->ln, ln);
+    apply_along4(s, t, &a, &b, imp, nx, ny, rna, rnb);
+
+    const v4 tx = ny, ty = sub4(zero, nx), rta = LD4(rta), rtb = LD4(rtb);
+    const v4 vt = sub4(add4(add4(mul4(sub4(b.vx, a.vx), tx), mul4(sub4(b.vy, a.vy), ty)),
+                            mul4(b.w, rtb)),
+                       mul4(a.w, rta));
+    const v4 lim = mul4(LD4(mu), ln), lt0 = LD4(lt);
+    const v4 lt = min4(max4(sub4(lt0, mul4(LD4(tmass), vt)), sub4(zero, lim)), lim);
+    const v4 it = sub4(lt, lt0);
+    put4(s->lt, t->lt, lt);
+    apply_along4(s, t, &a, &b, it, tx, ty, rta, rtb);
+    scatter4(s, t, &a, &b);
+}
+
+/* solve() on the constraints q0..q1-1 with the side-by-side pairs on four lanes. */
+__attribute__((target("avx2"))) static void solve4(nv_world *w, int q0, int q1,
+                                                  const solve_params *P)
+{
+#define WIDEN(x) _mm256_set_m128d(P->x, P->x)
+    const solve_params4 P4 = {WIDEN(ih),   WIDEN(neg_push), WIDEN(br_d), WIDEN(ms_d),
+                              WIDEN(is_d), WIDEN(br_f),     WIDEN(ms_f), WIDEN(is_f),
+                              P->use_bias};
+#undef WIDEN
+    for (int q = q0; q < q1; ++q) {
+        nv_wide *s = &w->wide[q];
+        if (s->next_free) {
+            solve_pair4(s, s + 1, &P4);
+            ++q;
+        } else {
+            side a0, b0;
+            gather(s, &a0, &b0);
+            solve_one(s, &a0, &b0, P);
+            scatter(s, &a0, &b0);
+        }
+    }
+}
+#endif
+
+static int lanes_forced;
+
+int nv_solver_lanes(int force)
+{
+    if (force == 2 || force == 0)
+        lanes_forced = force;
+#ifdef NV_AVX2
+    if (force == 4 && __builtin_cpu_supports("avx2"))
+        lanes_forced = 4;
+    if (lanes_forced)
+        return lanes_forced;
+    return __builtin_cpu_supports("avx2") ? 4 : 2;
+#else
+    return 2;
+#endif
+}
+
 /* One Gauss-Seidel pass over the constraints q0..q1-1 in their fixed order (pairs as in
  * warm_start). */
 static void solve(nv_world *w, int q0, int q1, const solve_params *P)
 {
+#ifdef NV_AVX2
+    if (w->lanes == 4) {
+        solve4(w, q0, q1, P);
+        return;
+    }
+#endif
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
@@ -699,6 +941,8 @@ int nv_solve(nv_world *w, double dt)
     const soft fix = make_soft(min2(2.0 * hz, 0.25 * inv_h), w->def.contact_damping, h);
     if (prepare(w) != SF_OK)
         return SF_ERR_NOMEM;
+    if (w->lanes == 0)
+        w->lanes = nv_solver_lanes(-1);
     substep_job job = {w, h, make_params(w, inv_h, dyn, fix, 1), make_params(w, inv_h, dyn, fix, 0)};
     nv_run(w, substeps, &job);
     return SF_OK;
