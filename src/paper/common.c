@@ -106,8 +106,10 @@ void paper_gather(const paper_data *d, const char *shape, const char *match, dou
         double e = rate == PAPER_RATE_MASS ? r->mass_rate_stderr : r->particle_rate_stderr;
         if (!isfinite(y)) {
             c->clogged_rows++;
-            if (c->clogged_n < PAPER_MAX_POINTS)
+            if (c->clogged_n < PAPER_MAX_POINTS) {
+                c->clogged_runs[c->clogged_n] = r->runs;
                 c->clogged_x[c->clogged_n++] = r->aperture;
+            }
             continue;
         }
         if (c->n >= PAPER_MAX_POINTS)

@@ -46,6 +46,7 @@ typedef struct paper_curve {
     bool single[PAPER_MAX_POINTS]; /* the point comes from one unclogged run */
     int clogged_n;                 /* apertures where every run clogged */
     double clogged_x[PAPER_MAX_POINTS];
+    int clogged_runs[PAPER_MAX_POINTS]; /* the runs there (all clogged) */
 } paper_curve;
 
 /* Rows used by an item (indices into data.rows), for the provenance. */

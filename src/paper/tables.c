@@ -28,6 +28,26 @@ static int write_table(const sf_table *t, const char *out, const char *name,
     return rc;
 }
 
+/* One row of table1_apertures.csv; q and its error NAN where every run clogged. */
+static int aperture_row(sf_table *by, sf_paper_published pub, double D, int runs, int clogged,
+                        double q, double qe)
+{
+    char g[7][32];
+    /* The published curve, through the analysis layer's law. */
+    const double qp = isfinite(pub.C) && isfinite(pub.k) && D > pub.k
+                          ? sf_beverloo_eval(pub.C, pub.k, 1.5, D)
+                          : NAN;
+    fmt_num(g[0], 32, D, "%g");
+    snprintf(g[1], 32, "%d", runs);
+    snprintf(g[2], 32, "%d", clogged);
+    fmt_num(g[3], 32, q, "%.4f");
+    fmt_num(g[4], 32, qe, "%.4f");
+    fmt_num(g[5], 32, qp, "%.4f");
+    fmt_num(g[6], 32, q / qp, "%.3f");
+    const char *brow[8] = {pub.shape, g[0], g[1], g[2], g[3], g[4], g[5], g[6]};
+    return sf_table_add_row(by, brow);
+}
+
 int paper_draw_table1(const paper_item *it, const paper_data *d, const char *out,
                       const sf_paper_draw_options *o, sf_paper_item_info *info, paper_used *u,
                       char *msg, size_t len)
@@ -90,24 +110,26 @@ int paper_draw_table1(const paper_item *it, const paper_data *d, const char *out
         rc = sf_table_add_row(t, row);
         if (rc != SF_OK)
             break;
-        for (int j = 0; j < cv.n && rc == SF_OK; j++) {
-            if (!isfinite(cv.dq[j]))
-                continue;
-            char g[7][32];
-            const double D = cv.x[j];
-            /* The published curve, through the analysis layer's law. */
-            const double qp = isfinite(pub[i].C) && isfinite(pub[i].k) && D > pub[i].k
-                                  ? sf_beverloo_eval(pub[i].C, pub[i].k, 1.5, D)
-                                  : NAN;
-            fmt_num(g[0], 32, D, "%g");
-            snprintf(g[1], 32, "%d", cv.runs[j]);
-            snprintf(g[2], 32, "%d", cv.clogged[j]);
-            fmt_num(g[3], 32, cv.dq[j], "%.4f");
-            fmt_num(g[4], 32, cv.de[j], "%.4f");
-            fmt_num(g[5], 32, qp, "%.4f");
-            fmt_num(g[6], 32, cv.dq[j] / qp, "%.3f");
-            const char *brow[8] = {pub[i].shape, g[0], g[1], g[2], g[3], g[4], g[5], g[6]};
-            rc = sf_table_add_row(by, brow);
+        /* Every aperture studied, in order of D: those where every run clogged too (with the
+         * published rate and no measured one), so none is silently missing. */
+        bool done_clog[PAPER_MAX_POINTS] = {false};
+        for (int j = 0; j <= cv.n && rc == SF_OK; j++) {
+            const double Dj = j < cv.n ? cv.x[j] : HUGE_VAL;
+            for (;;) {
+                int c = -1;
+                for (int q = 0; q < cv.clogged_n; q++)
+                    if (!done_clog[q] && cv.clogged_x[q] < Dj &&
+                        (c < 0 || cv.clogged_x[q] < cv.clogged_x[c]))
+                        c = q;
+                if (c < 0 || rc != SF_OK)
+                    break;
+                done_clog[c] = true;
+                rc = aperture_row(by, pub[i], cv.clogged_x[c], cv.clogged_runs[c],
+                                  cv.clogged_runs[c], NAN, NAN);
+            }
+            if (j < cv.n && rc == SF_OK && isfinite(cv.dq[j]))
+                rc = aperture_row(by, pub[i], cv.x[j], cv.runs[j], cv.clogged[j], cv.dq[j],
+                                  cv.de[j]);
         }
         if (rc != SF_OK)
             break;

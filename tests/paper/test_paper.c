@@ -127,8 +127,9 @@ static void check_apertures(const char *dir, double noise)
                      SF_OK);
     int count = 0;
     const sf_paper_published *pub = sf_paper_table1_published(&count);
-    /* D = 5 ... 10 for every shape but squares, which clog at D <= 6. */
-    assert_int_equal(sf_table_rows(t), 4 * 6 + 4);
+    /* D = 5 ... 10 for every shape in order of D, the squares' D <= 6 (every run clogged)
+     * too, without a measured rate. */
+    assert_int_equal(sf_table_rows(t), 5 * 6);
     int seen[5] = {0};
     for (int r = 0; r < sf_table_rows(t); r++) {
         const char *shape = sf_table_text_by(t, r, "shape");
@@ -137,10 +138,17 @@ static void check_apertures(const char *dir, double noise)
             if (strcmp(shape, synth_shapes[i]) == 0)
                 s = i;
         assert_true(s >= 0);
-        seen[s]++;
         const double D = sf_table_num_by(t, r, "aperture");
-        assert_true(D >= 5 && D <= 10 && !(s == 2 && D <= 6));
+        assert_true(fabs(D - (5 + seen[s])) < 1e-12);
+        seen[s]++;
         assert_int_equal((int)sf_table_num_by(t, r, "runs"), 3);
+        if (s == 2 && D <= 6) {
+            assert_int_equal((int)sf_table_num_by(t, r, "clogged"), 3);
+            assert_string_equal(sf_table_text_by(t, r, "Q_dimless"), "");
+            assert_string_equal(sf_table_text_by(t, r, "Q_dimless_stderr"), "");
+            assert_string_equal(sf_table_text_by(t, r, "Q_ratio"), "");
+            continue;
+        }
         assert_int_equal((int)sf_table_num_by(t, r, "clogged"), 0);
         const double q = sf_table_num_by(t, r, "Q_dimless");
         const double truth = synth_C[s] * pow(D - synth_k[s], 1.5);
@@ -156,7 +164,7 @@ static void check_apertures(const char *dir, double noise)
         }
     }
     for (int i = 0; i < 5; i++)
-        assert_int_equal(seen[i], i == 2 ? 4 : 6);
+        assert_int_equal(seen[i], 6);
     sf_table_free(t);
 }
 
