@@ -12,6 +12,7 @@ endif()
 
 option(SILOFLOW_WERROR "Treat warnings as errors" OFF)
 option(SILOFLOW_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SILOFLOW_TSAN "Build with ThreadSanitizer (not together with SILOFLOW_SANITIZE)" OFF)
 option(SILOFLOW_WITH_BOX2D "Build the Box2D 2.4.1 reference engine when libbox2d-dev is present" ON)
 
 # _DEFAULT_SOURCE for M_PI, clock_gettime, mkstemp and friends under strict C17.
@@ -33,6 +34,13 @@ endif()
 if(SILOFLOW_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SILOFLOW_TSAN)
+  if(SILOFLOW_SANITIZE)
+    message(FATAL_ERROR "SILOFLOW_TSAN and SILOFLOW_SANITIZE cannot be combined; use two build folders")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_package(PkgConfig REQUIRED)

@@ -9,6 +9,7 @@
  */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "native.h"
 
@@ -55,10 +56,146 @@ static inline int near(const double *p, const double *q)
     return overlap(p, q) & !circles_apart(p, q);
 }
 
-static inline int pair(nv_world *w, int i, int j)
+static inline int pair(const nv_world *w, nv_clist *out, int i, int j)
 {
-    return i < j ? nv_collide_pair(w, i, j) : nv_collide_pair(w, j, i);
+    return i < j ? nv_collide_pair(w, out, i, j) : nv_collide_pair(w, out, j, i);
 }
+
+/* The binned grains as the pair loops read them. */
+typedef struct grid_view {
+    const nv_world *w;
+    int nx, ny, nbig, nsmall;
+    const int *start, *e, *awake, *big;
+    const double *sb, *box;
+    double lox, loy, c, inv_c, half; /* half: half the cell before any coarsening */
+} grid_view;
+
+/* Grains against grains in the cell rows cy0..cy1-1: own cell, then the forward half of the
+ * neighbours (which may be in the next row), appended to `out` in cell order. */
+static int grain_pairs(const grid_view *v, int cy0, int cy1, nv_clist *out)
+{
+    static const int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
+    const nv_world *w = v->w;
+    const int nx = v->nx, ny = v->ny, *start = v->start, *e = v->e, *awake = v->awake;
+    const double *sb = v->sb;
+    for (int cy = cy0; cy < cy1; ++cy) {
+        for (int cx = 0; cx < nx; ++cx) {
+            const int k = cy * nx + cx, s0 = start[k], s1 = start[k + 1];
+            if (s0 == s1)
+                continue;
+            /* Pairs of sleeping grains are kept contacts (sleep.c): cells of sleepers only are
+             * tested against their neighbours only when those hold awake grains. */
+            const int asleep_here = awake[k] == 0;
+            for (int p = s0; p < s1 && !asleep_here; ++p)
+                for (int q = p + 1; q < s1; ++q)
+                    if (near(sb + SB * p, sb + SB * q)) {
+                        const int rc = nv_collide_pair(w, out, e[p], e[q]);
+                        if (rc != SF_OK)
+                            return rc;
+                    }
+            for (int d = 0; d < 4; ++d) {
+                const int x = cx + off[d][0], y = cy + off[d][1];
+                if (x < 0 || x >= nx || y >= ny || (asleep_here && awake[y * nx + x] == 0))
+                    continue;
+                const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
+                for (int p = s0; p < s1; ++p)
+                    for (int q = t0; q < t1; ++q)
+                        if (near(sb + SB * p, sb + SB * q)) {
+                            const int rc = pair(w, out, e[p], e[q]);
+                            if (rc != SF_OK)
+                                return rc;
+                        }
+            }
+        }
+    }
+    return SF_OK;
+}
+
+/*
+ * The grain pairs on the world's threads: thread t takes the t-th of the cell rows split so that
+ * each part holds about as many grains, and collects its contacts in a list of its own (thread 0
+ * straight into the world's); the lists are then put one after the other, so the contacts come
+ * in exactly the order of one thread.
+ */
+typedef struct pairs_job {
+    grid_view v;
+    nv_world *w;
+    int row[SF_MAX_THREADS + 1];
+    nv_clist out[SF_MAX_THREADS];
+    int rc[SF_MAX_THREADS];
+    int base[SF_MAX_THREADS + 1];
+} pairs_job;
+
+static void pairs_part(void *arg, int t)
+{
+    pairs_job *J = arg;
+    J->rc[t] = grain_pairs(&J->v, J->row[t], J->row[t + 1], &J->out[t]);
+}
+
+static void pairs_copy(void *arg, int t)
+{
+    pairs_job *J = arg;
+    if (t > 0 && J->out[t].n > 0)
+        memcpy(J->w->contacts + J->base[t], J->out[t].c, sizeof J->out[t].c[0] * (size_t)J->out[t].n);
+}
+
+static int all_grain_pairs(nv_world *w, const grid_view *v)
+{
+    const int T = w->threads;
+    if (T == 1) {
+        nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts};
+        const int rc = grain_pairs(v, 0, v->ny, &out);
+        w->contacts = out.c;
+        w->ncontacts = out.n;
+        w->cap_contacts = out.cap;
+        return rc;
+    }
+    pairs_job J;
+    J.v = *v;
+    J.w = w;
+    /* Row boundaries at equal shares of the binned grains. */
+    const int total = v->start[v->nx * v->ny];
+    J.row[0] = 0;
+    for (int t = 1, cy = 0; t < T; ++t) {
+        const long long want = (long long)total * t / T;
+        while (cy < v->ny && v->start[cy * v->nx] < want)
+            ++cy;
+        J.row[t] = cy;
+    }
+    J.row[T] = v->ny;
+    J.out[0] = (nv_clist){w->contacts, w->ncontacts, w->cap_contacts};
+    for (int t = 1; t < T; ++t) {
+        J.out[t] = w->found[t];
+        J.out[t].n = 0;
+    }
+    nv_run(w, pairs_part, &J);
+    w->contacts = J.out[0].c;
+    w->ncontacts = J.out[0].n;
+    w->cap_contacts = J.out[0].cap;
+    int rc = SF_OK;
+    J.base[0] = 0;
+    J.base[1] = w->ncontacts;
+    for (int t = 1; t < T; ++t) {
+        w->found[t] = J.out[t];
+        J.base[t + 1] = J.base[t] + J.out[t].n;
+        if (J.rc[t - 1] != SF_OK)
+            rc = J.rc[t - 1];
+    }
+    if (J.rc[T - 1] != SF_OK)
+        rc = J.rc[T - 1];
+    if (rc != SF_OK)
+        return rc;
+    nv_clist all = {w->contacts, w->ncontacts, w->cap_contacts};
+    if (nv_grow_clist(&all, J.base[T]) != SF_OK)
+        return SF_ERR_NOMEM;
+    w->contacts = all.c;
+    w->cap_contacts = all.cap;
+    nv_run(w, pairs_copy, &J);
+    w->ncontacts = J.base[T];
+    return SF_OK;
+}
+
+static int big_pairs(const grid_view *v, nv_clist *out);
 
 int nv_find_pairs(nv_world *w)
 {
@@ -160,41 +297,30 @@ int nv_find_pairs(nv_world *w)
         o[7] = 0.0;
     }
 
-    /* Grains against grains: own cell, then the forward half of the neighbours. */
-    static const int off[4][2] = {{1, 0}, {-1, 1}, {0, 1}, {1, 1}};
-    for (int cy = 0; cy < ny; ++cy) {
-        for (int cx = 0; cx < nx; ++cx) {
-            const int k = cy * nx + cx, s0 = start[k], s1 = start[k + 1];
-            if (s0 == s1)
-                continue;
-            /* Pairs of sleeping grains are kept contacts (sleep.c): cells of sleepers only are
-             * tested against their neighbours only when those hold awake grains. */
-            const int asleep_here = awake[k] == 0;
-            for (int p = s0; p < s1 && !asleep_here; ++p)
-                for (int q = p + 1; q < s1; ++q)
-                    if (near(sb + SB * p, sb + SB * q)) {
-                        const int rc = nv_collide_pair(w, e[p], e[q]);
-                        if (rc != SF_OK)
-                            return rc;
-                    }
-            for (int d = 0; d < 4; ++d) {
-                const int x = cx + off[d][0], y = cy + off[d][1];
-                if (x < 0 || x >= nx || y >= ny || (asleep_here && awake[y * nx + x] == 0))
-                    continue;
-                const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
-                for (int p = s0; p < s1; ++p)
-                    for (int q = t0; q < t1; ++q)
-                        if (near(sb + SB * p, sb + SB * q)) {
-                            const int rc = pair(w, e[p], e[q]);
-                            if (rc != SF_OK)
-                                return rc;
-                        }
-            }
-        }
-    }
+    const grid_view view = {w, nx, ny, nbig, nsmall, start, e, awake, g->big, sb, box,
+                            lox, loy, c, inv_c, half};
+    int rc = all_grain_pairs(w, &view);
+    if (rc != SF_OK)
+        return rc;
+    /* The large bodies' pairs follow, on one thread. */
+    nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts};
+    rc = big_pairs(&view, &out);
+    w->contacts = out.c;
+    w->ncontacts = out.n;
+    w->cap_contacts = out.cap;
+    return rc;
+}
+
+static int big_pairs(const grid_view *v, nv_clist *out)
+{
+    const nv_world *w = v->w;
+    const int nx = v->nx, ny = v->ny, nbig = v->nbig, nsmall = v->nsmall;
+    const int *start = v->start, *e = v->e, *awake = v->awake;
+    const double *sb = v->sb, *box = v->box;
+    const double lox = v->lox, loy = v->loy, c = v->c, inv_c = v->inv_c, half = v->half;
     /* Large bodies against the grains in the cells their box can reach. */
     for (int t = 0; t < nbig; ++t) {
-        const int i = g->big[t];
+        const int i = v->big[t];
         const double *bi = box + 4 * i;
         const int still = nv_still(w, i);
         if (nsmall == 0 || bi[2] + half < lox || bi[0] - half > lox + nx * c ||
@@ -209,7 +335,7 @@ int nv_find_pairs(nv_world *w)
                     continue;
                 for (int q = start[kk]; q < start[kk + 1]; ++q) {
                     if (overlap(bi, sb + SB * q)) {
-                        const int rc = pair(w, i, e[q]);
+                        const int rc = pair(w, out, i, e[q]);
                         if (rc != SF_OK)
                             return rc;
                     }
@@ -219,13 +345,13 @@ int nv_find_pairs(nv_world *w)
     }
     /* Large bodies among themselves (few: walls and the odd fast grain). */
     for (int t = 0; t < nbig; ++t) {
-        const int i = g->big[t];
+        const int i = v->big[t];
         for (int u = t + 1; u < nbig; ++u) {
-            const int j = g->big[u];
+            const int j = v->big[u];
             if (nv_still(w, i) && nv_still(w, j))
                 continue;
             if (overlap(box + 4 * i, box + 4 * j)) {
-                const int rc = nv_collide_pair(w, i, j);
+                const int rc = nv_collide_pair(w, out, i, j);
                 if (rc != SF_OK)
                     return rc;
             }

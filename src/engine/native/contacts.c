@@ -8,17 +8,28 @@
 
 #include "native.h"
 
-static int grow_contacts(nv_world *w)
+int nv_grow_clist(nv_clist *l, int need)
 {
-    if (w->ncontacts < w->cap_contacts)
+    if (need <= l->cap)
         return SF_OK;
-    const int cap = w->cap_contacts ? 2 * w->cap_contacts : 1024;
-    nv_contact *q = realloc(w->contacts, sizeof *q * (size_t)cap);
+    int cap = l->cap ? l->cap : 1024;
+    while (cap < need)
+        cap *= 2;
+    nv_contact *q = realloc(l->c, sizeof *q * (size_t)cap);
     if (!q)
         return SF_ERR_NOMEM;
-    w->contacts = q;
-    w->cap_contacts = cap;
+    l->c = q;
+    l->cap = cap;
     return SF_OK;
+}
+
+static int grow_contacts(nv_world *w)
+{
+    nv_clist l = {w->contacts, w->ncontacts, w->cap_contacts};
+    const int rc = nv_grow_clist(&l, w->ncontacts + 1);
+    w->contacts = l.c;
+    w->cap_contacts = l.cap;
+    return rc;
 }
 
 int nv_begin_contacts(nv_world *w)
@@ -70,7 +81,7 @@ static const nv_contact *find_prev(const nv_world *w, int a, int b)
     return NULL;
 }
 
-int nv_collide_pair(nv_world *w, int a, int b)
+int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
 {
     /*
      * How close the pair must be to be kept: the speculative distance plus how far the two can
@@ -99,9 +110,9 @@ int nv_collide_pair(nv_world *w, int a, int b)
     nv_collide(&sa, &sb, keep, &m);
     if (m.count == 0)
         return SF_OK;
-    if (grow_contacts(w) != SF_OK)
+    if (nv_grow_clist(out, out->n + 1) != SF_OK)
         return SF_ERR_NOMEM;
-    nv_contact *c = &w->contacts[w->ncontacts++];
+    nv_contact *c = &out->c[out->n++];
     c->frozen = 0;
     c->a = a;
     c->b = b;

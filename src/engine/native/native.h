@@ -45,6 +45,12 @@ typedef struct nv_contact {
     nv_point p[2];
 } nv_contact;
 
+/* A contact list being filled: the narrow phase's output on one thread. */
+typedef struct nv_clist {
+    nv_contact *c;
+    int n, cap;
+} nv_clist;
+
 /*
  * What the substep loop reads and writes, for two contact points side by side (lanes 0 and 1)
  * so that both are solved with the same instructions. The two lanes never share a moving body.
@@ -167,6 +173,7 @@ typedef struct nv_world {
     nv_solver_buf sb;
     int lanes;     /* solver lanes per instruction: 2 (SSE2 or plain C) or 4 (AVX2); 0 until the
                     * first solve picks it (nv_solver_lanes) */
+    nv_clist found[SF_MAX_THREADS]; /* the narrow phase's contacts of threads 1.. (broadphase.c) */
 } nv_world;
 
 /* Runs job(arg, t) on each of the world's threads (t = 0 on the caller) and waits for all. */
@@ -229,7 +236,11 @@ int nv_find_pairs(nv_world *w);
 
 /* contacts.c */
 int nv_begin_contacts(nv_world *w);
-int nv_collide_pair(nv_world *w, int a, int b);
+/* The manifold of bodies a < b, appended to `out` when they are close enough. Reads the world
+ * only, so threads may call it at once with their own lists. */
+int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b);
+/* Room for `need` contacts in `l`, doubling; SF_OK or SF_ERR_NOMEM (the list kept). */
+int nv_grow_clist(nv_clist *l, int need);
 int nv_backend_contact_count(const void *impl);
 int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out);
 

@@ -54,8 +54,10 @@ static void native_destroy(void *impl)
     void *sb[] = {w->sb.chunk_start, w->sb.chunk_two, w->sb.group_q, w->sb.seg};
     for (size_t k = 0; k < sizeof sb / sizeof sb[0]; ++k)
         free(sb[k]);
-    for (int t = 0; t < SF_MAX_THREADS; ++t)
+    for (int t = 0; t < SF_MAX_THREADS; ++t) {
         free(w->sb.used[t]);
+        free(w->found[t].c);
+    }
     free(w);
 }
 
@@ -64,12 +66,16 @@ static void native_destroy(void *impl)
  * speculative distance plus how far it can move in the step, so a pair is kept whenever the two
  * could meet before the next narrow phase, however fast they move.
  */
-static void prepare_bodies(nv_world *w, double dt)
+static void prepare_bodies(void *arg, int t)
 {
+    nv_world *w = arg;
+    const double dt = w->dt;
     const double half_spec = 0.5 * w->def.speculative_distance;
     const double skin = w->def.polygon_radius;
     const double g = hypot(w->def.gravity.x, w->def.gravity.y);
-    for (int i = 0; i < w->n; ++i) {
+    int i0, i1;
+    nv_split(w->n, t, w->threads, &i0, &i1);
+    for (int i = i0; i < i1; ++i) {
         double *b = w->box + 4 * i;
         if (w->is_static[i]) {
             w->margin[i] = half_spec;
@@ -131,7 +137,7 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     w->h = dt / w->def.substeps;
     int rc = nv_begin_contacts(w);
     nv_list_active(w);
-    prepare_bodies(w, dt);
+    nv_run(w, prepare_bodies, w); /* per body: split among the threads */
     /* With nothing awake, every pair is between bodies that do not move: nothing to find. */
     if (rc == SF_OK && w->nactive > 0)
         rc = nv_find_pairs(w);
