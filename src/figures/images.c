@@ -242,10 +242,12 @@ static void montage_draw(cairo_t *cr, const montage *m, const char *const *capti
         cairo_rectangle(cr, bx, by, bw, bh);
         cairo_stroke(cr);
         cairo_set_font_size(cr, 15.0);
-        for (int k = 0; k <= 4; k++) {
-            double v = m->bar_max * k / 4.0, y = by + bh * (1.0 - k / 4.0);
+        /* Ticks at round values, as on the vector page (grains.c). */
+        const double step = sf_page_round_step(m->bar_max, 5);
+        for (int k = 0; k * step <= m->bar_max * (1 + 1e-9); k++) {
+            double v = k * step, y = by + bh * (1.0 - v / m->bar_max);
             char buf[32];
-            snprintf(buf, sizeof buf, "%.3g", v);
+            snprintf(buf, sizeof buf, "%g", v);
             cairo_move_to(cr, bx + bw, y);
             cairo_line_to(cr, bx + bw + 5, y);
             cairo_stroke(cr);

@@ -462,7 +462,7 @@ static void field_average_weights_by_samples(void **state)
 
 /* Rows [top, bottom] of the rightmost block of columns holding coloured (not grey) pixels: the
  * colour bar of a one-panel field page. */
-static void bar_rows(const char *path, int *top, int *bottom)
+static void bar_rows(const char *path, int *top, int *bottom, int *right)
 {
     cairo_surface_t *s = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
@@ -489,6 +489,8 @@ static void bar_rows(const char *path, int *top, int *bottom)
         }
     }
     assert_true(x1 > 0 && x0 > 0 && x0 <= x1);
+    if (right)
+        *right = x1;
     *top = h;
     *bottom = -1;
     for (int y = 0; y < h; y++)
@@ -525,7 +527,7 @@ static void field_bar_of_small_numbers_stays_in_place(void **state)
         char msg[256], name[32];
         snprintf(name, sizeof name, "bar%d.png", k);
         assert_int_equal(sf_plot_fields(tmp(name), &page, &p, 1, msg, sizeof msg), SF_OK);
-        bar_rows(tmp(name), &top[k], &bottom[k]);
+        bar_rows(tmp(name), &top[k], &bottom[k], NULL);
         free(g.values);
     }
     if (abs(top[0] - top[1]) > 2 || abs(bottom[0] - bottom[1]) > 2)
@@ -675,6 +677,46 @@ static void looks_one_per_shape_and_rule(void **state)
     const sf_look sq = sf_look_of(SF_GRAIN_SQUARE, SF_MATCH_SIDE);
     sf_look_apply(&sq, &se);
     assert_true(se.style == sq.style && se.marker == SF_MARKER_SQUARE && se.line == sq.line);
+}
+
+/* The montage's speed bar (0 to 9.9 m/s) has its ticks at round values, 0, 2, 4, 6 and 8: five
+ * dark tick marks just right of the bar, where the speeds put them. */
+static void montage_bar_ticks_are_round(void **state)
+{
+    (void)state;
+    write_png(tmp("tick_src.png"), 200, 300, false);
+    char a[512], msg[256];
+    snprintf(a, sizeof a, "%s", tmp("tick_src.png"));
+    const char *imgs[1] = {a}, *caps[1] = {"a"};
+    sf_montage_def def = {400, NULL, NULL, 9.9, "speed (m/s)"};
+    assert_int_equal(sf_png_montage(tmp("ticks.png"), imgs, caps, 1, &def, msg, sizeof msg),
+                     SF_OK);
+    int top, bottom, right;
+    bar_rows(tmp("ticks.png"), &top, &bottom, &right);
+    cairo_surface_t *s = cairo_image_surface_create_from_png(tmp("ticks.png"));
+    assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
+    const int stride = cairo_image_surface_get_stride(s), h = cairo_image_surface_get_height(s);
+    const unsigned char *data = cairo_image_surface_get_data(s);
+    int rows[16], n = 0;
+    bool in = false;
+    for (int y = 0; y < h; y++) {
+        uint32_t v;
+        memcpy(&v, data + (long)y * stride + 4L * (right + 4), 4);
+        /* a tick is a 1 px line, half on two rows when antialiased: grey or darker */
+        const bool dark = ((v >> 16) & 255) < 190 && ((v >> 8) & 255) < 190 && (v & 255) < 190;
+        if (dark && !in && n < 16)
+            rows[n++] = y;
+        in = dark;
+    }
+    cairo_surface_destroy(s);
+    assert_int_equal(n, 5);
+    for (int k = 0; k < 5; k++) {
+        /* from the bottom (0 m/s) up, tick k at 2 k m/s */
+        const double want = bottom - (bottom - top) * (2.0 * (4 - k)) / 9.9;
+        if (fabs(rows[k] - want) > 3)
+            fail_msg("tick %d at row %d, %g expected (bar %d..%d)", 4 - k, rows[k], want, top,
+                     bottom);
+    }
 }
 
 /* ---- files ------------------------------------------------------------------------------------ */
@@ -834,6 +876,7 @@ int main(void)
         cmocka_unit_test(field_maps_draw),
         cmocka_unit_test(field_bar_of_small_numbers_stays_in_place),
         cmocka_unit_test(montage_places_images_side_by_side),
+        cmocka_unit_test(montage_bar_ticks_are_round),
         cmocka_unit_test(figure_files_are_atomic_and_honour_the_umask),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
