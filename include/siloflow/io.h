@@ -99,13 +99,21 @@ extern const int sf_avalanches_csv_column_count;
  * columns, empty cells where not measured. */
 int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_avalanche_arch *arch,
                             int count, char *msg, size_t msg_len);
+/**
+ * Reads avalanches.csv back, every column: *a and *arch get malloc'd arrays of *count rows, the
+ * arch columns NAN where the cell is empty (the caller frees both; NULL when *count is 0).
+ * SF_ERR_IO when it cannot be read, SF_ERR_INVALID (with the line in msg) for a header other
+ * than sf_avalanches_csv_columns, a row with another number of cells, an index out of order, a
+ * size that is not a non-negative integer, an unknown end or a cell that is not a number;
+ * nothing is returned then.
+ */
+int sf_csv_read_avalanches(const char *path, sf_avalanche **a, sf_avalanche_arch **arch,
+                           int *count, char *msg, size_t msg_len);
 
 /**
  * Reads back the sizes of avalanches.csv as the analysis layer takes them: *n rows, (*sizes)[i]
  * the size of avalanche i and (*censored)[i] true when it did not end `clogged` (malloc'ed;
- * the caller frees both, NULL when *n is 0). SF_ERR_IO when it cannot be read, SF_ERR_INVALID
- * (with the line in msg) for a header other than sf_avalanches_csv_columns, a size that is not a
- * non-negative integer, an unknown end or indices out of order; nothing is returned then.
+ * the caller frees both, NULL when *n is 0). Errors as sf_csv_read_avalanches.
  */
 int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censored, int *n,
                                 char *msg, size_t msg_len);

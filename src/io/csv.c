@@ -116,49 +116,78 @@ int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_av
     return sf_atomic_commit(f, msg, msg_len);
 }
 
-/* The end named by the first `len` characters of `text`; -1 when none. */
-static int end_of_name(const char *text, size_t len)
+/* The end named by `text`; -1 when none. */
+static int end_of_name(const char *text)
 {
-    for (int e = SF_AVALANCHE_CLOGGED; e <= SF_AVALANCHE_TIME_LIMIT; e++) {
-        const char *name = sf_avalanche_end_name((sf_avalanche_end)e);
-        if (strlen(name) == len && strncmp(text, name, len) == 0)
+    for (int e = SF_AVALANCHE_CLOGGED; e <= SF_AVALANCHE_TIME_LIMIT; e++)
+        if (strcmp(text, sf_avalanche_end_name((sf_avalanche_end)e)) == 0)
             return e;
-    }
     return -1;
 }
 
-/* Row `index` of avalanches.csv: its size and whether it was censored. */
-static bool parse_avalanche_row(const char *line, int index, double *size, bool *censored)
+/* A whole number from min to INT_MAX filling the cell. */
+static bool int_cell(const char *c, long min, long *v)
 {
     char *end;
     errno = 0;
-    long i = strtol(line, &end, 10);
-    if (end == line || *end != ',' || i != index)
-        return false;
-    const char *p = end + 1;
-    long s = strtol(p, &end, 10);
-    if (end == p || *end != ',' || s < 0 || s > INT_MAX || errno)
-        return false;
-    p = end + 1;
-    for (int skip = 0; skip < 2; skip++) { /* start_time, end_time */
-        p = strchr(p, ',');
-        if (!p)
-            return false;
-        p++;
+    *v = strtol(c, &end, 10);
+    return end != c && *end == '\0' && !errno && *v >= min && *v <= INT_MAX;
+}
+
+/* A number filling the cell; an empty cell is NAN when allowed. */
+static bool num_cell(const char *c, bool empty_ok, double *v)
+{
+    if (!*c) {
+        *v = NAN;
+        return empty_ok;
     }
-    const int e = end_of_name(p, strcspn(p, ",\r\n"));
+    char *end;
+    errno = 0;
+    *v = strtod(c, &end);
+    return end != c && *end == '\0' && !errno;
+}
+
+/* Row `index` of avalanches.csv (line without its end of line), split in place. */
+static bool parse_avalanche_row(char *line, int index, sf_avalanche *a, sf_avalanche_arch *m)
+{
+    enum { COLS = 12 };
+    char *cell[COLS];
+    int n = 0;
+    for (char *p = line;; n++) {
+        if (n < COLS)
+            cell[n] = p;
+        char *comma = strchr(p, ',');
+        if (!comma)
+            break;
+        *comma = '\0';
+        p = comma + 1;
+    }
+    long idx, size, restarted, triggers;
+    double arch[4];
+    if (n + 1 != COLS || sf_avalanches_csv_column_count != COLS || !int_cell(cell[0], 0, &idx) ||
+        idx != index || !int_cell(cell[1], 0, &size) || !num_cell(cell[2], false, &a->start_time) ||
+        !num_cell(cell[3], false, &a->end_time) || !num_cell(cell[9], false, &a->last_exit_time) ||
+        !int_cell(cell[10], 0, &restarted) || !int_cell(cell[11], 0, &triggers))
+        return false;
+    const int e = end_of_name(cell[4]);
     if (e < 0)
         return false;
-    *size = (double)s;
-    *censored = e != SF_AVALANCHE_CLOGGED;
+    for (int k = 0; k < 4; k++)
+        if (!num_cell(cell[5 + k], true, &arch[k]))
+            return false;
+    a->size = (int)size;
+    a->restarted = (int)restarted;
+    a->triggers = (int)triggers;
+    a->end = (sf_avalanche_end)e;
+    *m = (sf_avalanche_arch){arch[0], arch[1], arch[2], arch[3]};
     return true;
 }
 
-int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censored, int *n,
-                                char *msg, size_t msg_len)
+int sf_csv_read_avalanches(const char *path, sf_avalanche **a_out, sf_avalanche_arch **arch_out,
+                           int *n, char *msg, size_t msg_len)
 {
-    *sizes = NULL;
-    *censored = NULL;
+    *a_out = NULL;
+    *arch_out = NULL;
     *n = 0;
     FILE *f = fopen(path, "r");
     if (!f) {
@@ -170,8 +199,8 @@ int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censore
     size_t cap = 0;
     ssize_t got;
     int rc = SF_OK, rows = 0, room = 0;
-    double *s = NULL;
-    bool *c = NULL;
+    sf_avalanche *a = NULL;
+    sf_avalanche_arch *m = NULL;
     char header[512] = "";
     for (int j = 0; j < sf_avalanches_csv_column_count; j++) {
         strncat(header, j ? "," : "", sizeof header - strlen(header) - 1);
@@ -186,24 +215,26 @@ int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censore
     while (rc == SF_OK && (got = getline(&line, &cap, f)) >= 0) {
         if (rows == room) {
             room = room ? 2 * room : 256;
-            double *s2 = realloc(s, (size_t)room * sizeof *s2);
-            if (s2)
-                s = s2;
-            bool *c2 = realloc(c, (size_t)room * sizeof *c2);
-            if (c2)
-                c = c2;
-            if (!s2 || !c2) {
+            sf_avalanche *a2 = realloc(a, (size_t)room * sizeof *a2);
+            if (a2)
+                a = a2;
+            sf_avalanche_arch *m2 = realloc(m, (size_t)room * sizeof *m2);
+            if (m2)
+                m = m2;
+            if (!a2 || !m2) {
                 if (msg && msg_len)
                     snprintf(msg, msg_len, "%s: out of memory", path);
                 rc = SF_ERR_NOMEM;
                 break;
             }
         }
-        if (!parse_avalanche_row(line, rows, &s[rows], &c[rows])) {
+        line[strcspn(line, "\r\n")] = '\0';
+        if (!parse_avalanche_row(line, rows, &a[rows], &m[rows])) {
             if (msg && msg_len)
                 snprintf(msg, msg_len,
                          "%s:%d: expected row %d: its index, a size (a whole number >= 0), two "
-                         "times and an end (clogged, emptied or time_limit)",
+                         "times, an end (clogged, emptied or time_limit), four arch numbers (or "
+                         "empty cells), a time and two counts",
                          path, rows + 2, rows);
             rc = SF_ERR_INVALID;
             break;
@@ -218,10 +249,45 @@ int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censore
     free(line);
     fclose(f);
     if (rc != SF_OK || rows == 0) {
-        free(s);
-        free(c);
+        free(a);
+        free(m);
         return rc;
     }
+    *a_out = a;
+    *arch_out = m;
+    *n = rows;
+    return SF_OK;
+}
+
+int sf_csv_read_avalanche_sizes(const char *path, double **sizes, bool **censored, int *n,
+                                char *msg, size_t msg_len)
+{
+    *sizes = NULL;
+    *censored = NULL;
+    *n = 0;
+    sf_avalanche *a;
+    sf_avalanche_arch *m;
+    int rows;
+    int rc = sf_csv_read_avalanches(path, &a, &m, &rows, msg, msg_len);
+    if (rc != SF_OK || rows == 0)
+        return rc;
+    double *s = malloc((size_t)rows * sizeof *s);
+    bool *c = malloc((size_t)rows * sizeof *c);
+    if (!s || !c) {
+        free(s);
+        free(c);
+        free(a);
+        free(m);
+        if (msg && msg_len)
+            snprintf(msg, msg_len, "%s: out of memory", path);
+        return SF_ERR_NOMEM;
+    }
+    for (int i = 0; i < rows; i++) {
+        s[i] = (double)a[i].size;
+        c[i] = a[i].end != SF_AVALANCHE_CLOGGED;
+    }
+    free(a);
+    free(m);
     *sizes = s;
     *censored = c;
     *n = rows;

@@ -307,6 +307,64 @@ static void test_avalanche_sizes_read_back(void **state)
     free(dir);
 }
 
+/* avalanches.csv: every column reads back bit for bit (empty arch cells as NAN); a cell that
+ * is not a number is refused, naming its line. */
+static void test_avalanches_csv_reads_back(void **state)
+{
+    (void)state;
+    char *dir = make_tmpdir();
+    char path[256];
+    sf_path_join(path, sizeof path, dir, "avalanches.csv");
+    const sf_avalanche a[3] = {
+        {.size = 12, .start_time = 0.0, .end_time = 6.25, .last_exit_time = 1.0 / 3.0,
+         .restarted = 0, .triggers = 1, .end = SF_AVALANCHE_CLOGGED},
+        {.size = 0, .start_time = 6.25, .end_time = 11.5, .last_exit_time = 6.25,
+         .restarted = 7, .triggers = 3, .end = SF_AVALANCHE_CLOGGED},
+        {.size = 1500, .start_time = 11.5, .end_time = 90.125, .last_exit_time = 90.0,
+         .restarted = 3, .triggers = 1, .end = SF_AVALANCHE_EMPTIED},
+    };
+    const sf_avalanche_arch m[3] = {
+        {5, 1.0 / 7.0, 0.0123, 0.25}, {NAN, NAN, NAN, 0.5}, {NAN, NAN, NAN, NAN}};
+    assert_int_equal(sf_csv_write_avalanches(path, a, m, 3, msg, sizeof msg), SF_OK);
+    sf_avalanche *ra = NULL;
+    sf_avalanche_arch *rm = NULL;
+    int n = -1;
+    assert_int_equal(sf_csv_read_avalanches(path, &ra, &rm, &n, msg, sizeof msg), SF_OK);
+    assert_int_equal(n, 3);
+    for (int i = 0; i < 3; i++) {
+        assert_int_equal(ra[i].size, a[i].size);
+        assert_int_equal(ra[i].end, a[i].end);
+        assert_int_equal(ra[i].restarted, a[i].restarted);
+        assert_int_equal(ra[i].triggers, a[i].triggers);
+        assert_true(ra[i].start_time == a[i].start_time && ra[i].end_time == a[i].end_time &&
+                    ra[i].last_exit_time == a[i].last_exit_time);
+        const double w[4] = {m[i].size, m[i].aspect_ratio, m[i].ycm, m[i].side_to_side};
+        const double g[4] = {rm[i].size, rm[i].aspect_ratio, rm[i].ycm, rm[i].side_to_side};
+        for (int k = 0; k < 4; k++)
+            assert_true(isnan(w[k]) ? isnan(g[k]) : g[k] == w[k]);
+    }
+    free(ra);
+    free(rm);
+    /* an arch cell that is not a number, a missing time, a missing cell: refused, the line named */
+    char *head = read_all(path, NULL);
+    *(strchr(head, '\n') + 1) = '\0';
+    const char *bad[] = {"0,5,0,1,clogged,x,,,,1,0,1\n", "0,5,,1,clogged,,,,,1,0,1\n",
+                         "0,5,0,1,clogged,,,,,1,0\n"};
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        char text[1024];
+        snprintf(text, sizeof text, "%s%s", head, bad[k]);
+        sf_test_write_file(path, text);
+        assert_int_equal(sf_csv_read_avalanches(path, &ra, &rm, &n, msg, sizeof msg),
+                         SF_ERR_INVALID);
+        assert_contains(msg, "avalanches.csv:2: expected row 0");
+        assert_null(ra);
+        assert_int_equal(n, 0);
+    }
+    free(head);
+    remove_tree(dir);
+    free(dir);
+}
+
 static void test_csv_table(void **state)
 {
     (void)state;
@@ -468,6 +526,7 @@ int main(void)
         cmocka_unit_test(test_atomic_clear_leftovers),
         cmocka_unit_test(test_exits_csv_reads_back),
         cmocka_unit_test(test_avalanche_sizes_read_back),
+        cmocka_unit_test(test_avalanches_csv_reads_back),
         cmocka_unit_test(test_csv_table),
         cmocka_unit_test(test_json_write),
         cmocka_unit_test(test_colour_scale),
