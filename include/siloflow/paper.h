@@ -92,6 +92,7 @@ typedef struct sf_paper_series {
 
 typedef struct sf_paper_item_info {
     int item;
+    char name[16];       /**< "fig2", "table1" (set by the draw functions) */
     int conditions;      /**< table rows (or run groups) used */
     int runs;            /**< runs behind those rows */
     int clogged;         /**< of them, clogged (left out of the means) */
@@ -101,6 +102,8 @@ typedef struct sf_paper_item_info {
     char engines[64];    /**< engine names found, comma-separated */
     char versions[64];   /**< program versions found, comma-separated */
     double run_wall_time; /**< sum of the runs' wall times, s (NAN when not recorded) */
+    int avalanches;      /**< clogging paper: avalanches behind the item (0 otherwise) */
+    int censored;        /**< of them, censored (emptied or time_limit) */
     char files[256];     /**< files written, space-separated, relative to the output folder */
     char notes[1024];    /**< what could not be drawn or fitted, and why */
     char caption[1024];  /**< the caption, built from what was drawn (empty: the item's own,
@@ -133,6 +136,43 @@ typedef struct sf_paper_report_meta {
  */
 int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
                     const sf_paper_report_meta *meta, char *msg, size_t msg_len);
+
+/* ---- the clogging paper ------------------------------------------------------------------ */
+
+/*
+ * Goldberg, Carlevaro and Pugnaloni, "Clogging in two-dimensions: effect of particle shape",
+ * J. Stat. Mech. (2018) 113201: avalanche statistics under local and global restarts
+ * (protocol.restart) and the blocking arches. Its studies are compiled in as well (from
+ * studies/paper-clogging); its items read the runs' summary.json, avalanches.csv and arches/
+ * (never table.csv), pooling the avalanches of every run of a condition.
+ */
+
+/** Number of clogging-paper studies ("local", "global", "apothem"), in the order they run. */
+int sf_clog_study_count(void);
+const char *sf_clog_study_name(int i);
+/** The INI text of a study (full or quick), or NULL for an unknown name. */
+const char *sf_clog_study_ini(const char *name, bool quick);
+
+/** The clogging paper's figures, numbered as their files (fig1 ... fig9). */
+#define SF_CLOG_ITEM_COUNT 9
+/** "fig1" ... "fig9", NULL when out of range (1 ... SF_CLOG_ITEM_COUNT). */
+const char *sf_clog_item_name(int item);
+int sf_clog_item_parse(const char *name, int *item);
+/** The names of the studies an item reads, NULL-terminated. */
+const char *const *sf_clog_item_studies(int item);
+const char *sf_clog_item_caption(int item);
+/** One sentence saying that the quick variant's numbers are not the paper's. */
+const char *sf_clog_quick_note(void);
+
+/** Draws one clogging-paper item from study folders into out_dir, as sf_paper_draw. */
+int sf_clog_draw(int item, const char *const *study_dirs, int dir_count, const char *out_dir,
+                 const sf_paper_draw_options *opts, sf_paper_item_info *info, char *msg,
+                 size_t msg_len);
+
+/** Writes out_dir/report.md and report.html of the clogging paper: every figure, and per
+ * figure the runs, avalanches, seeds and wall time behind it. */
+int sf_clog_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
+                   const sf_paper_report_meta *meta, char *msg, size_t msg_len);
 
 #ifdef __cplusplus
 }

@@ -13,9 +13,9 @@
 #include "cli.h"
 #include "cmd_paper.h"
 #include "progress.h"
-#include "siloflow/status.h"
 #include "siloflow/io.h"
 #include "siloflow/run.h"
+#include "siloflow/status.h"
 #include "siloflow/study.h"
 
 void sf_cmd_paper_help(FILE *out)
@@ -45,9 +45,68 @@ void sf_cmd_paper_help(FILE *out)
             "                (default 10)\n"
             "  -h, --help    this help\n"
             "\n"
+            "\n"
+            "       siloflow paper clogging --out DIR [-j N] [--quick] [--format png,pdf,svg]\n"
+            "                      [--draw-only] [--quiet] [--progress-every S]\n"
+            "\n"
+            "Reproduces Figures 1 to 9 of Goldberg, Carlevaro and Pugnaloni, \"Clogging in\n"
+            "two-dimensions: effect of particle shape\" (J. Stat. Mech. 2018, 113201): runs the\n"
+            "studies local, global and apothem (avalanches under local and global restarts,\n"
+            "triangles matched by apothem) into DIR/local, DIR/global, DIR/apothem, then draws\n"
+            "DIR/fig1.png ... DIR/fig9.png (and PDF) and DIR/report.html, DIR/report.md with the\n"
+            "runs, avalanches and seeds behind every figure. --quick: 150 grains, three shapes,\n"
+            "D = 2, 3, 4 d, 15 avalanches per condition (about half a minute of CPU).\n"
+            "\n"
             "Exit status: 0 everything run and drawn, 1 some runs failed or some item could not\n"
             "be drawn, 2 bad options, 130 interrupted.\n");
 }
+
+/* The paper being reproduced: the flow-rate paper or the clogging paper. */
+typedef struct paper_kind {
+    int (*study_count)(void);
+    const char *(*study_name)(int i);
+    const char *(*study_ini)(const char *name, bool quick);
+    int item_count;
+    int (*item_at)(int i);
+    const char *(*item_name)(int item);
+    const char *const *(*item_studies)(int item);
+    int (*draw)(int item, const char *const *dirs, int n, const char *out,
+                const sf_paper_draw_options *o, sf_paper_item_info *info, char *msg, size_t len);
+    int (*report)(const char *out, const sf_paper_item_info *items, int n,
+                  const sf_paper_report_meta *meta, char *msg, size_t len);
+    const char *(*quick_note)(void);
+    bool table1;
+} paper_kind;
+
+static int clog_item_at(int i)
+{
+    return i >= 0 && i < SF_CLOG_ITEM_COUNT ? i + 1 : 0;
+}
+
+static const paper_kind flow_paper = {sf_paper_study_count,
+                                      sf_paper_study_name,
+                                      sf_paper_study_ini,
+                                      SF_PAPER_ITEM_COUNT,
+                                      sf_paper_item_at,
+                                      sf_paper_item_name,
+                                      sf_paper_item_studies,
+                                      sf_paper_draw,
+                                      sf_paper_report,
+                                      sf_paper_quick_note,
+                                      true};
+static const paper_kind clog_paper = {sf_clog_study_count,
+                                      sf_clog_study_name,
+                                      sf_clog_study_ini,
+                                      SF_CLOG_ITEM_COUNT,
+                                      clog_item_at,
+                                      sf_clog_item_name,
+                                      sf_clog_item_studies,
+                                      sf_clog_draw,
+                                      sf_clog_report,
+                                      sf_clog_quick_note,
+                                      false};
+#define MAX_ITEMS                                                                                  \
+    (SF_PAPER_ITEM_COUNT > SF_CLOG_ITEM_COUNT ? SF_PAPER_ITEM_COUNT : SF_CLOG_ITEM_COUNT)
 
 static volatile sig_atomic_t stop_flag = 0;
 
@@ -90,7 +149,13 @@ int sf_cmd_paper(int argc, char **argv)
     int jobs = 0, quick = 0, draw_only = 0, quiet = 0;
     double progress_every = 0.0;
     sf_paper_draw_options opts = sf_paper_default_draw_options();
-    for (int i = 1; i < argc; i++) {
+    const paper_kind *K = &flow_paper;
+    int first = 1;
+    if (argc > 1 && strcmp(argv[1], "clogging") == 0) {
+        K = &clog_paper;
+        first = 2;
+    }
+    for (int i = first; i < argc; i++) {
         const char *a = argv[i];
         const char *next = i + 1 < argc ? argv[i + 1] : NULL;
         if (strcmp(a, "-h") == 0 || strcmp(a, "--help") == 0) {
@@ -134,9 +199,9 @@ int sf_cmd_paper(int argc, char **argv)
             if (sf_cli_parse_formats("paper", argv[++i], &opts) != 0)
                 return SF_EXIT_USAGE;
         } else {
-            static const char *const names[] = {"--out",       "--jobs",  "--quick", "--format",
-                                                "--draw-only", "--quiet", "--help",
-                                                "--progress-every"};
+            static const char *const names[] = {"--out",    "--jobs",          "--quick",
+                                                "--format", "--draw-only",     "--quiet",
+                                                "--help",   "--progress-every"};
             const char *near = a[0] == '-' ? sf_config_nearest(a, names, 8) : NULL;
             fprintf(stderr, "siloflow paper: unknown %s '%s'%s%s%s\n",
                     a[0] == '-' ? "option" : "argument", a, near ? " (did you mean '" : "",
@@ -164,9 +229,9 @@ int sf_cmd_paper(int argc, char **argv)
         sigemptyset(&sa.sa_mask);
         sigaction(SIGINT, &sa, NULL);
         sigaction(SIGTERM, &sa, NULL);
-        for (int s = 0; s < sf_paper_study_count(); s++) {
-            const char *name = sf_paper_study_name(s);
-            const char *text = sf_paper_study_ini(name, quick != 0);
+        for (int s = 0; s < K->study_count(); s++) {
+            const char *name = K->study_name(s);
+            const char *text = K->study_ini(name, quick != 0);
             if (!text) {
                 fprintf(stderr, "siloflow paper: study %s is not built in\n", name);
                 return SF_EXIT_FAILURE;
@@ -217,11 +282,11 @@ int sf_cmd_paper(int argc, char **argv)
     }
 
     /* Draw: Table I first, because the report reads it back. */
-    sf_paper_item_info infos[SF_PAPER_ITEM_COUNT];
+    sf_paper_item_info infos[MAX_ITEMS];
     int failed = 0;
-    for (int oi = 0; oi < SF_PAPER_ITEM_COUNT; oi++) {
-        int k = sf_paper_item_at(oi);
-        const char *const *studies = sf_paper_item_studies(k);
+    for (int oi = 0; oi < K->item_count; oi++) {
+        int k = K->item_at(oi);
+        const char *const *studies = K->item_studies(k);
         char bufs[8][PATH_MAX];
         const char *dirs[8];
         int nd = 0;
@@ -243,12 +308,13 @@ int sf_cmd_paper(int argc, char **argv)
         if (nd == 0) {
             memset(&infos[oi], 0, sizeof infos[oi]);
             infos[oi].item = k;
+            snprintf(infos[oi].name, sizeof infos[oi].name, "%s", K->item_name(k));
             infos[oi].run_wall_time = NAN;
-            snprintf(msg, sizeof msg, "%s: its studies (%s) have not been run", sf_paper_item_name(k),
+            snprintf(msg, sizeof msg, "%s: its studies (%s) have not been run", K->item_name(k),
                      missing);
             rc = SF_ERR_INVALID;
         } else {
-            rc = sf_paper_draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
+            rc = K->draw(k, dirs, nd, out, &opts, &infos[oi], msg, sizeof msg);
         }
         if (missing[0]) {
             size_t n = strlen(infos[oi].notes);
@@ -257,7 +323,7 @@ int sf_cmd_paper(int argc, char **argv)
         }
         if (rc != SF_OK) {
             /* Messages about one item already start with its name. */
-            const char *name = sf_paper_item_name(k);
+            const char *name = K->item_name(k);
             bool named = strncmp(msg, name, strlen(name)) == 0 && msg[strlen(name)] == ':';
             fprintf(stderr, "siloflow paper: %s%s%s\n", named ? "" : name, named ? "" : ": ", msg);
             failed++;
@@ -265,9 +331,10 @@ int sf_cmd_paper(int argc, char **argv)
             sf_cli_print_item(stdout, &infos[oi]);
         }
     }
-    sf_cli_print_table1(stdout, out);
+    if (K->table1)
+        sf_cli_print_table1(stdout, out);
     if (quick)
-        printf("  %s\n", sf_paper_quick_note());
+        printf("  %s\n", K->quick_note());
 
     double wall = sf_progress_now() - t0;
     char command[1024] = "siloflow";
@@ -278,7 +345,7 @@ int sf_cmd_paper(int argc, char **argv)
     int used_jobs = jobs > 0 ? jobs : sf_default_sweep_options().jobs;
     sf_paper_report_meta meta = {sf_version(), quick != 0, used_jobs, draw_only ? NAN : wall,
                                  command};
-    if (sf_paper_report(out, infos, SF_PAPER_ITEM_COUNT, &meta, msg, sizeof msg) != SF_OK) {
+    if (K->report(out, infos, K->item_count, &meta, msg, sizeof msg) != SF_OK) {
         fprintf(stderr, "siloflow paper: %s\n", msg);
         return SF_EXIT_FAILURE;
     }

@@ -7,10 +7,10 @@
 
 #include "cli.h"
 #include "cmd_paper.h"
-#include "siloflow/status.h"
 #include "siloflow/figures.h"
 #include "siloflow/io.h"
 #include "siloflow/run.h"
+#include "siloflow/status.h"
 
 void sf_cmd_plot_help(FILE *out)
 {
@@ -76,9 +76,14 @@ int sf_cli_parse_formats(const char *cmd, const char *list, sf_paper_draw_option
 
 void sf_cli_print_item(FILE *out, const sf_paper_item_info *it)
 {
-    fprintf(out, "%-7s %s  (%d conditions, %d runs, %d clogged)\n",
-            sf_paper_item_name(it->item), it->files[0] ? it->files : "-", it->conditions,
-            it->runs, it->clogged);
+    const char *name = it->name[0] ? it->name : sf_paper_item_name(it->item);
+    if (it->avalanches > 0)
+        fprintf(out, "%-7s %s  (%d conditions, %d runs, %d avalanches, %d censored)\n", name,
+                it->files[0] ? it->files : "-", it->conditions, it->runs, it->avalanches,
+                it->censored);
+    else
+        fprintf(out, "%-7s %s  (%d conditions, %d runs, %d clogged)\n", name,
+                it->files[0] ? it->files : "-", it->conditions, it->runs, it->clogged);
     if (it->notes[0])
         fprintf(out, "        note: %s\n", it->notes);
 }
@@ -102,8 +107,8 @@ int sf_cli_print_table1(FILE *out, const char *dir)
             snprintf(k, sizeof k, "%s +- %s", kv, sf_table_text_by(t, r, "k_stderr"));
         const char *cp = sf_table_text_by(t, r, "C_paper"), *kp = sf_table_text_by(t, r, "k_paper");
         const char *cr = sf_table_text_by(t, r, "C_ratio"), *kr = sf_table_text_by(t, r, "k_ratio");
-        fprintf(out, "  %-9s %17s %17s  %5s %5s  %6s %6s\n", sf_table_text_by(t, r, "shape"), c,
-                k, cp[0] ? cp : "-", kp[0] ? kp : "-", cr[0] ? cr : "-", kr[0] ? kr : "-");
+        fprintf(out, "  %-9s %17s %17s  %5s %5s  %6s %6s\n", sf_table_text_by(t, r, "shape"), c, k,
+                cp[0] ? cp : "-", kp[0] ? kp : "-", cr[0] ? cr : "-", kr[0] ? kr : "-");
     }
     sf_table_free(t);
     return 0;

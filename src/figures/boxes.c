@@ -134,9 +134,10 @@ static int draw_panel(const sf_page *page, int k, const sf_box_panel *p)
             snprintf(count, sizeof count, "no data");
         }
         plcol0(SF_COL_BLACK);
+        plschr(0.0, 0.85 * ts);
         if (p->boxes[b].label)
             plmtex("b", 1.5, at, 0.5, p->boxes[b].label);
-        plschr(0.0, 0.8 * ts);
+        plschr(0.0, 0.75 * ts);
         plmtex("b", 3.2, at, 0.5, count);
         plschr(0.0, ts);
     }

@@ -132,6 +132,10 @@ static void read_summary(paper_run *run, const char *path)
     run->clogged = rec.end == SF_END_CLOGGED;
     run->wall_time = rec.wall_seconds;
     copy_text(run->version, sizeof run->version, rec.version);
+    if (rec.avalanches.present) {
+        run->avalanches = rec.avalanches.stats.count;
+        run->censored = rec.avalanches.stats.censored;
+    }
     if (rec.engine[0])
         copy_text(run->engine, sizeof run->engine, rec.engine);
     sf_run_record_free(&rec);
@@ -205,6 +209,10 @@ static int add_runs(paper_data *d, const char *dir)
         run.removal_depth = c.silo.removal_depth;
         run.snapshot_scale = c.snapshot_scale;
         run.width = c.silo.width;
+        run.d = c.silo.d;
+        copy_text(run.restart, sizeof run.restart,
+                  c.restart >= 0 && c.restart <= SF_RESTART_GLOBAL ? sf_restart_names[c.restart]
+                                                                   : "");
         /* As the snapshot renderer chooses it (io.h). */
         run.speed_max = c.snapshot_speed_max > 0 ? c.snapshot_speed_max
                                                  : sqrt(c.gravity * c.silo.aperture * c.silo.d);

@@ -95,6 +95,16 @@ int paper_write_formats(const char *out_dir, const char *name, const sf_paper_dr
                         paper_page_fn fn, void *user, sf_paper_item_info *info, char *msg,
                         size_t len);
 void paper_set_msg(char *msg, size_t len, const char *fmt, ...);
+/* Pictures side by side (sf_png_montage, sf_pdf_montage) as OUT/NAME.png and .pdf, as asked
+ * (no SVG), listing each in info->files (snapshots.c). */
+int paper_write_montage(const char *out, const char *name, const char *const *images,
+                        const char *const *captions, int n, const sf_montage_def *def,
+                        const sf_paper_draw_options *o, sf_paper_item_info *info, char *msg,
+                        size_t len);
+/* The options an item is drawn with (the defaults for NULL, PNG when none is asked for), and
+ * its info before drawing: the item, its name, no wall time (items.c). */
+sf_paper_draw_options paper_draw_options_of(const sf_paper_draw_options *opts);
+void paper_info_start(sf_paper_item_info *info, int item, const char *name);
 
 /* ---- descriptors ---------------------------------------------------------------------------- */
 

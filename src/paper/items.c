@@ -2,6 +2,7 @@
  * its caption, the conditions it selects and the family that draws it (curves.c, fields.c,
  * snapshots.c, tables.c). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -243,6 +244,22 @@ sf_paper_draw_options sf_paper_default_draw_options(void)
     return o;
 }
 
+sf_paper_draw_options paper_draw_options_of(const sf_paper_draw_options *opts)
+{
+    sf_paper_draw_options o = opts ? *opts : sf_paper_default_draw_options();
+    if (!o.png && !o.pdf && !o.svg)
+        o.png = true;
+    return o;
+}
+
+void paper_info_start(sf_paper_item_info *info, int item, const char *name)
+{
+    memset(info, 0, sizeof *info);
+    info->item = item;
+    snprintf(info->name, sizeof info->name, "%s", name);
+    info->run_wall_time = NAN;
+}
+
 int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const char *out_dir,
                   const sf_paper_draw_options *opts, sf_paper_item_info *info_out, char *msg,
                   size_t msg_len)
@@ -254,13 +271,9 @@ int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const 
                       SF_PAPER_FIG1, SF_PAPER_ITEM_COUNT);
         return SF_ERR_INVALID;
     }
-    sf_paper_draw_options o = opts ? *opts : sf_paper_default_draw_options();
-    if (!o.png && !o.pdf && !o.svg)
-        o.png = true;
+    sf_paper_draw_options o = paper_draw_options_of(opts);
     sf_paper_item_info info;
-    memset(&info, 0, sizeof info);
-    info.item = item;
-    info.run_wall_time = NAN;
+    paper_info_start(&info, item, it->name);
     paper_data d;
     int rc = paper_data_load(study_dirs, dir_count, &d, msg, msg_len);
     if (rc != SF_OK) {

@@ -35,6 +35,10 @@ typedef struct paper_run {
     double removal_depth, snapshot_scale; /* d, px/d */
     double width;        /* silo width, d */
     double speed_max;    /* top of the snapshots' colour scale, m/s */
+    double d;            /* reference diameter, m */
+    char restart[8];     /* protocol.restart: "none", "local", "global" */
+    int avalanches;      /* recorded (summary.json avalanches.count; 0 without a restart) */
+    int censored;        /* of them, emptied or time_limit */
 } paper_run;
 
 typedef struct paper_data {

@@ -6,8 +6,8 @@
 #include <string.h>
 
 #include "paper/paper_internal.h"
-#include "siloflow/status.h"
 #include "siloflow/io.h"
+#include "siloflow/status.h"
 
 static void set_msg(char *msg, size_t len, const char *fmt, ...)
 {
@@ -61,11 +61,20 @@ static void put_html(text *t, const char *s)
 {
     for (; s && *s; s++) {
         switch (*s) {
-        case '<': put(t, "&lt;"); break;
-        case '>': put(t, "&gt;"); break;
-        case '&': put(t, "&amp;"); break;
-        case '"': put(t, "&quot;"); break;
-        default: put(t, "%c", *s);
+        case '<':
+            put(t, "&lt;");
+            break;
+        case '>':
+            put(t, "&gt;");
+            break;
+        case '&':
+            put(t, "&amp;");
+            break;
+        case '"':
+            put(t, "&quot;");
+            break;
+        default:
+            put(t, "%c", *s);
         }
     }
 }
@@ -82,9 +91,26 @@ static void fmt_time(char *buf, size_t len, double s)
         snprintf(buf, len, "%.2f h (%.0f s)", s / 3600, s);
 }
 
-static const char *first_png(const sf_paper_item_info *it, char *buf, size_t len)
+/* Which paper a report is of. */
+typedef struct report_kind {
+    const char *title;
+    const char *items;      /* "Table I and Figures 1 to 8" */
+    const char *quick_note; /* NULL: none */
+    bool table1;            /* Table I and its aperture table first */
+    bool avalanches;        /* items count avalanches (the clogging paper) */
+    const char *(*name)(int item);
+    const char *(*caption)(int item);
+} report_kind;
+
+static const char *item_name(const report_kind *k, const sf_paper_item_info *it)
 {
-    const char *name = sf_paper_item_name(it->item);
+    return it->name[0] ? it->name : k->name(it->item);
+}
+
+static const char *first_png(const report_kind *k, const sf_paper_item_info *it, char *buf,
+                             size_t len)
+{
+    const char *name = item_name(k, it);
     char want[32];
     snprintf(want, sizeof want, "%s.png", name ? name : "");
     if (strstr(it->files, want)) {
@@ -94,9 +120,10 @@ static const char *first_png(const sf_paper_item_info *it, char *buf, size_t len
     return NULL;
 }
 
-static const char *vector_file(const sf_paper_item_info *it, char *buf, size_t len)
+static const char *vector_file(const report_kind *k, const sf_paper_item_info *it, char *buf,
+                               size_t len)
 {
-    const char *name = sf_paper_item_name(it->item);
+    const char *name = item_name(k, it);
     const char *ext[2] = {"pdf", "svg"};
     for (int i = 0; i < 2; i++) {
         char want[32];
@@ -109,14 +136,20 @@ static const char *vector_file(const sf_paper_item_info *it, char *buf, size_t l
     return NULL;
 }
 
-static void provenance_lines(text *t, const sf_paper_item_info *it, bool html)
+static void provenance_lines(text *t, const sf_paper_item_info *it, bool avalanches, bool html)
 {
     char wall[64];
     fmt_time(wall, sizeof wall, it->run_wall_time);
     const char *li = html ? "<li>" : "- ";
     const char *end = html ? "</li>\n" : "\n";
-    put(t, "%sconditions: %d; runs: %d, of which clogged: %d (left out of the means)%s", li,
-        it->conditions, it->runs, it->clogged, end);
+    if (avalanches)
+        put(t,
+            "%sconditions: %d; runs: %d; avalanches: %d, of which censored (emptied or time "
+            "limit): %d%s",
+            li, it->conditions, it->runs, it->avalanches, it->censored, end);
+    else
+        put(t, "%sconditions: %d; runs: %d, of which clogged: %d (left out of the means)%s", li,
+            it->conditions, it->runs, it->clogged, end);
     put(t, "%sseeds: %d distinct", li, it->seed_count);
     if (it->seed_count > 0) {
         put(t, " (");
@@ -188,12 +221,11 @@ static void table1_block(text *md, text *h, const char *out_dir)
         put(h, "</p>\n");
         return;
     }
-    static const char *const head[] = {"Shape",   "C",       "± C", "k",      "± k",
-                                       "χ²/dof", "C paper", "k paper", "C / C paper",
-                                       "k / k paper", "note"};
-    static const char *const col[] = {"C",       "C_stderr", "k",       "k_stderr",
-                                      "chi2_dof", "C_paper", "k_paper", "C_ratio",
-                                      "k_ratio", "note"};
+    static const char *const head[] = {"Shape",       "C",           "± C",     "k",
+                                       "± k",         "χ²/dof",      "C paper", "k paper",
+                                       "C / C paper", "k / k paper", "note"};
+    static const char *const col[] = {"C",       "C_stderr", "k",       "k_stderr", "chi2_dof",
+                                      "C_paper", "k_paper",  "C_ratio", "k_ratio",  "note"};
     table_rows(md, h, t, head, col, 10);
     sf_table_free(t);
 }
@@ -207,8 +239,8 @@ static void apertures_block(text *md, text *h, const char *out_dir)
     char err[256];
     if (sf_table_read(path, &t, err, sizeof err) != SF_OK)
         return; /* drawn by an older version, or Table I failed (said above) */
-    static const char *const head[] = {"Shape", "D / d", "runs", "clogged", "Q̃", "± Q̃",
-                                       "Q̃ paper fit", "Q̃ / paper"};
+    static const char *const head[] = {"Shape", "D / d", "runs",        "clogged",
+                                       "Q̃",     "± Q̃",   "Q̃ paper fit", "Q̃ / paper"};
     static const char *const col[] = {"aperture",         "runs",    "clogged", "Q_dimless",
                                       "Q_dimless_stderr", "Q_paper", "Q_ratio"};
     const char *intro = "The dimensionless rate Q̃ = Q / (ρ √g d^(3/2)) at each aperture (mean and "
@@ -226,8 +258,42 @@ static void apertures_block(text *md, text *h, const char *out_dir)
     sf_table_free(t);
 }
 
-int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
-                    const sf_paper_report_meta *meta, char *msg, size_t msg_len)
+/* The quick variant's warning that its numbers are not the paper's. */
+static void quick_block(text *md, text *h, const report_kind *k, bool quick)
+{
+    if (!quick || !k->quick_note)
+        return;
+    put(md, "**%s**\n\n", k->quick_note);
+    put(h, "<p><strong>");
+    put_html(h, k->quick_note);
+    put(h, "</strong></p>\n");
+}
+
+/* Table I first, as in the paper's discussion of Figure 2. */
+static void table1_section(text *md, text *h, const report_kind *k, const char *out_dir,
+                           const sf_paper_item_info *items, int item_count, bool quick)
+{
+    const sf_paper_item_info *t1 = NULL;
+    for (int i = 0; i < item_count; i++)
+        if (items[i].item == SF_PAPER_TABLE1)
+            t1 = &items[i];
+    put(md, "## Table I\n\n%s\n\n", sf_paper_item_caption(SF_PAPER_TABLE1));
+    put(h, "<h2 id=\"table1\">Table I</h2>\n<p>%s</p>\n", sf_paper_item_caption(SF_PAPER_TABLE1));
+    quick_block(md, h, k, quick);
+    table1_block(md, h, out_dir);
+    if (t1) {
+        put(md, "Runs behind it:\n\n");
+        provenance_lines(md, t1, false, false);
+        put(md, "\n[table1.csv](table1.csv)\n\n");
+        put(h, "<ul class=\"prov\">\n");
+        provenance_lines(h, t1, false, true);
+        put(h, "</ul>\n<p><a href=\"table1.csv\">table1.csv</a></p>\n");
+    }
+    apertures_block(md, h, out_dir);
+}
+
+static int write_report(const report_kind *k, const char *out_dir, const sf_paper_item_info *items,
+                        int item_count, const sf_paper_report_meta *meta, char *msg, size_t msg_len)
 {
     if (!out_dir || (!items && item_count > 0)) {
         set_msg(msg, msg_len, "report: an output folder is required");
@@ -239,14 +305,14 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     text md = {0}, h = {0};
     char wall[64];
     fmt_time(wall, sizeof wall, m.wall_time);
-    const char *title = "Flow rate of polygonal grains through a bottleneck: reproduction";
+    const char *title = k->title;
 
     put(&md, "# %s\n\n", title);
-    put(&md, "Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1 to 8, regenerated by "
-             "siloflow %s%s.\n\n",
-        m.version ? m.version : "", m.quick ? " (quick, CI-sized variant: fewer grains, "
-                                              "apertures and realisations)"
-                                            : "");
+    put(&md, "Goldberg, Carlevaro and Pugnaloni's %s, regenerated by siloflow %s%s.\n\n", k->items,
+        m.version ? m.version : "",
+        m.quick ? " (quick, CI-sized variant: fewer grains, "
+                  "apertures and realisations)"
+                : "");
     if (isfinite(m.wall_time)) {
         put(&md, "- wall time of the studies and the drawing: %s", wall);
         if (m.jobs > 0)
@@ -264,12 +330,13 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     put(&h, "<style>\nbody{font-family:DejaVu Sans,sans-serif;max-width:1100px;margin:2em auto;"
             "padding:0 1em;color:#111}\nimg{max-width:100%%;height:auto;border:1px solid #ccc}\n"
             "table{border-collapse:collapse;margin:1em 0}\ntd,th{border:1px solid #bbb;"
-            "padding:.3em .6em;text-align:right}\ntd:first-child,th:first-child,td:last-child,th:last-child{text-align:left}"
+            "padding:.3em "
+            ".6em;text-align:right}\ntd:first-child,th:first-child,td:last-child,th:last-child{"
+            "text-align:left}"
             "\nfigure{margin:2em 0}\nfigcaption{margin:.5em 0;font-style:italic}\n"
             ".prov{font-size:90%%;color:#333}\n</style>\n</head>\n<body>\n");
-    put(&h, "<h1>%s</h1>\n<p>Goldberg, Carlevaro and Pugnaloni's Table I and Figures 1 to 8, "
-            "regenerated by siloflow ",
-        title);
+    put(&h, "<h1>%s</h1>\n<p>Goldberg, Carlevaro and Pugnaloni's %s, regenerated by siloflow ",
+        title, k->items);
     put_html(&h, m.version ? m.version : "");
     if (m.quick)
         put(&h, " (quick, CI-sized variant: fewer grains, apertures and realisations)");
@@ -289,40 +356,21 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     }
     put(&h, "</ul>\n");
 
-    /* Table I first, as in the paper's discussion of Figure 2. */
-    const sf_paper_item_info *t1 = NULL;
-    for (int i = 0; i < item_count; i++)
-        if (items[i].item == SF_PAPER_TABLE1)
-            t1 = &items[i];
-    put(&md, "## Table I\n\n%s\n\n", sf_paper_item_caption(SF_PAPER_TABLE1));
-    put(&h, "<h2 id=\"table1\">Table I</h2>\n<p>%s</p>\n", sf_paper_item_caption(SF_PAPER_TABLE1));
-    if (m.quick) {
-        put(&md, "**%s**\n\n", sf_paper_quick_note());
-        put(&h, "<p><strong>");
-        put_html(&h, sf_paper_quick_note());
-        put(&h, "</strong></p>\n");
-    }
-    table1_block(&md, &h, out_dir);
-    if (t1) {
-        put(&md, "Runs behind it:\n\n");
-        provenance_lines(&md, t1, false);
-        put(&md, "\n[table1.csv](table1.csv)\n\n");
-        put(&h, "<ul class=\"prov\">\n");
-        provenance_lines(&h, t1, true);
-        put(&h, "</ul>\n<p><a href=\"table1.csv\">table1.csv</a></p>\n");
-    }
-    apertures_block(&md, &h, out_dir);
+    if (k->table1)
+        table1_section(&md, &h, k, out_dir, items, item_count, m.quick);
+    else
+        quick_block(&md, &h, k, m.quick);
 
     for (int i = 0; i < item_count; i++) {
         const sf_paper_item_info *it = &items[i];
-        if (it->item == SF_PAPER_TABLE1)
+        if (k->table1 && it->item == SF_PAPER_TABLE1)
             continue;
-        const char *name = sf_paper_item_name(it->item);
+        const char *name = item_name(k, it);
         if (!name)
             continue;
         char png[64], vec[64];
-        const char *img = first_png(it, png, sizeof png);
-        const char *vf = vector_file(it, vec, sizeof vec);
+        const char *img = first_png(k, it, png, sizeof png);
+        const char *vf = vector_file(k, it, vec, sizeof vec);
         put(&md, "## Figure %d\n\n", it->item);
         put(&h, "<h2 id=\"%s\">Figure %d</h2>\n<figure>\n", name, it->item);
         if (img) {
@@ -332,7 +380,7 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
             put(&md, "Not drawn.\n\n");
             put(&h, "<p><strong>Not drawn.</strong></p>\n");
         }
-        const char *caption = it->caption[0] ? it->caption : sf_paper_item_caption(it->item);
+        const char *caption = it->caption[0] ? it->caption : k->caption(it->item);
         put(&md, "*%s*", caption);
         put(&h, "<figcaption>");
         put_html(&h, caption);
@@ -342,8 +390,8 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
         }
         put(&md, "\n\nRuns behind it:\n\n");
         put(&h, "</figcaption>\n</figure>\n<ul class=\"prov\">\n");
-        provenance_lines(&md, it, false);
-        provenance_lines(&h, it, true);
+        provenance_lines(&md, it, k->avalanches, false);
+        provenance_lines(&h, it, k->avalanches, true);
         put(&md, "\n");
         put(&h, "</ul>\n");
     }
@@ -366,4 +414,31 @@ int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int it
     free(md.s);
     free(h.s);
     return rc;
+}
+
+int sf_paper_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
+                    const sf_paper_report_meta *meta, char *msg, size_t msg_len)
+{
+    const report_kind k = {"Flow rate of polygonal grains through a bottleneck: reproduction",
+                           "Table I and Figures 1 to 8",
+                           sf_paper_quick_note(),
+                           true,
+                           false,
+                           sf_paper_item_name,
+                           sf_paper_item_caption};
+    return write_report(&k, out_dir, items, item_count, meta, msg, msg_len);
+}
+
+int sf_clog_report(const char *out_dir, const sf_paper_item_info *items, int item_count,
+                   const sf_paper_report_meta *meta, char *msg, size_t msg_len)
+{
+    const report_kind k = {"Clogging in two dimensions: effect of particle shape: reproduction",
+                           "Figures 1 to 9 of \"Clogging in two-dimensions: effect of particle "
+                           "shape\" (J. Stat. Mech. 2018, 113201)",
+                           sf_clog_quick_note(),
+                           false,
+                           true,
+                           sf_clog_item_name,
+                           sf_clog_item_caption};
+    return write_report(&k, out_dir, items, item_count, meta, msg, msg_len);
 }

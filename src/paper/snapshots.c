@@ -134,21 +134,29 @@ static int raster_figure(const paper_item *it, const paper_data *d, const int *s
     paper_append(info->notes, sizeof info->notes,
                  "the runs have no snapshot_mid.csv (older runs): drawn from their pictures. ");
     caption(it, d, sel, n, false, info);
+    return paper_write_montage(out, it->name, images, captions, n, &mdef, o, info, msg, len);
+}
+
+int paper_write_montage(const char *out, const char *name, const char *const *images,
+                        const char *const *captions, int n, const sf_montage_def *def,
+                        const sf_paper_draw_options *o, sf_paper_item_info *info, char *msg,
+                        size_t len)
+{
     int rc = SF_OK;
     char path[1200];
     if (o->png) {
-        snprintf(path, sizeof path, "%s/%s.png", out, it->name);
-        rc = sf_png_montage(path, images, captions, n, &mdef, msg, len);
+        snprintf(path, sizeof path, "%s/%s.png", out, name);
+        rc = sf_png_montage(path, images, captions, n, def, msg, len);
         if (rc == SF_OK)
             paper_append(info->files, sizeof info->files, "%s%s.png", info->files[0] ? " " : "",
-                         it->name);
+                         name);
     }
     if (rc == SF_OK && o->pdf) {
-        snprintf(path, sizeof path, "%s/%s.pdf", out, it->name);
-        rc = sf_pdf_montage(path, images, captions, n, &mdef, msg, len);
+        snprintf(path, sizeof path, "%s/%s.pdf", out, name);
+        rc = sf_pdf_montage(path, images, captions, n, def, msg, len);
         if (rc == SF_OK)
             paper_append(info->files, sizeof info->files, "%s%s.pdf", info->files[0] ? " " : "",
-                         it->name);
+                         name);
     }
     return rc;
 }

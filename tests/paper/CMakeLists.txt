@@ -31,3 +31,10 @@ add_test(NAME paper_plot_cli
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/plot_cli.sh $<TARGET_FILE:siloflow>
                  $<TARGET_FILE:paper_make_report> $<TARGET_FILE:paper_check_outputs>)
 set_tests_properties(paper_plot_cli PROPERTIES TIMEOUT 300 ENVIRONMENT "${SF_LSAN}")
+
+# The clogging paper, CI-sized: fig1 ... fig9 and the report, then a resume that runs nothing.
+add_test(NAME paper_clogging_quick
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/paper_clogging_quick.sh $<TARGET_FILE:siloflow>
+                 $<TARGET_FILE:paper_check_outputs>)
+set_tests_properties(paper_clogging_quick PROPERTIES LABELS "paper" TIMEOUT 1800
+                     ENVIRONMENT "${SF_LSAN}")

@@ -1,11 +1,15 @@
 /* Checks what `siloflow paper` leaves in DIR: every figure a valid, non-trivial PNG with its PDF,
- * table1.csv readable with its columns and five shapes, the report. Prints one line per file. */
+ * table1.csv readable with its columns and five shapes, the report. With --clogging, what
+ * `siloflow paper clogging` leaves: fig1 ... fig9 likewise, and a report that names every
+ * figure with the runs, avalanches and seeds behind it. Prints one line per file. */
+#include <stdbool.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "siloflow/status.h"
 #include "siloflow/figures.h"
+#include "siloflow/status.h"
 
 static int check_png(const char *dir, const char *name)
 {
@@ -32,10 +36,88 @@ static int check_png(const char *dir, const char *name)
     return ok ? 0 : 1;
 }
 
+/* The whole file, NUL-terminated (NULL when unreadable). */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f)
+        return NULL;
+    size_t cap = 1 << 16, n = 0;
+    char *s = malloc(cap);
+    size_t got;
+    while (s && (got = fread(s + n, 1, cap - n - 1, f)) > 0) {
+        n += got;
+        if (n + 1 == cap) {
+            char *ns = realloc(s, cap *= 2);
+            if (!ns) {
+                free(s);
+                s = NULL;
+            }
+            s = ns;
+        }
+    }
+    fclose(f);
+    if (s)
+        s[n] = '\0';
+    return s;
+}
+
+/* Occurrences of needle in s. */
+static int count(const char *s, const char *needle)
+{
+    int n = 0;
+    for (const char *p = s; (p = strstr(p, needle)) != NULL; p += strlen(needle))
+        n++;
+    return n;
+}
+
+static int check_clogging(const char *dir)
+{
+    int bad = 0;
+    for (int i = 1; i <= 9; i++) {
+        char name[8];
+        snprintf(name, sizeof name, "fig%d", i);
+        bad += check_png(dir, name);
+    }
+    const char *reports[2] = {"report.html", "report.md"};
+    for (int i = 0; i < 2; i++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/%s", dir, reports[i]);
+        char *s = slurp(path);
+        if (!s || strlen(s) < 2000) {
+            printf("FAIL %s missing or short\n", reports[i]);
+            bad++;
+            free(s);
+            continue;
+        }
+        /* every figure with its image, and the runs, avalanches and seeds of each */
+        int figs = 0;
+        for (int k = 1; k <= 9; k++) {
+            char want[32];
+            snprintf(want, sizeof want, "fig%d.png", k);
+            figs += strstr(s, want) != NULL;
+        }
+        const int runs = count(s, "; runs: "), aval = count(s, "avalanches: "),
+                  seeds = count(s, "seeds: "), none = count(s, "runs: 0;"),
+                  nodraw = count(s, "Not drawn");
+        const bool ok =
+            figs == 9 && runs == 9 && aval == 9 && seeds == 9 && none == 0 && nodraw == 0;
+        printf("%s %s: %d of 9 figures, %d run lines, %d avalanche lines, %d seed lines, %d "
+               "empty, %d not drawn\n",
+               ok ? "ok  " : "FAIL", reports[i], figs, runs, aval, seeds, none, nodraw);
+        bad += !ok;
+        free(s);
+    }
+    printf("%d passed, %d failed\n", bad ? 0 : 1, bad ? 1 : 0);
+    return bad ? 1 : 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc == 3 && strcmp(argv[1], "--clogging") == 0)
+        return check_clogging(argv[2]);
     if (argc != 2) {
-        fprintf(stderr, "usage: %s DIR\n", argv[0]);
+        fprintf(stderr, "usage: %s [--clogging] DIR\n", argv[0]);
         return 2;
     }
     int bad = 0;
@@ -73,8 +155,8 @@ int main(int argc, char **argv)
         printf("FAIL %s\n", msg);
         bad++;
     } else {
-        static const char *const cols[] = {"shape", "aperture", "runs", "Q_dimless",
-                                           "Q_dimless_stderr", "Q_paper", "Q_ratio"};
+        static const char *const cols[] = {
+            "shape", "aperture", "runs", "Q_dimless", "Q_dimless_stderr", "Q_paper", "Q_ratio"};
         for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
             if (sf_table_find(t, cols[c]) < 0) {
                 printf("FAIL table1_apertures.csv has no column %s\n", cols[c]);

@@ -82,6 +82,37 @@ static void built_in_studies_load(void **state)
     assert_int_equal(sf_paper_item_parse("fig9", &item), SF_ERR_INVALID);
 }
 
+/* The clogging paper's studies load: full ones with the paper's setup (2000 grains, six
+ * shapes, D = 1.5 ... 7 d, restarts), quick ones small; its items parse. */
+static void clog_studies_load(void **state)
+{
+    (void)state;
+    assert_int_equal(sf_clog_study_count(), 3);
+    for (int q = 0; q < 2; q++)
+        for (int i = 0; i < sf_clog_study_count(); i++) {
+            const char *name = sf_clog_study_name(i);
+            const char *text = sf_clog_study_ini(name, q == 1);
+            assert_non_null(text);
+            sf_study *st = NULL;
+            char msg[4096];
+            int rc = sf_study_load_string(text, name, &st, msg, sizeof msg);
+            if (rc != SF_OK)
+                fail_msg("clogging %s%s: %s", q ? "quick/" : "", name, msg);
+            assert_int_equal(st->realizations, q ? 1 : 10);
+            /* full: 12 apertures of 6 shapes (1 for apothem); quick: 3 of 3 (1) */
+            const int shapes = strcmp(name, "apothem") == 0 ? 1 : (q ? 3 : 6);
+            assert_int_equal(sf_study_run_count(st), shapes * (q ? 3 : 12) * (q ? 1 : 10));
+            sf_study_free(st);
+        }
+    assert_null(sf_clog_study_ini("fig2", false));
+    int item = 0;
+    assert_int_equal(sf_clog_item_parse("fig9", &item), SF_OK);
+    assert_int_equal(item, 9);
+    assert_int_equal(sf_clog_item_parse("table1", &item), SF_ERR_INVALID);
+    assert_null(sf_clog_item_name(10));
+    assert_non_null(strstr(sf_clog_item_caption(8), "4.5"));
+}
+
 /* Reads table1.csv and checks every fitted shape against the synthetic truth. */
 static void check_table1(const char *dir, double tol_sigma, double tol_abs)
 {
@@ -561,6 +592,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(built_in_studies_load),
+        cmocka_unit_test(clog_studies_load),
         cmocka_unit_test(table1_recovers_known_parameters),
         cmocka_unit_test(every_item_draws_with_its_provenance),
         cmocka_unit_test(clogged_conditions_are_marked),
