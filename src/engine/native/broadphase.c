@@ -132,11 +132,20 @@ static void pairs_part(void *arg, int t)
     J->rc[t] = grain_pairs(&J->v, J->row[t], J->row[t + 1], &J->out[t]);
 }
 
+/* Copies the lists of threads 1.. behind thread 0's, each thread an equal part of the whole. */
 static void pairs_copy(void *arg, int t)
 {
     pairs_job *J = arg;
-    if (t > 0 && J->out[t].n > 0)
-        memcpy(J->w->contacts + J->base[t], J->out[t].c, sizeof J->out[t].c[0] * (size_t)J->out[t].n);
+    const int T = J->w->threads, first = J->base[1];
+    int lo, hi;
+    nv_split(J->base[T] - first, t, T, &lo, &hi);
+    lo += first;
+    hi += first;
+    for (int s = 1; s < T; ++s) {
+        const int a = lo > J->base[s] ? lo : J->base[s], b = hi < J->base[s + 1] ? hi : J->base[s + 1];
+        if (a < b)
+            memcpy(J->w->contacts + a, J->out[s].c + (a - J->base[s]), sizeof J->out[s].c[0] * (size_t)(b - a));
+    }
 }
 
 static int all_grain_pairs(nv_world *w, const grid_view *v)

@@ -167,7 +167,8 @@ typedef struct nv_world {
     double last_h; /* substep of the previous step, s (0 before the first) */
     sf_step_profile profile;
 
-    /* threads of a step: the pool (NULL for one thread) and per-thread scratch */
+    /* threads of a step: the pool (NULL for one thread), the threads the current step runs on
+     * (the pool's, or 1 for a world too small to gain from more) and per-thread scratch */
     nv_pool *pool;
     int threads;
     nv_solver_buf sb;
@@ -179,7 +180,7 @@ typedef struct nv_world {
 /* Runs job(arg, t) on each of the world's threads (t = 0 on the caller) and waits for all. */
 static inline void nv_run(nv_world *w, nv_job job, void *arg)
 {
-    if (w->pool)
+    if (w->threads > 1)
         nv_pool_run(w->pool, job, arg);
     else
         job(arg, 0);
@@ -188,7 +189,7 @@ static inline void nv_run(nv_world *w, nv_job job, void *arg)
 /* Barrier of the world's threads inside a job. */
 static inline void nv_sync(nv_world *w)
 {
-    if (w->pool)
+    if (w->threads > 1)
         nv_pool_sync(w->pool);
 }
 

@@ -11,6 +11,9 @@
 
 #include "native.h"
 
+/* Bodies from which a world with a pool steps on all its threads. */
+enum { NV_PARALLEL_BODIES = 500 };
+
 static double now(void)
 {
     struct timespec ts;
@@ -26,9 +29,9 @@ static int native_create(const sf_world_def *def, void **impl, char *msg, size_t
         return SF_ERR_NOMEM;
     }
     w->def = *def;
-    w->threads = def->threads > 1 ? def->threads : 1;
-    if (w->threads > 1 && !(w->pool = nv_pool_create(w->threads))) {
-        snprintf(msg, msg_len, "could not start %d threads for a native world", w->threads);
+    w->threads = 1;
+    if (def->threads > 1 && !(w->pool = nv_pool_create(def->threads))) {
+        snprintf(msg, msg_len, "could not start %d threads for a native world", def->threads);
         free(w);
         return SF_ERR_NOMEM;
     }
@@ -132,6 +135,9 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
 {
     nv_world *w = impl;
     const double t0 = now();
+    /* Below a few hundred bodies a step is too short to share: the barriers would cost more
+     * than they save. The result is the same either way. */
+    w->threads = w->n >= NV_PARALLEL_BODIES ? nv_pool_threads(w->pool) : 1;
     w->dt = dt;
     w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
