@@ -102,8 +102,9 @@ int sf_csv_write_avalanches(const char *path, const sf_avalanche *a, const sf_av
 /**
  * Reads avalanches.csv back, every column: *a and *arch get malloc'd arrays of *count rows, the
  * arch columns NAN where the cell is empty (the caller frees both; NULL when *count is 0).
- * SF_ERR_IO when it cannot be read, SF_ERR_INVALID (with the line in msg) for a header other
- * than sf_avalanches_csv_columns, a row with another number of cells, an index out of order, a
+ * A file written before the last column (`triggers`) existed is read with one trigger per
+ * avalanche. SF_ERR_IO when it cannot be read, SF_ERR_INVALID (with the line in msg) for a
+ * header other than sf_avalanches_csv_columns (or it without `triggers`), a row with another number of cells, an index out of order, a
  * size that is not a non-negative integer, an unknown end or a cell that is not a number;
  * nothing is returned then.
  */

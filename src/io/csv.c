@@ -147,8 +147,10 @@ static bool num_cell(const char *c, bool empty_ok, double *v)
     return end != c && *end == '\0' && !errno;
 }
 
-/* Row `index` of avalanches.csv (line without its end of line), split in place. */
-static bool parse_avalanche_row(char *line, int index, sf_avalanche *a, sf_avalanche_arch *m)
+/* Row `index` of avalanches.csv (line without its end of line) of `cols` cells, split in place:
+ * every column, or (files written before it existed) all but `triggers`, then 1. */
+static bool parse_avalanche_row(char *line, int cols, int index, sf_avalanche *a,
+                                sf_avalanche_arch *m)
 {
     enum { COLS = 12 };
     char *cell[COLS];
@@ -164,10 +166,11 @@ static bool parse_avalanche_row(char *line, int index, sf_avalanche *a, sf_avala
     }
     long idx, size, restarted, triggers;
     double arch[4];
-    if (n + 1 != COLS || sf_avalanches_csv_column_count != COLS || !int_cell(cell[0], 0, &idx) ||
+    triggers = 1;
+    if (n + 1 != cols || sf_avalanches_csv_column_count != COLS || !int_cell(cell[0], 0, &idx) ||
         idx != index || !int_cell(cell[1], 0, &size) || !num_cell(cell[2], false, &a->start_time) ||
         !num_cell(cell[3], false, &a->end_time) || !num_cell(cell[9], false, &a->last_exit_time) ||
-        !int_cell(cell[10], 0, &restarted) || !int_cell(cell[11], 0, &triggers))
+        !int_cell(cell[10], 0, &restarted) || (cols == COLS && !int_cell(cell[11], 0, &triggers)))
         return false;
     const int e = end_of_name(cell[4]);
     if (e < 0)
@@ -201,13 +204,22 @@ int sf_csv_read_avalanches(const char *path, sf_avalanche **a_out, sf_avalanche_
     int rc = SF_OK, rows = 0, room = 0;
     sf_avalanche *a = NULL;
     sf_avalanche_arch *m = NULL;
+    /* The header of every column, or of all but the last (`triggers`, added later). */
     char header[512] = "";
+    size_t older = 0;
     for (int j = 0; j < sf_avalanches_csv_column_count; j++) {
+        if (j == sf_avalanches_csv_column_count - 1)
+            older = strlen(header);
         strncat(header, j ? "," : "", sizeof header - strlen(header) - 1);
         strncat(header, sf_avalanches_csv_columns[j], sizeof header - strlen(header) - 1);
     }
-    if ((got = getline(&line, &cap, f)) < 0 || strncmp(line, header, strlen(header)) != 0 ||
-        strspn(line + strlen(header), "\r\n") != strlen(line + strlen(header))) {
+    int cols = sf_avalanches_csv_column_count;
+    got = getline(&line, &cap, f);
+    const size_t body = got > 0 ? strcspn(line, "\r\n") : 0;
+    if (got > 0 && body == older && strncmp(line, header, older) == 0)
+        cols--;
+    else if (got < 0 || body != strlen(header) || strncmp(line, header, body) != 0 ||
+             strspn(line + body, "\r\n") != strlen(line + body)) {
         if (msg && msg_len)
             snprintf(msg, msg_len, "%s:1: expected the header %s", path, header);
         rc = SF_ERR_INVALID;
@@ -229,7 +241,7 @@ int sf_csv_read_avalanches(const char *path, sf_avalanche **a_out, sf_avalanche_
             }
         }
         line[strcspn(line, "\r\n")] = '\0';
-        if (!parse_avalanche_row(line, rows, &a[rows], &m[rows])) {
+        if (!parse_avalanche_row(line, cols, rows, &a[rows], &m[rows])) {
             if (msg && msg_len)
                 snprintf(msg, msg_len,
                          "%s:%d: expected row %d: its index, a size (a whole number >= 0), two "

@@ -361,6 +361,22 @@ static void test_avalanches_csv_reads_back(void **state)
         assert_int_equal(n, 0);
     }
     free(head);
+    /* a file written before the triggers column: read with one trigger each */
+    sf_test_write_file(path, "index,size,start_time,end_time,end,arch_size,arch_aspect_ratio,"
+                             "arch_ycm,side_to_side_fraction,last_exit_time,restarted\n"
+                             "0,5,0,1.5,clogged,4,1.25,0.75,0.5,1,0\n");
+    assert_int_equal(sf_csv_read_avalanches(path, &ra, &rm, &n, msg, sizeof msg), SF_OK);
+    assert_int_equal(n, 1);
+    assert_int_equal(ra[0].size, 5);
+    assert_int_equal(ra[0].triggers, 1);
+    assert_true(rm[0].aspect_ratio == 1.25 && rm[0].ycm == 0.75);
+    free(ra);
+    free(rm);
+    /* but its rows must then have as many cells */
+    sf_test_write_file(path, "index,size,start_time,end_time,end,arch_size,arch_aspect_ratio,"
+                             "arch_ycm,side_to_side_fraction,last_exit_time,restarted\n"
+                             "0,5,0,1.5,clogged,4,1.25,0.75,0.5,1,0,1\n");
+    assert_int_equal(sf_csv_read_avalanches(path, &ra, &rm, &n, msg, sizeof msg), SF_ERR_INVALID);
     remove_tree(dir);
     free(dir);
 }
