@@ -284,10 +284,18 @@ static void set_colormap(bool diverging, double lo, double hi)
     }
 }
 
-static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
+/* The part of a panel's grid shown: world box and the rows j0 .. j1 - 1 (rows < 1: none). */
+typedef struct shown {
+    double wx0, wx1, wy0, wy1;
+    int j0, j1;
+} shown;
+
+static shown shown_part(const sf_field_panel *p)
 {
     const sf_field_grid *g = p->grid;
-    double wx0 = g->x0 - 0.5 * g->cell, wx1 = g->x0 + (g->nx - 0.5) * g->cell;
+    shown v;
+    v.wx0 = g->x0 - 0.5 * g->cell;
+    v.wx1 = g->x0 + (g->nx - 0.5) * g->cell;
     double gy0 = g->y0 - 0.5 * g->cell, gy1 = g->y0 + (g->ny - 0.5) * g->cell;
     double wy0 = isfinite(p->ymin) ? fmax(p->ymin, gy0) : gy0;
     double wy1 = isfinite(p->ymax) ? fmin(p->ymax, gy1) : gy1;
@@ -296,25 +304,21 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
         wy1 = gy1;
     }
     /* Rows shown: those whose cells overlap [wy0, wy1]. */
-    int j0 = (int)floor((wy0 - gy0) / g->cell + 1e-9);
-    int j1 = (int)ceil((wy1 - gy0) / g->cell - 1e-9);
-    if (j0 < 0)
-        j0 = 0;
-    if (j1 > g->ny)
-        j1 = g->ny;
-    int rows = j1 - j0;
-    if (rows < 1)
-        return SF_ERR_INVALID;
-    wy0 = gy0 + j0 * g->cell;
-    wy1 = gy0 + j1 * g->cell;
+    v.j0 = (int)floor((wy0 - gy0) / g->cell + 1e-9);
+    v.j1 = (int)ceil((wy1 - gy0) / g->cell - 1e-9);
+    if (v.j0 < 0)
+        v.j0 = 0;
+    if (v.j1 > g->ny)
+        v.j1 = g->ny;
+    v.wy0 = gy0 + v.j0 * g->cell;
+    v.wy1 = gy0 + v.j1 * g->cell;
+    return v;
+}
 
-    double lo = p->vmin, hi = p->vmax, tick = 0.0;
-    if (!isfinite(lo) || !isfinite(hi) || !(hi > lo)) {
-        const sf_field_grid *gs[1] = {g};
-        sf_field_range(gs, 1, p->diverging, &lo, &hi);
-    }
-    round_range(&lo, &hi, &tick);
-
+/* Sets the viewport of panel k to its map (equal aspect, room for the axes and the colour bar)
+ * and returns the height of the room it had, in normalised device units. */
+static double map_viewport(const sf_page *page, int k, const shown *v)
+{
     double x0, x1, y0, y1, cx, cy;
     sf_page_cell(page, k, &x0, &x1, &y0, &y1);
     sf_page_char_ndc(&cx, &cy);
@@ -327,7 +331,27 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     /* Leave room on the right for the colour bar and its numbers. */
     plvpor(x0 + 5.0 * cx, x1 - 11.0 * cx, y0 + 4.0 * cy, y1 - 3.5 * cy);
     plvpas(x0 + 5.0 * cx, x1 - 11.0 * cx, y0 + 4.0 * cy, y1 - 3.5 * cy,
-           (wy1 - wy0) / (wx1 - wx0));
+           (v->wy1 - v->wy0) / (v->wx1 - v->wx0));
+    return (y1 - 3.5 * cy) - (y0 + 4.0 * cy);
+}
+
+static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
+{
+    const sf_field_grid *g = p->grid;
+    const shown v = shown_part(p);
+    const double wx0 = v.wx0, wx1 = v.wx1, wy0 = v.wy0, wy1 = v.wy1;
+    const int j0 = v.j0, rows = v.j1 - v.j0;
+    if (rows < 1)
+        return SF_ERR_INVALID;
+
+    double lo = p->vmin, hi = p->vmax, tick = 0.0;
+    if (!isfinite(lo) || !isfinite(hi) || !(hi > lo)) {
+        const sf_field_grid *gs[1] = {g};
+        sf_field_range(gs, 1, p->diverging, &lo, &hi);
+    }
+    round_range(&lo, &hi, &tick);
+
+    map_viewport(page, k, &v);
     plwind(wx0, wx1, wy0, wy1);
 
     /* Cells without data show as light grey. */
@@ -395,9 +419,49 @@ static int draw_field(const sf_page *page, int k, const sf_field_panel *p)
     return SF_OK;
 }
 
-int sf_plot_fields(const char *path, const sf_page *page, const sf_field_panel *panels,
+/* The page height (pixels, at most the page's) at which the maps of a page fill the height of
+ * their cells: maps narrower than tall cells left bands of white above and below. Measured on
+ * streams of the page's device and size writing nowhere (PLplot's characters, and so the
+ * margins, follow the page size, hence a few rounds). */
+static int fitted_height(const sf_page *page, const sf_field_panel *panels, int panel_count)
+{
+    const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
+    int h = page->height;
+    for (int round = 0; round < 4; round++) {
+        PLINT strm = -1;
+        plmkstrm(&strm);
+        if (strm < 0)
+            return h;
+        plsdev("pngcairo");
+        plsfnam("/dev/null");
+        plspage(0.0, 0.0, page->width, h, 0, 0);
+        plinit();
+        pladv(0);
+        plschr(0.0, ts);
+        double slack = 1.0;
+        for (int k = 0; k < panel_count; k++) {
+            const shown v = shown_part(&panels[k]);
+            const double room = map_viewport(page, k, &v);
+            PLFLT vx0, vx1, vy0, vy1;
+            plgvpd(&vx0, &vx1, &vy0, &vy1);
+            slack = fmin(slack, room - (vy1 - vy0));
+        }
+        /* Every row of cells gives up the slack of its panels (the page title keeps its band). */
+        double x0, x1, y0, y1;
+        sf_page_cell(page, 0, &x0, &x1, &y0, &y1);
+        plend1();
+        const int cut = (int)floor(slack * h * page->rows / y1);
+        if (cut < 4 || h - cut < 100)
+            break;
+        h -= cut;
+    }
+    return h;
+}
+
+int sf_plot_fields(const char *path, const sf_page *page_in, const sf_field_panel *panels,
                    int panel_count, char *msg, size_t msg_len)
 {
+    const sf_page *page = page_in;
     if (!panels || panel_count < 1 || !page || panel_count > page->cols * page->rows) {
         set_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
                 panel_count, page ? page->cols : 0, page ? page->rows : 0);
@@ -410,6 +474,10 @@ int sf_plot_fields(const char *path, const sf_page *page, const sf_field_panel *
             return SF_ERR_INVALID;
         }
     }
+    sf_page fit = *page;
+    if (fit.width >= 100 && fit.height >= 100 && fit.width <= 20000 && fit.height <= 20000)
+        fit.height = fitted_height(page, panels, panel_count);
+    page = &fit;
     int rc = sf_page_open(path, page, msg, msg_len);
     if (rc != SF_OK)
         return rc;

@@ -200,7 +200,16 @@ cairo_status_t sf_page_cairo_write(void *closure, const unsigned char *data, uns
 void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1)
 {
     int c = k % page->cols, r = k / page->cols;
-    double top = (page->title && page->title[0]) ? 0.94 : 1.0;
+    /* Below a page title: 6 % of the page, and at least 2.5 default character heights (the
+     * title's line is 1.3 of them, its baseline 1.6 of them below the top; the panels' own
+     * titles then stand clear of it). */
+    double top = 1.0;
+    if (page->title && page->title[0]) {
+        PLFLT xmin, xmax, ymin, ymax, def, ht;
+        plgspa(&xmin, &xmax, &ymin, &ymax);
+        plgchr(&def, &ht);
+        top = 1.0 - fmax(0.06, ymax > ymin ? 2.5 * def / (ymax - ymin) : 0.0);
+    }
     double cw = 1.0 / page->cols, rh = top / page->rows;
     *x0 = c * cw;
     *x1 = (c + 1) * cw;

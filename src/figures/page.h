@@ -22,7 +22,8 @@ int sf_page_close(const char *path, char *msg, size_t msg_len);
 void sf_page_discard(void);
 /* cairo's write function for its *_stream writers, closure a FILE * (an atomic file's stream). */
 cairo_status_t sf_page_cairo_write(void *closure, const unsigned char *data, unsigned int length);
-/* Normalised device coordinates of panel k of the page grid: [x0, x1] x [y0, y1]. */
+/* Normalised device coordinates of panel k of the page grid: [x0, x1] x [y0, y1] (with a
+ * stream open: the band of the page title follows its character size). */
 void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0, double *y1);
 /* The current character height in normalised device units of the whole page, horizontally and
  * vertically (for margins counted in characters). */

@@ -564,9 +564,24 @@ static void field_maps_draw(void **state)
         {"phi", "φ", &phi, NAN, NAN, false, 20, 10, NAN, 40},
         {"vx", "vx (m/s)", &vx, lo, hi, true, 20, 10, NAN, 40},
     };
-    sf_page page = {SF_PLOT_PNG, 900, 800, 2, 1, "fields", 0};
+    /* The page comes down to the height its maps fill (no bands of white above and below
+     * maps narrower than their cells are tall), the same however tall the page asked for;
+     * a page lower than that stays as it is. */
+    sf_page page = {SF_PLOT_PNG, 900, 1600, 2, 1, "fields", 0};
+    assert_int_equal(sf_plot_fields(tmp("tall.png"), &page, p, 2, msg, sizeof msg), SF_OK);
+    page.height = 800;
     assert_int_equal(sf_plot_fields(tmp("m.png"), &page, p, 2, msg, sizeof msg), SF_OK);
-    assert_figure_png(tmp("m.png"), 900, 800);
+    sf_png_info tall, fitted;
+    assert_int_equal(sf_png_inspect(tmp("tall.png"), &tall, msg, sizeof msg), SF_OK);
+    assert_int_equal(sf_png_inspect(tmp("m.png"), &fitted, msg, sizeof msg), SF_OK);
+    assert_true(fitted.height < 800 && fitted.height > 300);
+    if (abs(tall.height - fitted.height) > 8)
+        fail_msg("fitted heights %d (asked 1600) and %d (asked 800)", tall.height, fitted.height);
+    assert_figure_png(tmp("m.png"), 900, fitted.height);
+    page.height = 250;
+    assert_int_equal(sf_plot_fields(tmp("low.png"), &page, p, 2, msg, sizeof msg), SF_OK);
+    assert_figure_png(tmp("low.png"), 900, 250);
+    page.height = 800;
     page.format = SF_PLOT_PDF;
     assert_int_equal(sf_plot_fields(tmp("m.pdf"), &page, p, 2, msg, sizeof msg), SF_OK);
     assert_prefix(tmp("m.pdf"), "%PDF", 2000);
