@@ -231,6 +231,42 @@ static void test_removal_wakes_what_rested_on_it(void **state)
 }
 
 /* Setting a sleeping grain's state wakes it and what it touched; wake_body wakes one body. */
+/*
+ * Removals from a sleeping pile wake the union of the removed grains' piles whether they are
+ * applied one at a time (an index view after each) or together at the next step: the same
+ * sleepers, the same world afterwards.
+ */
+static uint64_t remove_from_sleeping_pile(bool view_between, int *asleep_after)
+{
+    sf_world *w = sleeping_pile();
+    const sf_body_id victims[] = {WALLS + 30, WALLS + 5, WALLS + 17};
+    for (int v = 0; v < 3; ++v) {
+        assert_int_equal(sf_world_remove_body(w, victims[v]), SF_OK);
+        if (view_between) {
+            sf_body_view b;
+            assert_int_equal(sf_world_get_body(w, 0, &b), SF_OK);
+        }
+    }
+    *asleep_after = sf_world_sleeping_count(w);
+    step(w, 200);
+    const uint64_t h = sf_world_state_hash(w);
+    sf_world_destroy(w);
+    return h;
+}
+
+static void test_batched_removals_wake_the_same(void **state)
+{
+    (void)state;
+    int one, all;
+    const uint64_t a = remove_from_sleeping_pile(true, &one);
+    const uint64_t b = remove_from_sleeping_pile(false, &all);
+    printf("sleepers after 3 removals from a pile of %d: %d (one at a time), %d (together)\n",
+           GRAINS, one, all);
+    assert_true(one < GRAINS - 3);
+    assert_int_equal(one, all);
+    assert_true(a == b);
+}
+
 static void test_set_state_and_wake(void **state)
 {
     (void)state;
@@ -307,6 +343,7 @@ int main(void)
         cmocka_unit_test(test_off_changes_nothing),
         cmocka_unit_test(test_drop_wakes_what_it_touches),
         cmocka_unit_test(test_removal_wakes_what_rested_on_it),
+        cmocka_unit_test(test_batched_removals_wake_the_same),
         cmocka_unit_test(test_set_state_and_wake),
         cmocka_unit_test(test_floor_removed),
     };

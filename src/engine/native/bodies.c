@@ -197,15 +197,14 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
 int nv_backend_remove_body(void *impl, sf_body_id id)
 {
     nv_world *w = impl;
-    int k = nv_find_index(w, id);
+    const int k = nv_find_index(w, id);
     if (k < 0)
         return SF_ERR_NOT_FOUND;
-    if (w->nsleeping > 0) {
-        /* What rested on the body must not stay held where it was: wake its whole pile now. */
-        nv_pack_contacts(w);
-        k = nv_find_index(w, id);
-        nv_wake_connected(w, k);
-    }
+    /* What rested on the body must not stay held where it was: its whole pile wakes when the
+     * removal is applied (nv_flush_removals, before anything can see it), in one walk for all
+     * the bodies removed since the last compaction. */
+    if (w->nsleeping > 0)
+        w->wake_pending = 1;
     w->nsleeping -= w->asleep[k];
     w->asleep[k] = 0;
     w->dead[k] = 1;
@@ -272,6 +271,10 @@ void nv_flush_removals(nv_world *w)
 {
     if (w->ndead == 0)
         return;
+    if (w->wake_pending) {
+        nv_wake_removed(w);
+        w->wake_pending = 0;
+    }
     compact_bodies(w);
     /* The contacts named bodies by their index before the compaction: rename them in place, and
      * mark those of removed bodies (moving the others up would copy the whole list). */
@@ -357,7 +360,12 @@ int nv_backend_get_body(const void *impl, int index, sf_body_view *out)
 int nv_backend_find_body(const void *impl, sf_body_id id, sf_body_view *out)
 {
     const nv_world *w = impl;
-    const int i = nv_find_index(w, id);
+    int i = nv_find_index(w, id);
+    if (i >= 0 && w->asleep[i] && w->wake_pending) {
+        /* It may be woken by a removal not yet applied: apply it (see nv_backend_sleeping_count). */
+        nv_flush_removals((nv_world *)impl);
+        i = nv_find_index(w, id);
+    }
     if (i < 0)
         return SF_ERR_NOT_FOUND;
     if (!out)

@@ -159,6 +159,7 @@ typedef struct nv_world {
     int ndead;
     int *new_index;     /* compaction scratch: each body's index after it, -1 if removed */
     int contact_holes;  /* some contacts lost a body to a removal (a = b = -1), see nv_pack_contacts */
+    int wake_pending;   /* a body was removed while some slept: wake their piles at the compaction */
 
     nv_grid grid;
     double dt;     /* the current step, s */
@@ -222,6 +223,9 @@ void nv_wake(nv_world *w, int i);
 /* Wakes body i and every dynamic body connected to it through contacts (its pile); the contacts
  * must name current indices (nv_flush_removals). */
 void nv_wake_connected(nv_world *w, int i);
+/* Wakes every dynamic body connected through contacts to a body removed but not yet compacted
+ * (the union of their piles, as waking them one removal at a time would). */
+void nv_wake_removed(nv_world *w);
 int nv_backend_wake(void *impl, sf_body_id id);
 int nv_backend_sleeping_count(const void *impl);
 /* The awake dynamic bodies into w->active. */

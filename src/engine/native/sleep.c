@@ -26,9 +26,15 @@ void nv_wake(nv_world *w, int i)
     w->nsleeping--;
 }
 
-void nv_wake_connected(nv_world *w, int i)
+/*
+ * Wakes the sources and every dynamic body connected to one of them through contacts: contacts
+ * by body (both ends; contacts left without bodies by a removal, a < 0, are skipped), then a
+ * breadth-first walk over dynamic bodies from all the sources at once, which wakes the union of
+ * their piles. With more than one source, `src` is NULL and the sources are the bodies removed
+ * but not yet compacted (w->dead).
+ */
+static void wake_from(nv_world *w, int src)
 {
-    /* Contacts by body (both ends), then a breadth-first walk from i over dynamic bodies. */
     const int n = w->n, nc = w->ncontacts;
     if (nv_grow_ints(&w->adj_start, &w->cap_adj_start, n + 1) != SF_OK ||
         nv_grow_ints(&w->adj, &w->cap_adj, 2 * nc) != SF_OK ||
@@ -42,6 +48,8 @@ void nv_wake_connected(nv_world *w, int i)
     for (int k = 0; k <= n; ++k)
         start[k] = 0;
     for (int c = 0; c < nc; ++c) {
+        if (w->contacts[c].a < 0)
+            continue;
         start[w->contacts[c].a + 1]++;
         start[w->contacts[c].b + 1]++;
     }
@@ -54,12 +62,23 @@ void nv_wake_connected(nv_world *w, int i)
         fill[k] = start[k];
     for (int c = 0; c < nc; ++c) {
         const int a = w->contacts[c].a, b = w->contacts[c].b;
+        if (a < 0)
+            continue;
         adj[fill[a]++] = b;
         adj[fill[b]++] = a;
     }
     int head = 0, tail = 0;
-    queue[tail++] = i;
-    seen[i] = 1;
+    if (src >= 0) {
+        queue[tail++] = src;
+        seen[src] = 1;
+    } else {
+        for (int k = 0; k < n; ++k) {
+            if (w->dead[k]) {
+                queue[tail++] = k;
+                seen[k] = 1;
+            }
+        }
+    }
     while (head < tail) {
         const int j = queue[head++];
         nv_wake(w, j);
@@ -72,6 +91,10 @@ void nv_wake_connected(nv_world *w, int i)
         }
     }
 }
+
+void nv_wake_connected(nv_world *w, int i) { wake_from(w, i); }
+
+void nv_wake_removed(nv_world *w) { wake_from(w, -1); }
 
 int nv_backend_wake(void *impl, sf_body_id id)
 {
@@ -88,7 +111,14 @@ int nv_backend_wake(void *impl, sf_body_id id)
     return SF_OK;
 }
 
-int nv_backend_sleeping_count(const void *impl) { return ((const nv_world *)impl)->nsleeping; }
+int nv_backend_sleeping_count(const void *impl)
+{
+    /* Removals wake what rested on the removed bodies when they are applied: apply them first
+     * (this changes only how the world stores its bodies, not what it holds). */
+    if (((const nv_world *)impl)->wake_pending)
+        nv_flush_removals((nv_world *)impl);
+    return ((const nv_world *)impl)->nsleeping;
+}
 
 void nv_list_active(nv_world *w)
 {
