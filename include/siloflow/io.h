@@ -91,6 +91,10 @@ extern const int sf_exits_csv_column_count;
  */
 int sf_csv_write_exits(const char *path, const sf_exit_event *events, int count, char *msg,
                        size_t msg_len);
+/** The same file written as it goes (a long run streams its exits): the header line, then rows
+ * of count events, on a stream (of an sf_atomic_open file). */
+void sf_csv_write_exits_header(FILE *stream);
+void sf_csv_write_exit_rows(FILE *stream, const sf_exit_event *events, int count);
 
 /** Columns of avalanches.csv, in order (docs/outputs.md). */
 extern const char *const sf_avalanches_csv_columns[];

@@ -301,8 +301,22 @@ long sf_silo_steps(const sf_silo *silo);
 long sf_silo_settle_steps(const sf_silo *silo);
 double sf_silo_kinetic_energy(const sf_silo *silo); /**< of all grains in the world, J */
 int sf_silo_exit_count(const sf_silo *silo);
-/** The exits so far, sorted by time (sf_silo_exit_count() of them). */
+/**
+ * The exits so far by rank (so sorted by time) from the first: sf_silo_exits_in_order() of
+ * them. That is every exit (sf_silo_exit_count()) unless sf_silo_release_exits() let the silo
+ * drop some; then the first grain_count, which hold every rank a flow window can use.
+ */
 const sf_exit_event *sf_silo_exits(const sf_silo *silo);
+int sf_silo_exits_in_order(const sf_silo *silo);
+/** Exit of rank 0 .. sf_silo_exit_count() - 1, or NULL when it was dropped (or out of range). */
+const sf_exit_event *sf_silo_exit_at(const sf_silo *silo, int rank);
+/**
+ * The caller has taken what it needs of the exits of rank below upto (written them out): the
+ * silo may drop those beyond the first grain_count, so that a long run with a restart holds a
+ * bounded number of exits (every exit of every avalanche otherwise). Exits a local restart has
+ * still to put back on top are kept; the silo drops in chunks of 1024 or more.
+ */
+void sf_silo_release_exits(sf_silo *silo, int upto);
 /** Grains whose centre left the silo anywhere but through the outlet (must stay 0). */
 int sf_silo_escaped_count(const sf_silo *silo);
 /** The engine world, read-only: grains carry their index in user_data; walls carry UINT64_MAX.

@@ -36,6 +36,19 @@ static int open_rows(const char *path, int count, bool given, const char *what,
     return rc;
 }
 
+void sf_csv_write_exits_header(FILE *s)
+{
+    write_header(s, sf_exits_csv_columns, sf_exits_csv_column_count);
+}
+
+void sf_csv_write_exit_rows(FILE *s, const sf_exit_event *ev, int count)
+{
+    /* The row must follow sf_exits_csv_columns exactly; tests read the header back. */
+    for (int i = 0; i < count; i++)
+        fprintf(s, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", ev[i].grain, ev[i].t, ev[i].x,
+                ev[i].vx, ev[i].vy, ev[i].omega, ev[i].mass);
+}
+
 int sf_csv_write_exits(const char *path, const sf_exit_event *ev, int count, char *msg,
                        size_t msg_len)
 {
@@ -44,11 +57,7 @@ int sf_csv_write_exits(const char *path, const sf_exit_event *ev, int count, cha
                        sf_exits_csv_column_count, &f, msg, msg_len);
     if (rc != SF_OK)
         return rc;
-    FILE *s = sf_atomic_stream(f);
-    /* The row must follow sf_exits_csv_columns exactly; tests read the header back. */
-    for (int i = 0; i < count; i++)
-        fprintf(s, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", ev[i].grain, ev[i].t, ev[i].x,
-                ev[i].vx, ev[i].vy, ev[i].omega, ev[i].mass);
+    sf_csv_write_exit_rows(sf_atomic_stream(f), ev, count);
     return sf_atomic_commit(f, msg, msg_len);
 }
 

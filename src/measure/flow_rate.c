@@ -193,6 +193,6 @@ int sf_flow_rate_of_silo(const sf_silo *silo, const sf_flow_def *def, sf_flow_ra
 {
     const sf_silo_def *sd = sf_silo_get_def(silo);
     const double g = hypot(sd->world.gravity.x, sd->world.gravity.y);
-    return sf_flow_rate_measure(sf_silo_exits(silo), sf_silo_exit_count(silo), sd->grain_count,
+    return sf_flow_rate_measure(sf_silo_exits(silo), sf_silo_exits_in_order(silo), sd->grain_count,
                                 sd->density, sd->d, g, def, out, msg, msg_len);
 }

@@ -110,7 +110,7 @@ static int finish(void *user, const sf_run_context *ctx, sf_run_record *record, 
 
     /* Flux density over the same window as the flow rate: exits of ranks i0 .. i1 - 1. */
     const sf_exit_event *ev = sf_silo_exits(ctx->silo);
-    const int n = sf_silo_exit_count(ctx->silo);
+    const int n = sf_silo_exits_in_order(ctx->silo);
     double t0 = NAN, t1 = NAN;
     if (o->rank_start >= 1 && o->rank_start <= n)
         t0 = ev[o->rank_start - 1].t;

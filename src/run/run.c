@@ -84,10 +84,13 @@ static double recent_rate(const sf_silo *silo)
     const double span = t < 1.0 ? t : 1.0;
     if (span <= 0.0)
         return 0.0;
-    const sf_exit_event *ev = sf_silo_exits(silo);
     int k = 0;
-    for (int i = n - 1; i >= 0 && ev[i].t > t - span; i--)
+    for (int i = n - 1; i >= 0; i--) {
+        const sf_exit_event *e = sf_silo_exit_at(silo, i);
+        if (!e || e->t <= t - span)
+            break;
         k++;
+    }
     return k / span;
 }
 
@@ -126,6 +129,33 @@ static bool file_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
+}
+
+/*
+ * exits.csv as the run goes: every new exit is written, and the silo may then drop it (beyond
+ * the first grain_count, which the flow window uses), keeping the last simulated second for the
+ * progress rate. A long run with a restart so holds a bounded number of exits.
+ */
+typedef struct exit_stream {
+    sf_atomic_file *f;
+    int written;
+} exit_stream;
+
+static void stream_exits(exit_stream *x, sf_silo *silo)
+{
+    const int n = sf_silo_exit_count(silo);
+    FILE *s = sf_atomic_stream(x->f);
+    for (; x->written < n; x->written++)
+        sf_csv_write_exit_rows(s, sf_silo_exit_at(silo, x->written), 1);
+    const double t = sf_silo_time(silo) - sf_silo_open_time(silo);
+    int keep = n;
+    while (keep > 0) {
+        const sf_exit_event *e = sf_silo_exit_at(silo, keep - 1);
+        if (!e || e->t <= t - 1.0)
+            break;
+        keep--;
+    }
+    sf_silo_release_exits(silo, keep);
 }
 
 /* Before anything is built: the folder must be usable and hold no result unless forced. */
@@ -400,6 +430,7 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         return fail(msg, msg_len, SF_ERR_INVALID,
                     "the silo given has ended or does not match the configuration's aperture");
 
+    exit_stream exits = {NULL, 0};
     const int nobs = builtin_observer_count + (opt.observers ? opt.observer_count : 0);
     sf_run_observer *obs = calloc((size_t)(nobs > 0 ? nobs : 1), sizeof *obs);
     int made = 0;
@@ -425,6 +456,14 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         goto done;
     if ((rc = sf_atomic_clear_leftovers(opt.out_dir, sf_run_output_files, msg, msg_len)) != SF_OK)
         goto done;
+    char path[4096];
+    if (sf_path_join(path, sizeof path, opt.out_dir, "exits.csv") != SF_OK) {
+        rc = fail(msg, msg_len, SF_ERR_INVALID, "output folder name too long");
+        goto done;
+    }
+    if ((rc = sf_atomic_open(path, &exits.f, msg, msg_len)) != SF_OK)
+        goto done;
+    sf_csv_write_exits_header(sf_atomic_stream(exits.f));
 
     sf_run_context ctx = {cfg, silo, opt.out_dir, false};
     for (int i = 0; i < made; i++)
@@ -462,6 +501,7 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         for (int i = 0; i < made; i++)
             if (obs[i].step && (rc = obs[i].step(obs[i].user, &ctx, msg, msg_len)) != SF_OK)
                 goto done;
+        stream_exits(&exits, silo);
         if (opt.progress) {
             const double t = now_seconds();
             if (t >= next_progress) {
@@ -495,12 +535,9 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
         goto done;
     }
 
-    char path[4096];
-    if (sf_path_join(path, sizeof path, opt.out_dir, "exits.csv") != SF_OK) {
-        rc = fail(msg, msg_len, SF_ERR_INVALID, "output folder name too long");
-        goto done;
-    }
-    rc = sf_csv_write_exits(path, sf_silo_exits(silo), r->grains_exited, msg, msg_len);
+    stream_exits(&exits, silo);
+    rc = sf_atomic_commit(exits.f, msg, msg_len);
+    exits.f = NULL;
     if (rc != SF_OK)
         goto done;
 
@@ -530,6 +567,8 @@ static int run_silo(const sf_config *cfg, sf_silo *silo, const sf_run_options *o
     sf_run_record_free(&record);
 
 done:
+    if (exits.f)
+        sf_atomic_abort(exits.f);
     if (obs) {
         for (int i = 0; i < made; i++)
             if (obs[i].destroy)

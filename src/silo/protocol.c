@@ -111,7 +111,7 @@ static int act_local(sf_silo *s)
         if (!which)
             return sf_silo_set_error(s, SF_ERR_NOMEM, "out of memory reinjecting %d grains", k);
         for (int i = 0; i < k; ++i)
-            which[i] = s->exits[s->reinjected_upto + i].grain;
+            which[i] = sf_silo_exit_at(s, s->reinjected_upto + i)->grain;
         rc = sf_silo_reinject(s, which, k);
         free(which);
         s->reinjected_upto = s->exit_count;

@@ -58,6 +58,10 @@ struct sf_silo {
     double opened_at;     /* the latest opening, s */
     int exits_at_open;    /* exit_count at the latest opening */
     int exit_capacity;    /* of exits (grows with reinjection and refills) */
+    /* exits holds the ranks 0 .. min(exit_count, grain_count) - 1, then from index grain_count
+     * the ranks exit_tail .. exit_count - 1 (exit_tail = grain_count until some are released:
+     * sf_silo_release_exits) */
+    int exit_tail;
     /* avalanches (restart local or global) */
     sf_avalanche *avalanches;
     int avalanche_count, avalanche_capacity;

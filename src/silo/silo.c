@@ -191,6 +191,7 @@ int sf_silo_create(const sf_silo_def *def, sf_silo **out, char *msg, size_t msg_
     s->grains = calloc((size_t)n, sizeof *s->grains);
     s->exits = calloc((size_t)n, sizeof *s->exits);
     s->exit_capacity = n;
+    s->exit_tail = n;
     /* Reinjection draws from its own stream of the run's seed ("Reinject"). */
     sf_rng_seed(&s->rng, def->seed ^ 0x5265696e6a656374ull);
     s->pending = calloc((size_t)n, sizeof *s->pending);
@@ -248,6 +249,13 @@ int sf_silo_open(sf_silo *s)
     s->exits_at_open = s->exit_count;
     s->last_exit_time = s->time;
     return SF_OK;
+}
+
+/* Exits in the array: the head (ranks below grain_count) and the tail held after it. */
+static int exits_held(const sf_silo *s)
+{
+    const int head = s->def.grain_count;
+    return s->exit_count <= head ? s->exit_count : head + (s->exit_count - s->exit_tail);
 }
 
 static int cmp_exit(const void *a, const void *b)
@@ -308,10 +316,11 @@ static int observe(sf_silo *s, double t_prev)
             s->doomed[ndoomed++] = b.id;
     }
     s->ke = ke;
-    if (npending > 0 && s->exit_count + npending > s->exit_capacity) {
+    const int held = exits_held(s);
+    if (npending > 0 && held + npending > s->exit_capacity) {
         int cap = 2 * s->exit_capacity;
-        if (cap < s->exit_count + npending)
-            cap = s->exit_count + npending;
+        if (cap < held + npending)
+            cap = held + npending;
         sf_exit_event *grown = realloc(s->exits, (size_t)cap * sizeof *grown);
         if (!grown)
             return set_error(s, SF_ERR_NOMEM, "out of memory recording %d exits", cap);
@@ -320,7 +329,7 @@ static int observe(sf_silo *s, double t_prev)
     }
     if (npending > 0) {
         qsort(s->pending, (size_t)npending, sizeof *s->pending, cmp_exit);
-        memcpy(s->exits + s->exit_count, s->pending, (size_t)npending * sizeof *s->pending);
+        memcpy(s->exits + held, s->pending, (size_t)npending * sizeof *s->pending);
         s->exit_count += npending;
         s->last_exit_time = s->open_time + s->pending[npending - 1].t;
     }
@@ -490,6 +499,35 @@ const sf_exit_event *sf_silo_exits(const sf_silo *s)
 {
     return s->exits;
 }
+int sf_silo_exits_in_order(const sf_silo *s)
+{
+    const int head = s->def.grain_count;
+    return s->exit_tail == head || s->exit_count < head ? s->exit_count : head;
+}
+const sf_exit_event *sf_silo_exit_at(const sf_silo *s, int rank)
+{
+    const int head = s->def.grain_count;
+    if (rank < 0 || rank >= s->exit_count)
+        return NULL;
+    if (rank < head)
+        return &s->exits[rank];
+    return rank >= s->exit_tail ? &s->exits[head + (rank - s->exit_tail)] : NULL;
+}
+void sf_silo_release_exits(sf_silo *s, int upto)
+{
+    const int head = s->def.grain_count;
+    if (upto > s->reinjected_upto && s->def.restart == SF_RESTART_LOCAL)
+        upto = s->reinjected_upto; /* still to go back on top */
+    if (upto > s->exit_count)
+        upto = s->exit_count;
+    /* Drop in chunks: a memmove of what is left for every 1024 exits released. */
+    if (upto - s->exit_tail < 1024)
+        return;
+    const int keep = s->exit_count - upto;
+    memmove(s->exits + head, s->exits + head + (upto - s->exit_tail),
+            (size_t)keep * sizeof *s->exits);
+    s->exit_tail = upto;
+}
 int sf_silo_escaped_count(const sf_silo *s)
 {
     return s->escaped_count;
@@ -564,7 +602,7 @@ int sf_silo_record_avalanche(sf_silo *s, sf_avalanche_end end)
     a->size = size;
     a->start_time = s->avalanche_t0 - s->open_time;
     a->end_time = s->time - s->open_time;
-    a->last_exit_time = size > 0 ? s->exits[s->exit_count - 1].t : a->start_time;
+    a->last_exit_time = size > 0 ? sf_silo_exit_at(s, s->exit_count - 1)->t : a->start_time;
     a->restarted = s->restarted;
     a->triggers = s->triggers;
     a->end = end;

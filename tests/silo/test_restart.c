@@ -12,6 +12,7 @@
 
 #include <cmocka.h>
 
+#include "silo/protocol.h"
 #include "silo/silo_internal.h"
 
 static sf_silo *make(const sf_silo_def *def)
@@ -337,6 +338,54 @@ static void test_local_failed_trigger_is_retried(void **state)
     sf_silo_destroy(s);
 }
 
+/* A caller that releases the exits it has written keeps the silo's exit list bounded in a long
+ * run with local restarts (the first grain_count exits, for the flow window, plus the recent
+ * ones), and changes nothing else: the same exits in the same order, the same avalanches, the
+ * same world as a run that keeps them all. */
+static void test_released_exits_are_bounded(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_LOCAL);
+    def.aperture = 5.0; /* flows for long: many exits per avalanche */
+    def.clogs = 1000;
+    def.max_time = 1e6;
+    const int n = def.grain_count, want = n + 2048;
+    sf_silo *all = make(&def), *bounded = make(&def);
+    int written = 0, max_held = 0;
+    while (sf_silo_exit_count(all) < want) {
+        step_ok(all);
+        step_ok(bounded);
+        assert_int_equal(sf_silo_exit_count(bounded), sf_silo_exit_count(all));
+        const int count = sf_silo_exit_count(bounded);
+        for (; written < count; written++) {
+            const sf_exit_event *e = sf_silo_exit_at(bounded, written);
+            assert_non_null(e);
+            assert_memory_equal(e, &sf_silo_exits(all)[written], sizeof *e);
+        }
+        sf_silo_release_exits(bounded, count);
+        /* held: the head, then the ranks from exit_tail */
+        const int held = count <= n ? count : n + (count - bounded->exit_tail);
+        if (held > max_held)
+            max_held = held;
+        assert_true(held <= n + 1024 + n); /* head, fewer than 1024 released, one step's */
+        assert_true(all->exit_tail == n);  /* the other keeps everything */
+    }
+    print_message("%d exits: at most %d held with releases\n", sf_silo_exit_count(all), max_held);
+    /* the head stays (the flow window's ranks), an old tail exit is gone */
+    assert_int_equal(sf_silo_exits_in_order(bounded), n);
+    assert_int_equal(sf_silo_exits_in_order(all), sf_silo_exit_count(all));
+    assert_memory_equal(sf_silo_exits(bounded), sf_silo_exits(all), (size_t)n * sizeof(sf_exit_event));
+    assert_null(sf_silo_exit_at(bounded, n));
+    assert_non_null(sf_silo_exit_at(all, n));
+    assert_int_equal(sf_silo_avalanche_count(bounded), sf_silo_avalanche_count(all));
+    assert_memory_equal(sf_silo_avalanches(bounded), sf_silo_avalanches(all),
+                        (size_t)sf_silo_avalanche_count(all) * sizeof(sf_avalanche));
+    assert_true(sf_world_state_hash(sf_silo_world(all)) ==
+                sf_world_state_hash(sf_silo_world(bounded)));
+    sf_silo_destroy(all);
+    sf_silo_destroy(bounded);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -347,6 +396,7 @@ int main(void)
         cmocka_unit_test(test_global_refills_and_censors),
         cmocka_unit_test(test_global_time_limit),
         cmocka_unit_test(test_local_failed_trigger_is_retried),
+        cmocka_unit_test(test_released_exits_are_bounded),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
