@@ -9,3 +9,7 @@ set_target_properties(siloflow-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(siloflow-sleep-bench sleep_bench.c)
 target_link_libraries(siloflow-sleep-bench PRIVATE sf_measure sf_silo sf_analysis sf_engine)
 set_target_properties(siloflow-sleep-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_executable(siloflow-clog-cost-bench clog_cost_bench.c)
+target_link_libraries(siloflow-clog-cost-bench PRIVATE sf_silo sf_analysis sf_engine)
+set_target_properties(siloflow-clog-cost-bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
