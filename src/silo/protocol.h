@@ -62,6 +62,7 @@ struct sf_silo {
      * the ranks exit_tail .. exit_count - 1 (exit_tail = grain_count until some are released:
      * sf_silo_release_exits) */
     int exit_tail;
+    double last_exit_t;   /* the latest exit's t (as in exits), kept when it is dropped */
     /* avalanches (restart local or global) */
     sf_avalanche *avalanches;
     int avalanche_count, avalanche_capacity;

@@ -332,6 +332,7 @@ static int observe(sf_silo *s, double t_prev)
         memcpy(s->exits + held, s->pending, (size_t)npending * sizeof *s->pending);
         s->exit_count += npending;
         s->last_exit_time = s->open_time + s->pending[npending - 1].t;
+        s->last_exit_t = s->pending[npending - 1].t;
     }
     for (int k = 0; k < ndoomed; ++k) {
         sf_body_view b;
@@ -602,7 +603,7 @@ int sf_silo_record_avalanche(sf_silo *s, sf_avalanche_end end)
     a->size = size;
     a->start_time = s->avalanche_t0 - s->open_time;
     a->end_time = s->time - s->open_time;
-    a->last_exit_time = size > 0 ? sf_silo_exit_at(s, s->exit_count - 1)->t : a->start_time;
+    a->last_exit_time = size > 0 ? s->last_exit_t : a->start_time;
     a->restarted = s->restarted;
     a->triggers = s->triggers;
     a->end = end;

@@ -349,7 +349,7 @@ static void test_released_exits_are_bounded(void **state)
     def.aperture = 5.0; /* flows for long: many exits per avalanche */
     def.clogs = 1000;
     def.max_time = 1e6;
-    const int n = def.grain_count, want = n + 2048;
+    const int n = def.grain_count, want = n + 1100;
     sf_silo *all = make(&def), *bounded = make(&def);
     int written = 0, max_held = 0;
     while (sf_silo_exit_count(all) < want) {
@@ -370,7 +370,28 @@ static void test_released_exits_are_bounded(void **state)
         assert_true(held <= n + 1024 + n); /* head, fewer than 1024 released, one step's */
         assert_true(all->exit_tail == n);  /* the other keeps everything */
     }
-    print_message("%d exits: at most %d held with releases\n", sf_silo_exit_count(all), max_held);
+    /* Then releases only while nothing leaves (half a clog timeout since the latest exit): a
+     * release drops the latest exit, and the clog that follows still records its time. */
+    int gap_drops = 0, avalanches = -1;
+    while (gap_drops == 0 || sf_silo_avalanche_count(all) == avalanches) {
+        step_ok(all);
+        step_ok(bounded);
+        const int count = sf_silo_exit_count(bounded);
+        assert_int_equal(count, sf_silo_exit_count(all));
+        for (; written < count; written++)
+            assert_memory_equal(sf_silo_exit_at(bounded, written), &sf_silo_exits(all)[written],
+                                sizeof(sf_exit_event));
+        const double idle = sf_silo_time(all) - sf_silo_open_time(all) -
+                            sf_silo_exits(all)[count - 1].t;
+        if (idle > 0.5 * def.clog_timeout) {
+            const int tail = bounded->exit_tail;
+            sf_silo_release_exits(bounded, count);
+            if (bounded->exit_tail != tail && gap_drops++ == 0)
+                avalanches = sf_silo_avalanche_count(all); /* run on to the next one */
+        }
+        assert_true(sf_silo_exit_count(all) < want + 20000);
+    }
+    print_message("%d exits: at most %d held with releases at every step\n", want, max_held);
     /* the head stays (the flow window's ranks), an old tail exit is gone */
     assert_int_equal(sf_silo_exits_in_order(bounded), n);
     assert_int_equal(sf_silo_exits_in_order(all), sf_silo_exit_count(all));
