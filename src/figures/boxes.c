@@ -1,23 +1,12 @@
 /* Box plots: Tukey's boxes of several samples side by side, one colour per box. */
 #include <math.h>
 #include <plplot.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "figures/page.h"
 #include "siloflow/status.h"
-
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || len == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 /* Half the width of a box, in units of the spacing between boxes. */
 static const double HALF = 0.3;
@@ -105,14 +94,8 @@ static int draw_panel(const sf_page *page, int k, const sf_box_panel *p)
             return SF_ERR_NOMEM;
         }
     const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
-    double x0, x1, y0, y1, cx, cy;
-    sf_page_cell(page, k, &x0, &x1, &y0, &y1);
-    sf_page_char_ndc(&cx, &cy);
-    if (9.5 * cx > 0.5 * (x1 - x0))
-        cx = 0.5 * (x1 - x0) / 9.5;
-    if (7.5 * cy > 0.5 * (y1 - y0))
-        cy = 0.5 * (y1 - y0) / 7.5;
-    plvpor(x0 + 7.5 * cx, x1 - 2.0 * cx, y0 + 5.0 * cy, y1 - 3.0 * cy);
+    double cx, cy;
+    sf_page_panel_viewport(page, k, 5.0, &cx, &cy);
     double ymin, ymax;
     box_limits(p, &ymin, &ymax);
     const double xmin = 0.4, xmax = p->box_count + 0.6;
@@ -155,19 +138,19 @@ int sf_plot_boxes(const char *path, const sf_page *page, const sf_box_panel *pan
                   int panel_count, char *msg, size_t msg_len)
 {
     if (!panels || panel_count < 1 || !page || panel_count > page->cols * page->rows) {
-        set_msg(msg, msg_len, "figure %s: %d box panels for a %dx%d grid", path ? path : "?",
+        sf_page_msg(msg, msg_len, "figure %s: %d box panels for a %dx%d grid", path ? path : "?",
                 panel_count, page ? page->cols : 0, page ? page->rows : 0);
         return SF_ERR_INVALID;
     }
     for (int k = 0; k < panel_count; k++) {
         if (panels[k].box_count < 1 || !panels[k].boxes) {
-            set_msg(msg, msg_len, "figure %s: box panel %d has no boxes", path ? path : "?", k);
+            sf_page_msg(msg, msg_len, "figure %s: box panel %d has no boxes", path ? path : "?", k);
             return SF_ERR_INVALID;
         }
         for (int b = 0; b < panels[k].box_count; b++) {
             const sf_box *bx = &panels[k].boxes[b];
             if (bx->n < 0 || (bx->n > 0 && !bx->values)) {
-                set_msg(msg, msg_len, "figure %s: panel %d box %d has no values", path, k, b);
+                sf_page_msg(msg, msg_len, "figure %s: panel %d box %d has no values", path, k, b);
                 return SF_ERR_INVALID;
             }
         }
@@ -179,7 +162,7 @@ int sf_plot_boxes(const char *path, const sf_page *page, const sf_box_panel *pan
         rc = draw_panel(page, k, &panels[k]);
     if (rc != SF_OK) {
         sf_page_discard();
-        set_msg(msg, msg_len, "figure %s: out of memory", path);
+        sf_page_msg(msg, msg_len, "figure %s: out of memory", path);
         return rc;
     }
     return sf_page_close(path, msg, msg_len);

@@ -1,7 +1,6 @@
 /* Curve panels: markers with error bars, fit lines, legends, labelled axes. */
 #include <math.h>
 #include <plplot.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,16 +8,6 @@
 #include "figures/page.h"
 #include "siloflow/beverloo.h"
 #include "siloflow/status.h"
-
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || len == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 /* Marker glyphs drawn as text, so the legend shows exactly what the panel shows. */
 static const char *const glyphs[] = {"●", "▲", "■", "⬟", "⬢", "◆", "▼", "★"};
@@ -199,15 +188,8 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
 static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
 {
     const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
-    double x0, x1, y0, y1, cx, cy;
-    sf_page_cell(page, k, &x0, &x1, &y0, &y1);
-    sf_page_char_ndc(&cx, &cy);
-    /* Characters scale with the page: keep the margins within half of a small cell. */
-    if (9.5 * cx > 0.5 * (x1 - x0))
-        cx = 0.5 * (x1 - x0) / 9.5;
-    if (7.5 * cy > 0.5 * (y1 - y0))
-        cy = 0.5 * (y1 - y0) / 7.5;
-    plvpor(x0 + 7.5 * cx, x1 - 2.0 * cx, y0 + 4.5 * cy, y1 - 3.0 * cy);
+    double cx, cy;
+    sf_page_panel_viewport(page, k, 4.5, &cx, &cy);
     double xmin, xmax, ymin, ymax;
     panel_limits(p, &xmin, &xmax, &ymin, &ymax);
     plwind(xmin, xmax, ymin, ymax);
@@ -423,7 +405,7 @@ int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *p
                    int panel_count, char *msg, size_t msg_len)
 {
     if (!panels || panel_count < 1 || !page || panel_count > page->cols * page->rows) {
-        set_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
+        sf_page_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
                 panel_count, page ? page->cols : 0, page ? page->rows : 0);
         return SF_ERR_INVALID;
     }
@@ -431,7 +413,7 @@ int sf_plot_curves(const char *path, const sf_page *page, const sf_plot_panel *p
         for (int s = 0; s < panels[k].series_count; s++) {
             const sf_plot_series *se = &panels[k].series[s];
             if (se->n < 0 || (se->n > 0 && (!se->x || !se->y))) {
-                set_msg(msg, msg_len, "figure %s: panel %d series %d has no data arrays", path, k,
+                sf_page_msg(msg, msg_len, "figure %s: panel %d series %d has no data arrays", path, k,
                         s);
                 return SF_ERR_INVALID;
             }
@@ -471,13 +453,13 @@ int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_p
                                size_t msg_len)
 {
     if (!panel || curve_count < 0 || (curve_count > 0 && !curves)) {
-        set_msg(msg, msg_len, "figure %s: no panel or curves", path ? path : "?");
+        sf_page_msg(msg, msg_len, "figure %s: no panel or curves", path ? path : "?");
         return SF_ERR_INVALID;
     }
     size_t points = 0;
     for (int c = 0; c < curve_count; c++) {
         if (curves[c].bin_count < 0 || (curves[c].bin_count > 0 && !curves[c].bins)) {
-            set_msg(msg, msg_len, "figure %s: size distribution %d has no bins", path, c);
+            sf_page_msg(msg, msg_len, "figure %s: size distribution %d has no bins", path, c);
             return SF_ERR_INVALID;
         }
         points += (size_t)curves[c].bin_count;
@@ -487,7 +469,7 @@ int sf_plot_size_distributions(const char *path, const sf_page *page, const sf_p
     if (!series || !buf) {
         free(series);
         free(buf);
-        set_msg(msg, msg_len, "figure %s: out of memory", path ? path : "?");
+        sf_page_msg(msg, msg_len, "figure %s: out of memory", path ? path : "?");
         return SF_ERR_NOMEM;
     }
     double *x = buf, *y = buf + points, *e = buf + 2 * points;

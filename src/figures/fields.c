@@ -1,23 +1,12 @@
 /* Field maps from fields.csv: grids averaged over runs, drawn with equal aspect and a colour bar. */
 #include <math.h>
 #include <plplot.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "figures/page.h"
 #include "siloflow/status.h"
-
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || len == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 static const char *const field_names[SF_FIELD_COUNT] = {"phi", "vx", "vy", "kt", "kr"};
 
@@ -72,13 +61,13 @@ static int load_raw(const char *path, sf_field_kind kind, raw_grid *out, char *m
     int cv = sf_table_find(t, sf_field_name(kind)), cs = sf_table_find(t, "samples");
     int n = sf_table_rows(t);
     if (cx < 0 || cy < 0 || cv < 0 || (kind != SF_FIELD_PHI && cs < 0)) {
-        set_msg(msg, len, "%s: columns x, y, %s%s are required", path, sf_field_name(kind),
+        sf_page_msg(msg, len, "%s: columns x, y, %s%s are required", path, sf_field_name(kind),
                 kind != SF_FIELD_PHI ? ", samples" : "");
         sf_table_free(t);
         return SF_ERR_IO;
     }
     if (n < 1) {
-        set_msg(msg, len, "%s: no cells", path);
+        sf_page_msg(msg, len, "%s: no cells", path);
         sf_table_free(t);
         return SF_ERR_IO;
     }
@@ -93,7 +82,7 @@ static int load_raw(const char *path, sf_field_kind kind, raw_grid *out, char *m
         xs[r] = sf_table_num(t, r, cx);
         ys[r] = sf_table_num(t, r, cy);
         if (!isfinite(xs[r]) || !isfinite(ys[r])) {
-            set_msg(msg, len, "%s:%d: cell centre is not a number", path, r + 2);
+            sf_page_msg(msg, len, "%s:%d: cell centre is not a number", path, r + 2);
             free(xs);
             free(ys);
             sf_table_free(t);
@@ -103,7 +92,7 @@ static int load_raw(const char *path, sf_field_kind kind, raw_grid *out, char *m
     double gx = min_gap(xs, n), gy = min_gap(ys, n);
     double cell = gx > 0 ? gx : gy;
     if (gx > 0 && gy > 0 && fabs(gx - gy) > 1e-6 * gx) {
-        set_msg(msg, len, "%s: cells are %g wide and %g high (square cells expected)", path, gx,
+        sf_page_msg(msg, len, "%s: cells are %g wide and %g high (square cells expected)", path, gx,
                 gy);
         rc = SF_ERR_IO;
     }
@@ -115,7 +104,7 @@ static int load_raw(const char *path, sf_field_kind kind, raw_grid *out, char *m
     free(xs);
     free(ys);
     if (rc == SF_OK && ((long)nx * ny > 4000000 || nx < 1 || ny < 1)) {
-        set_msg(msg, len, "%s: a grid of %d x %d cells is not plausible", path, nx, ny);
+        sf_page_msg(msg, len, "%s: a grid of %d x %d cells is not plausible", path, nx, ny);
         rc = SF_ERR_IO;
     }
     if (rc != SF_OK) {
@@ -154,7 +143,7 @@ int sf_field_average(const char *const *paths, int path_count, sf_field_kind kin
                      sf_field_grid *out, char *msg, size_t msg_len)
 {
     if (!out || !paths || path_count < 1 || kind < 0 || kind >= SF_FIELD_COUNT) {
-        set_msg(msg, msg_len, "field average: at least one fields.csv and a field are required");
+        sf_page_msg(msg, msg_len, "field average: at least one fields.csv and a field are required");
         return SF_ERR_INVALID;
     }
     memset(out, 0, sizeof *out);
@@ -175,7 +164,7 @@ int sf_field_average(const char *const *paths, int path_count, sf_field_kind kin
                 rc = SF_ERR_NOMEM;
         } else if (g.nx != first.nx || g.ny != first.ny || fabs(g.x0 - first.x0) > 1e-9 ||
                    fabs(g.y0 - first.y0) > 1e-9 || fabs(g.cell - first.cell) > 1e-9) {
-            set_msg(msg, msg_len, "%s: its grid (%d x %d cells) differs from that of %s", paths[f],
+            sf_page_msg(msg, msg_len, "%s: its grid (%d x %d cells) differs from that of %s", paths[f],
                     g.nx, g.ny, paths[0]);
             rc = SF_ERR_INVALID;
         }
@@ -463,14 +452,14 @@ int sf_plot_fields(const char *path, const sf_page *page_in, const sf_field_pane
 {
     const sf_page *page = page_in;
     if (!panels || panel_count < 1 || !page || panel_count > page->cols * page->rows) {
-        set_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
+        sf_page_msg(msg, msg_len, "figure %s: %d panels for a %dx%d grid", path ? path : "?",
                 panel_count, page ? page->cols : 0, page ? page->rows : 0);
         return SF_ERR_INVALID;
     }
     for (int k = 0; k < panel_count; k++) {
         const sf_field_grid *g = panels[k].grid;
         if (!g || !g->values || g->nx < 1 || g->ny < 1 || !(g->cell > 0)) {
-            set_msg(msg, msg_len, "figure %s: panel %d has no field grid", path, k);
+            sf_page_msg(msg, msg_len, "figure %s: panel %d has no field grid", path, k);
             return SF_ERR_INVALID;
         }
     }
@@ -484,7 +473,7 @@ int sf_plot_fields(const char *path, const sf_page *page_in, const sf_field_pane
     for (int k = 0; k < panel_count && rc == SF_OK; k++) {
         rc = draw_field(page, k, &panels[k]);
         if (rc != SF_OK)
-            set_msg(msg, msg_len, "figure %s: panel %d shows no rows of its grid", path, k);
+            sf_page_msg(msg, msg_len, "figure %s: panel %d shows no rows of its grid", path, k);
     }
     if (rc != SF_OK) {
         sf_page_discard();

@@ -3,7 +3,6 @@
 #include <cairo-pdf.h>
 #include <cairo.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,16 +11,6 @@
 #include "siloflow/engine.h"
 #include "siloflow/figures.h"
 #include "siloflow/io.h"
-
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || len == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
 
 /* Layout in units of d (scaled to pixels or points at the end). */
 static const double MARGIN = 1.0;       /* beside the silo walls, inside each panel */
@@ -54,7 +43,7 @@ static int load(const char *path, loaded *l, char *msg, size_t len)
     l->cy = sf_table_find(l->t, "y");
     l->cr = sf_table_find(l->t, "r");
     if (l->cg < 0 || l->cs < 0 || l->cv < 0 || l->cx < 0 || l->cy < 0 || l->cr < 0) {
-        set_msg(msg, len, "%s: columns grain, sides, speed, x, y, r are required", path);
+        sf_page_msg(msg, len, "%s: columns grain, sides, speed, x, y, r are required", path);
         sf_table_free(l->t);
         l->t = NULL;
         return SF_ERR_IO;
@@ -107,14 +96,14 @@ static int draw_panel(cairo_t *cr, const sf_grains_panel *p, const loaded *l, do
         const int n = sides == 0 ? 1 : sides;
         if (sides < 0 || sides > SF_MAX_POLYGON_VERTICES || r + n > rows) {
             cairo_restore(cr);
-            set_msg(msg, len, "%s:%d: %d sides (allowed 0 or 3..%d, one row per vertex)",
+            sf_page_msg(msg, len, "%s:%d: %d sides (allowed 0 or 3..%d, one row per vertex)",
                     p->grains_csv, r + 2, sides, SF_MAX_POLYGON_VERTICES);
             return SF_ERR_IO;
         }
         for (int k = 1; k < n; k++)
             if (sf_table_num(l->t, r + k, l->cg) != grain) {
                 cairo_restore(cr);
-                set_msg(msg, len, "%s:%d: grain %g has fewer than its %d vertex rows",
+                sf_page_msg(msg, len, "%s:%d: grain %g has fewer than its %d vertex rows",
                         p->grains_csv, r + k + 2, grain, sides);
                 return SF_ERR_IO;
             }
@@ -254,7 +243,7 @@ int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains
     if (!path || !page || !panels || count < 1 || count > 8 ||
         (page->format != SF_PLOT_PNG && page->format != SF_PLOT_PDF) || !(page->speed_max > 0) ||
         !(page->px_per_d >= 1 && page->px_per_d <= 100)) {
-        set_msg(msg, msg_len,
+        sf_page_msg(msg, msg_len,
                 "grain figure %s: 1 to 8 panels, PNG or PDF, a speed scale > 0 and 1 to 100 "
                 "px per d are required",
                 path ? path : "?");
@@ -263,7 +252,7 @@ int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains
     for (int k = 0; k < count; k++)
         if (!panels[k].grains_csv || !(panels[k].silo_width > 0) ||
             !(panels[k].y_max > panels[k].y_min)) {
-            set_msg(msg, msg_len,
+            sf_page_msg(msg, msg_len,
                     "grain figure %s: panel %d needs a grain file, a width and a "
                     "height range",
                     path, k);
@@ -317,7 +306,7 @@ int sf_plot_grains(const char *path, const sf_grains_page *page, const sf_grains
         }
         cairo_surface_destroy(surf);
         if (rc == SF_OK && st != CAIRO_STATUS_SUCCESS) {
-            set_msg(msg, msg_len, "%s: cannot write: %s", path, cairo_status_to_string(st));
+            sf_page_msg(msg, msg_len, "%s: cannot write: %s", path, cairo_status_to_string(st));
             rc = SF_ERR_IO;
         }
         if (rc == SF_OK)

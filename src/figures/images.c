@@ -2,7 +2,6 @@
 #include <cairo-pdf.h>
 #include <cairo.h>
 #include <errno.h>
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,29 +12,19 @@
 #include "siloflow/io.h"
 #include "siloflow/status.h"
 
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
-{
-    if (!msg || len == 0)
-        return;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-}
-
 static int check_signature(const char *path, char *msg, size_t len)
 {
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     unsigned char head[8];
     FILE *f = fopen(path, "rb");
     if (!f) {
-        set_msg(msg, len, "%s: cannot open: %s", path, strerror(errno));
+        sf_page_msg(msg, len, "%s: cannot open: %s", path, strerror(errno));
         return SF_ERR_IO;
     }
     size_t n = fread(head, 1, sizeof head, f);
     fclose(f);
     if (n != sizeof head || memcmp(head, sig, sizeof sig) != 0) {
-        set_msg(msg, len, "%s: not a PNG file (bad signature)", path);
+        sf_page_msg(msg, len, "%s: not a PNG file (bad signature)", path);
         return SF_ERR_IO;
     }
     return SF_OK;
@@ -48,7 +37,7 @@ static int load_png(const char *path, cairo_surface_t **out, char *msg, size_t l
         return rc;
     cairo_surface_t *s = cairo_image_surface_create_from_png(path);
     if (cairo_surface_status(s) != CAIRO_STATUS_SUCCESS) {
-        set_msg(msg, len, "%s: unreadable PNG: %s", path,
+        sf_page_msg(msg, len, "%s: unreadable PNG: %s", path,
                 cairo_status_to_string(cairo_surface_status(s)));
         cairo_surface_destroy(s);
         return SF_ERR_IO;
@@ -146,7 +135,7 @@ static int montage_load(montage *m, const char *const *images, int count, const 
 {
     memset(m, 0, sizeof *m);
     if (!images || count < 1 || !def || def->max_height < 50) {
-        set_msg(msg, len, "montage: at least one image and a height of 50 pixels or more");
+        sf_page_msg(msg, len, "montage: at least one image and a height of 50 pixels or more");
         return SF_ERR_INVALID;
     }
     const int max_height = def->max_height;
@@ -267,7 +256,7 @@ static int montage_done(sf_atomic_file *file, cairo_status_t st, const char *pat
 {
     if (st != CAIRO_STATUS_SUCCESS) {
         sf_atomic_abort(file);
-        set_msg(msg, msg_len, "%s: cannot write %s: %s", path, what, cairo_status_to_string(st));
+        sf_page_msg(msg, msg_len, "%s: cannot write %s: %s", path, what, cairo_status_to_string(st));
         return SF_ERR_IO;
     }
     return sf_atomic_commit(file, msg, msg_len);

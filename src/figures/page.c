@@ -12,7 +12,7 @@
 #include "siloflow/io.h"
 #include "siloflow/status.h"
 
-static void set_msg(char *msg, size_t len, const char *fmt, ...)
+void sf_page_msg(char *msg, size_t len, const char *fmt, ...)
 {
     if (!msg || len == 0)
         return;
@@ -20,6 +20,19 @@ static void set_msg(char *msg, size_t len, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(msg, len, fmt, ap);
     va_end(ap);
+}
+
+void sf_page_panel_viewport(const sf_page *page, int k, double bottom, double *cx, double *cy)
+{
+    double x0, x1, y0, y1;
+    sf_page_cell(page, k, &x0, &x1, &y0, &y1);
+    sf_page_char_ndc(cx, cy);
+    /* Characters scale with the page: keep the margins within half of a small cell. */
+    if (9.5 * *cx > 0.5 * (x1 - x0))
+        *cx = 0.5 * (x1 - x0) / 9.5;
+    if (7.5 * *cy > 0.5 * (y1 - y0))
+        *cy = 0.5 * (y1 - y0) / 7.5;
+    plvpor(x0 + 7.5 * *cx, x1 - 2.0 * *cx, y0 + bottom * *cy, y1 - 3.0 * *cy);
 }
 
 const char *sf_plot_format_ext(sf_plot_format f)
@@ -59,16 +72,16 @@ static sf_plot_format current_format = SF_PLOT_PNG;
 int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_len)
 {
     if (!path || !page) {
-        set_msg(msg, msg_len, "figure: path and page are required");
+        sf_page_msg(msg, msg_len, "figure: path and page are required");
         return SF_ERR_INVALID;
     }
     if (page->width < 100 || page->height < 100 || page->width > 20000 || page->height > 20000) {
-        set_msg(msg, msg_len, "figure %s: page size %dx%d (allowed 100..20000 pixels)", path,
+        sf_page_msg(msg, msg_len, "figure %s: page size %dx%d (allowed 100..20000 pixels)", path,
                 page->width, page->height);
         return SF_ERR_INVALID;
     }
     if (page->cols < 1 || page->rows < 1 || page->cols * page->rows > 64) {
-        set_msg(msg, msg_len, "figure %s: panel grid %dx%d (allowed 1..64 panels)", path,
+        sf_page_msg(msg, msg_len, "figure %s: panel grid %dx%d (allowed 1..64 panels)", path,
                 page->cols, page->rows);
         return SF_ERR_INVALID;
     }
@@ -77,19 +90,19 @@ int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_le
                       : page->format == SF_PLOT_SVG ? "svg"
                                                     : NULL;
     if (!dev) {
-        set_msg(msg, msg_len, "figure %s: unknown format %d (allowed png, pdf, svg)", path,
+        sf_page_msg(msg, msg_len, "figure %s: unknown format %d (allowed png, pdf, svg)", path,
                 (int)page->format);
         return SF_ERR_INVALID;
     }
     if (current) {
-        set_msg(msg, msg_len, "figure %s: another page is being drawn", path);
+        sf_page_msg(msg, msg_len, "figure %s: another page is being drawn", path);
         return SF_ERR_INVALID;
     }
     /* PLplot exits the process when it cannot open its output, so the temporary it writes is
      * made first (and any failure to make it is ours to report). */
     char why[600];
     if (sf_atomic_open(path, &current, why, sizeof why) != SF_OK) {
-        set_msg(msg, msg_len, "figure %s: cannot write: %s", path, why);
+        sf_page_msg(msg, msg_len, "figure %s: cannot write: %s", path, why);
         return SF_ERR_IO;
     }
 
@@ -98,7 +111,7 @@ int sf_page_open(const char *path, const sf_page *page, char *msg, size_t msg_le
     if (strm < 0) {
         sf_atomic_abort(current);
         current = NULL;
-        set_msg(msg, msg_len, "figure %s: PLplot has no free stream", path);
+        sf_page_msg(msg, msg_len, "figure %s: PLplot has no free stream", path);
         return SF_ERR_NOMEM;
     }
     plsdev(dev);
@@ -165,18 +178,18 @@ int sf_page_close(const char *path, char *msg, size_t msg_len)
     struct stat st;
     if (stat(sf_atomic_temp_path(f), &st) != 0 || st.st_size == 0) {
         sf_atomic_abort(f);
-        set_msg(msg, msg_len, "figure %s: PLplot wrote nothing", path);
+        sf_page_msg(msg, msg_len, "figure %s: PLplot wrote nothing", path);
         return SF_ERR_IO;
     }
     if (!complete(sf_atomic_temp_path(f), current_format)) {
         sf_atomic_abort(f);
-        set_msg(msg, msg_len, "figure %s: the file was cut short at %lld bytes (disk full?)",
+        sf_page_msg(msg, msg_len, "figure %s: the file was cut short at %lld bytes (disk full?)",
                 path, (long long)st.st_size);
         return SF_ERR_IO;
     }
     char why[600];
     if (sf_atomic_commit(f, why, sizeof why) != SF_OK) {
-        set_msg(msg, msg_len, "figure %s", why);
+        sf_page_msg(msg, msg_len, "figure %s", why);
         return SF_ERR_IO;
     }
     return SF_OK;

@@ -28,6 +28,12 @@ void sf_page_cell(const sf_page *page, int k, double *x0, double *x1, double *y0
 /* The current character height in normalised device units of the whole page, horizontally and
  * vertically (for margins counted in characters). */
 void sf_page_char_ndc(double *cx, double *cy);
+/* Sets the PLplot viewport of panel k: its cell less margins of 7.5 characters on the left, 2 on
+ * the right, `bottom` below and 3 above, the character size first held to what fits half of a
+ * small cell. Gives that character size in cx, cy. */
+void sf_page_panel_viewport(const sf_page *page, int k, double bottom, double *cx, double *cy);
+/* printf into msg[len] (nothing when msg is NULL or len is 0). */
+void sf_page_msg(char *msg, size_t len, const char *fmt, ...);
 /* A round step for about `parts` intervals over span (> 0): 1, 2 or 5 times a power of ten,
  * for ticks at round values. */
 double sf_page_round_step(double span, int parts);
