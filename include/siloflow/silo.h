@@ -341,7 +341,8 @@ int sf_silo_clear_line_grains(const sf_silo *silo, int *out, int max);
 
 /**
  * The free surface, m: the top of the highest layer 1 d thick whose grains (by centre) cover at
- * least 0.4 of its area; 0 for an empty silo.
+ * least 0.4 of its area, counting only the grains held by the walls or the base through
+ * touching contacts of the last step (not grains in flight); 0 for an empty silo.
  */
 double sf_silo_free_surface(const sf_silo *silo);
 

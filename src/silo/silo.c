@@ -683,17 +683,83 @@ int sf_silo_clear_line_grains(const sf_silo *s, int *out, int max)
     return found;
 }
 
+static int uf_find(int *parent, int i)
+{
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    return i;
+}
+
+/*
+ * Marks the grains held by the walls or the base: those joined to a static body by a chain of
+ * touching contacts (separation <= 0) of the last step. Grains in flight (reinjected grains
+ * falling onto the column, grains bouncing off it) are not held. Returns false when out of
+ * memory.
+ */
+static bool held_grains(const sf_silo *s, bool *held)
+{
+    const int n = s->def.grain_count;
+    int max_id = 0;
+    for (int i = 0; i < n; ++i)
+        if (s->grains[i].id > max_id)
+            max_id = (int)s->grains[i].id;
+    int *parent = malloc((size_t)(n + 1) * sizeof *parent); /* node n: the walls and base */
+    int *node = malloc((size_t)(max_id + 1) * sizeof *node); /* body id -> grain, else n */
+    if (!parent || !node) {
+        free(parent);
+        free(node);
+        return false;
+    }
+    for (int i = 0; i <= n; ++i)
+        parent[i] = i;
+    for (int k = 0; k <= max_id; ++k)
+        node[k] = n;
+    for (int i = 0; i < n; ++i)
+        if (s->grains[i].id >= 0)
+            node[s->grains[i].id] = i;
+    const int nc = sf_world_contact_count(s->world);
+    for (int k = 0; k < nc; ++k) {
+        sf_contact_view c;
+        if (sf_world_get_contact(s->world, k, &c) != SF_OK || c.point_count < 1)
+            continue;
+        double smin = c.separation[0];
+        for (int p = 1; p < c.point_count; ++p)
+            smin = fmin(smin, c.separation[p]);
+        if (!(smin <= 0.0))
+            continue;
+        /* the walls, the base and the gate are not grains: they join node n */
+        const int ia = c.body_a >= 0 && c.body_a <= max_id ? node[c.body_a] : n;
+        const int ib = c.body_b >= 0 && c.body_b <= max_id ? node[c.body_b] : n;
+        const int ra = uf_find(parent, ia), rb = uf_find(parent, ib);
+        if (ra != rb)
+            parent[ra < rb ? ra : rb] = ra < rb ? rb : ra; /* the larger index: n stays a root */
+    }
+    const int ground = uf_find(parent, n);
+    for (int i = 0; i < n; ++i)
+        held[i] = uf_find(parent, i) == ground;
+    free(parent);
+    free(node);
+    return true;
+}
+
 double sf_silo_free_surface(const sf_silo *s)
 {
     const double d = s->def.d, top = (s->def.height + SF_SILO_WALL_MARGIN) * d;
     const int layers = (int)ceil(top / d) + 1;
+    const int n = s->def.grain_count;
     int *count = calloc((size_t)layers, sizeof *count);
-    if (!count)
+    bool *held = malloc((size_t)(n > 0 ? n : 1) * sizeof *held);
+    if (!count || !held || !held_grains(s, held)) {
+        free(count);
+        free(held);
         return top;
+    }
     int highest = -1;
-    for (int i = 0; i < s->def.grain_count; ++i) {
+    for (int i = 0; i < n; ++i) {
         const grain *gr = &s->grains[i];
-        if (gr->id < 0 || gr->state != GRAIN_IN || gr->p.y < 0.0)
+        if (gr->id < 0 || gr->state != GRAIN_IN || gr->p.y < 0.0 || !held[i])
             continue;
         int k = (int)floor(gr->p.y / d);
         if (k >= layers)
@@ -705,6 +771,7 @@ double sf_silo_free_surface(const sf_silo *s)
         if (count[k] * s->geom.area >= SF_SILO_SURFACE_FRACTION * layer_area)
             highest = k;
     free(count);
+    free(held);
     return highest < 0 ? 0.0 : (highest + 1) * d;
 }
 
@@ -737,17 +804,20 @@ int sf_silo_reinject(sf_silo *s, const int *which, int count)
         if (!moving[i] && grain_pose(s, i, &p) && p.p.y + 2.0 * R + gap >= lo)
             obst[nobst++] = p;
     }
+    /* Grains go in whole below the top of the walls: above it they would fall out of the silo. */
+    const double wall_top = (s->def.height + SF_SILO_WALL_MARGIN) * d, lo0 = lo;
     int rc = SF_OK;
     for (int k = 0; k < count && rc == SF_OK; ++k) {
         bool done = false;
-        for (int raise = 0; raise <= SF_SILO_REINJECT_RAISES && !done; ++raise) {
+        for (int raise = 0; raise <= SF_SILO_REINJECT_RAISES && !done && lo < wall_top;
+             ++raise) {
             for (int attempt = 0; attempt < SF_SILO_REINJECT_ATTEMPTS && !done; ++attempt) {
                 const double a = 2.0 * M_PI * sf_rng_uniform(&s->rng);
                 const double ux = sf_rng_uniform(&s->rng), uy = sf_rng_uniform(&s->rng);
                 sf_vec2 blo, bhi;
                 sf_grain_bounds(&s->geom, a, &blo, &bhi);
                 const double cx_lo = -hw + skin - blo.x, cx_hi = hw - skin - bhi.x;
-                const double cy_lo = lo - blo.y, cy_hi = hi - bhi.y;
+                const double cy_lo = lo - blo.y, cy_hi = fmin(hi, wall_top) - bhi.y;
                 if (!(cx_hi > cx_lo) || !(cy_hi > cy_lo))
                     continue;
                 const sf_vec2 c = {cx_lo + ux * (cx_hi - cx_lo), cy_lo + uy * (cy_hi - cy_lo)};
@@ -775,7 +845,14 @@ int sf_silo_reinject(sf_silo *s, const int *which, int count)
                 hi = lo + SF_SILO_REINJECT_BAND * d;
             }
         }
-        if (!done && rc == SF_OK)
+        if (!done && rc == SF_OK && hi >= wall_top)
+            rc = set_error(s, SF_ERR_INVALID,
+                           "reinjection found no room for grain %d between %.4g d above the base "
+                           "(1 d above the free surface) and the top of the walls at %.4g d "
+                           "(silo.height %g d + %g d): the column stands too high in this silo "
+                           "for local restarts; raise silo.height or lower grains.count",
+                           which[k], lo0 / d, wall_top / d, s->def.height, SF_SILO_WALL_MARGIN);
+        else if (!done && rc == SF_OK)
             rc = set_error(s, SF_ERR_INVALID,
                            "reinjection found no room for grain %d up to %.4g d above the base",
                            which[k], hi / d);

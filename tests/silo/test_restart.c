@@ -407,6 +407,84 @@ static void test_released_exits_are_bounded(void **state)
     sf_silo_destroy(bounded);
 }
 
+/* The free surface counts the column, not grains in flight above it: a dense layer of grains
+ * at rest in mid-air (a burst of reinjected grains at the moment they are let go) does not raise
+ * it. Counted by centre alone, that layer covered enough of its height to pass for the column,
+ * the next grains went in above it, and the band climbed over the walls (escaped grains). */
+static void test_free_surface_ignores_grains_in_flight(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_LOCAL);
+    sf_silo *s = make(&def);
+    sf_silo_hold_open(s, true);
+    while (!sf_silo_held(s))
+        step_ok(s);
+    step_ok(s); /* the opening, then one step with the outlet open */
+    const double before = sf_silo_free_surface(s);
+    assert_true(before > 10.0 && before < 50.0);
+    /* 18 grains of the pile (any, every 16th) become two rows 10 d above the surface */
+    for (int k = 0; k < 18; ++k)
+        put(s, 16 * k, -4.25 + (k % 9) * 1.06, before + 10.0 + 1.06 * (k / 9));
+    step_ok(s);
+    /* the rows cover 0.64 of their layers, above the 0.4 of a layer of the column */
+    assert_true(9 * sf_silo_grain(s)->area >= SF_SILO_SURFACE_FRACTION * def.width);
+    const double after = sf_silo_free_surface(s);
+    print_message("free surface %.2f d, %.2f d with two rows in flight at %.2f d\n", before,
+                  after, before + 10.0);
+    assert_true(after <= before);
+    assert_true(after >= before - 3.0);
+    sf_silo_destroy(s);
+}
+
+/* A narrow silo with a wide outlet under local restarts (10 d wide, D = 6 d, 200 grains,
+ * sleeping on, seed 1): the reinjected grains fall in a dense stream onto a column that drains
+ * fast. No grain leaves other than through the outlet and none is lost (it lost grains over
+ * the tops of the walls from t = 25 s on when the free surface counted the grains in flight). */
+static void test_local_fast_flow_keeps_every_grain(void **state)
+{
+    (void)state;
+    sf_silo_def def = sf_default_silo_def();
+    def.grain_count = 200;
+    def.width = 10.0;
+    def.height = 40.0;
+    def.aperture = 6.0;
+    def.seed = 1;
+    def.world.sleep = true;
+    def.restart = SF_RESTART_LOCAL;
+    def.clogs = 100;
+    def.max_time = 40.0;
+    sf_silo *s = make(&def);
+    run_conserving(s);
+    assert_int_equal(sf_silo_end_reason(s), SF_END_TIME_LIMIT);
+    print_message("%d exits in %.0f s\n", sf_silo_exit_count(s), def.max_time);
+    assert_true(sf_silo_exit_count(s) > 1000);
+    sf_silo_destroy(s);
+}
+
+/* Reinjection puts no grain above the top of the walls: a silo with no room left below them
+ * refuses with a message naming the walls and silo.height. */
+static void test_reinjection_stays_below_the_wall_tops(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_LOCAL);
+    def.height = 50.0;
+    sf_silo *s = make(&def);
+    sf_silo_hold_open(s, true);
+    while (!sf_silo_held(s))
+        step_ok(s);
+    const double top = def.height + SF_SILO_WALL_MARGIN;
+    int which[250];
+    for (int i = 0; i < 250; ++i)
+        which[i] = i;
+    assert_int_equal(sf_silo_reinject(s, which, 250), SF_ERR_INVALID);
+    print_message("%s\n", sf_silo_error(s));
+    assert_non_null(strstr(sf_silo_error(s), "top of the walls"));
+    assert_non_null(strstr(sf_silo_error(s), "silo.height"));
+    for (int i = 0; i < def.grain_count; ++i)
+        assert_true(body(s, i).position.y < top);
+    sf_silo_destroy(s);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -418,6 +496,9 @@ int main(void)
         cmocka_unit_test(test_global_time_limit),
         cmocka_unit_test(test_local_failed_trigger_is_retried),
         cmocka_unit_test(test_released_exits_are_bounded),
+        cmocka_unit_test(test_free_surface_ignores_grains_in_flight),
+        cmocka_unit_test(test_local_fast_flow_keeps_every_grain),
+        cmocka_unit_test(test_reinjection_stays_below_the_wall_tops),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
