@@ -135,6 +135,7 @@ typedef struct sf_sweep_progress {
     int clogged;   /**< among the complete runs, those that clogged */
     int busy;      /**< held by another sweep (its lock), left to it */
     int running;   /**< in flight now */
+    int stopping;  /**< 1 once a stop was asked: nothing starts, the runs in flight are stopped */
     double elapsed; /**< wall time since the start, s */
     double eta;     /**< estimated wall time to the end, s; < 0 when unknown */
 } sf_sweep_progress;
@@ -144,8 +145,9 @@ typedef struct sf_sweep_options {
     int task, tasks; /**< this process runs the runs with sf_study_task_of() == task (0, 1) */
     sf_study_run_fn run;   /**< NULL: sf_run, the same discharge as `siloflow run` */
     void *run_user;
-    /** When non-NULL and set (e.g. by a SIGINT handler), no new run starts; runs in flight are
-     * waited for. */
+    /** When non-NULL and set (e.g. by a SIGINT handler), no new run starts and the workers in
+     * flight are stopped (SIGTERM, SIGKILL 10 s later) and waited for: their runs are left
+     * without summary.json, so the next sweep runs them. */
     const volatile sig_atomic_t *stop;
     /** Called after every change of the counters (may be NULL). */
     void (*progress)(const sf_sweep_progress *p, void *user);

@@ -58,7 +58,8 @@ void sf_cmd_paper_help(FILE *out)
             "D = 2, 3, 4 d, 15 avalanches per condition (about half a minute of CPU).\n"
             "\n"
             "Exit status: 0 everything run and drawn, 1 some runs failed or some item could not\n"
-            "be drawn, 2 bad options, 130 interrupted.\n");
+            "be drawn, 2 bad options, 130 stopped by SIGINT, 143 by SIGTERM (the runs in\n"
+            "flight are stopped at once and redone by the next call).\n");
 }
 
 /* The paper being reproduced: the flow-rate paper or the clogging paper. */
@@ -110,10 +111,10 @@ static const paper_kind clog_paper = {sf_clog_study_count,
 
 static volatile sig_atomic_t stop_flag = 0;
 
+/* The stop flag holds the signal, for the exit status. */
 static void on_signal(int sig)
 {
-    (void)sig;
-    stop_flag = 1;
+    stop_flag = sig;
 }
 
 /* Writes DIR/studies/NAME.ini unless it already holds the same text. */
@@ -266,14 +267,21 @@ int sf_cmd_paper(int argc, char **argv)
             sf_study_free(st);
             if (meter.pr.shown)
                 fprintf(stderr, "\n"); /* the study's last bar stays on the screen */
-            if (rc == SF_ERR_INTERRUPTED || stop_flag) {
-                fprintf(stderr, "siloflow paper: interrupted; run the same command to resume\n");
-                return SF_EXIT_INTERRUPTED;
-            }
             printf("study %-5s %4d runs (%d run now, %d already done, %d failed, %d clogged) in "
-                   "%.1f s\n",
+                   "%.1f s%s\n",
                    name, res.total, res.ran, res.skipped, res.failed, res.clogged,
-                   sf_progress_now() - ts);
+                   sf_progress_now() - ts, stop_flag ? ", stopped" : "");
+            if (rc == SF_ERR_INTERRUPTED || stop_flag) {
+                const int sig = stop_flag ? (int)stop_flag : SIGINT;
+                if (rc == SF_ERR_INTERRUPTED)
+                    fprintf(stderr, "siloflow paper: %s: study %s %s; nothing drawn\n",
+                            sig == SIGTERM ? "SIGTERM" : "SIGINT", name, msg);
+                else
+                    fprintf(stderr, "siloflow paper: %s after study %s; nothing drawn: the same "
+                                    "command goes on from there\n",
+                            sig == SIGTERM ? "SIGTERM" : "SIGINT", name);
+                return 128 + sig;
+            }
             if (rc != SF_OK) {
                 fprintf(stderr, "siloflow paper: study %s: %s\n", name, msg);
                 run_failures += res.failed > 0 ? res.failed : 1;

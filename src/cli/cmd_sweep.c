@@ -56,16 +56,19 @@ void sf_cmd_sweep_help(FILE *out)
             "                   (default 10; a live bar on a terminal)\n"
             "  -h, --help       this help\n"
             "\n"
+            "SIGINT (Ctrl-C) or SIGTERM stops the runs in flight at once (they are redone by\n"
+            "the next sweep), writes the table of what is complete and exits.\n"
+            "\n"
             "Exit status: 0 every run complete, 1 some runs failed, 2 bad study or options,\n"
-            "130 interrupted.\n");
+            "130 stopped by SIGINT, 143 by SIGTERM.\n");
 }
 
 static volatile sig_atomic_t stop_flag = 0;
 
+/* The stop flag holds the signal, for the exit status. */
 static void on_signal(int sig)
 {
-    (void)sig;
-    stop_flag = 1;
+    stop_flag = sig;
 }
 
 static int parse_int(const char *opt, const char *s, int min, int *out)
@@ -369,9 +372,12 @@ int sf_cmd_sweep(int argc, char **argv)
                p.busy ? ", some left to another sweep" : "", out);
     if (rc == 0)
         return SF_EXIT_OK;
+    if (rc == SF_ERR_INTERRUPTED) {
+        const int sig = stop_flag ? (int)stop_flag : SIGINT;
+        fprintf(stderr, "siloflow sweep: %s: %s\n", sig == SIGTERM ? "SIGTERM" : "SIGINT", msg);
+        return 128 + sig;
+    }
     fprintf(stderr, "siloflow sweep: %s\n", msg);
-    if (rc == SF_ERR_INTERRUPTED)
-        return SF_EXIT_INTERRUPTED;
     if (rc == SF_ERR_RUNS_FAILED)
         return SF_EXIT_FAILURE;
     /* Refusals happen before anything runs: bad input. */

@@ -116,13 +116,19 @@ void sf_progress_sweep(const sf_sweep_progress *p, void *meter)
 {
     sf_sweep_meter *m = meter;
     sf_progress *pr = &m->pr;
-    if (!sf_progress_due(pr, p->total > 0 && p->done + p->busy >= p->total && p->running == 0))
+    const bool over = p->running == 0 && (p->stopping || (p->total > 0 &&
+                                                          p->done + p->busy >= p->total));
+    if (!sf_progress_due(pr, over))
         return;
-    char eta[32], el[32], busy[48] = "", line[384];
+    char eta[32], el[32], busy[80] = "", line[384];
     sf_progress_duration(p->eta, eta, sizeof eta);
     sf_progress_duration(p->elapsed, el, sizeof el);
     if (p->busy)
         snprintf(busy, sizeof busy, ", %d busy in another sweep", p->busy);
+    if (p->stopping) {
+        size_t n = strlen(busy);
+        snprintf(busy + n, sizeof busy - n, p->running ? ", stopping" : ", stopped");
+    }
     if (pr->tty) {
         char bar[32];
         sf_progress_bar(p->total > 0 ? (double)p->done / p->total : 0.0, 20, bar, sizeof bar);

@@ -1,4 +1,5 @@
 /* The sweep runner: forked workers, one locked run folder each, resumable. */
+#define _GNU_SOURCE /* pipe2 */
 #include "siloflow/study.h"
 
 #include <cjson/cJSON.h>
@@ -7,7 +8,10 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <poll.h>
+#include <signal.h>
 #include <sys/file.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -98,9 +102,11 @@ static void first_difference(const char *a, const char *b, char *out, size_t len
 
 typedef struct slot {
     pid_t pid;
-    int *runs;      /* study run indices of the worker */
+    int *runs;       /* study run indices of the worker */
+    char *counted;   /* runs[i] already counted (its end reported by the worker) */
     int count;
-    double started; /* s */
+    int fd;          /* read end of a group worker's reports, or -1 */
+    double started;  /* s */
 } slot;
 
 typedef struct sweep_state {
@@ -310,19 +316,79 @@ static void error_to_all(const sf_study *st, const char *runs_dir, const int *ru
     }
 }
 
+/* A group worker's run in flight (0: none), for its signal handler to stop it. */
+static volatile sig_atomic_t g_group_child = 0;
+static volatile sig_atomic_t g_group_stop = 0;
+
+/* SIGINT or SIGTERM in a group worker: a run in flight gets the signal and is waited for (its
+ * summary.json never comes); with none in flight (settling, between runs) the worker dies at
+ * once, as it would by default. Only async-signal-safe calls. */
+static void group_on_signal(int sig)
+{
+    const pid_t child = (pid_t)g_group_child;
+    g_group_stop = sig;
+    if (child > 0) {
+        kill(child, sig);
+        return;
+    }
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void block_stop_signals(int how)
+{
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigprocmask(how, &set, NULL);
+}
+
+/* Dies by signal sig (the default action), so whoever waits sees how it ended. */
+static void die_by(int sig)
+{
+    signal(sig, SIG_DFL);
+    block_stop_signals(SIG_UNBLOCK);
+    raise(sig);
+    _exit(128 + sig);
+}
+
+/* A process the sweep forked ends with its parent: should the parent die without stopping it
+ * (SIGKILL), sig reaches it (Linux's parent-death signal). */
+static void end_with_parent(pid_t parent, int sig)
+{
+    prctl(PR_SET_PDEATHSIG, sig);
+    if (getppid() != parent) /* the parent died before the line above */
+        _exit(128 + sig);
+}
+
+/* Tells the sweep that run `pos` of the worker's group ended with wait status ws, so the
+ * progress counts it now rather than when the whole group ends. */
+static void tell_parent(int fd, int pos, int ws)
+{
+    const int msg[2] = {pos, ws};
+    if (fd >= 0) /* 8 bytes, below PIPE_BUF: written whole or not at all */
+        while (write(fd, msg, sizeof msg) < 0 && errno == EINTR) {
+        }
+}
+
 /*
  * A worker: one run, or a packing group. A group's silo is filled and settled once, held at
  * the moment it would open, and each run is a fork of it given its own aperture: the closed
  * base does not depend on the aperture (silo.h), so every run is bit-identical to a fresh one.
+ * A group worker reports each run's end on report_fd.
  */
 static void worker_main(const sf_sweep_options *o, const sf_study *st, const char *runs_dir,
-                        const int *runs, int count)
+                        const int *runs, int count, pid_t parent, int report_fd)
 {
-    /* The parent may catch these to stop cleanly; a worker just dies, and since summary.json
-     * is written last and atomically, a killed run is simply not complete. */
+    /* The parent may catch these to stop cleanly; a worker just dies (SIGTERM is how the
+     * parent stops it), and since summary.json is written last and atomically, a killed run is
+     * simply not complete. */
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
+    block_stop_signals(SIG_UNBLOCK);
+    end_with_parent(parent, SIGTERM);
     char msg[4096] = "", text[4200];
     sf_config cfg;
     sf_study_run run;
@@ -342,6 +408,12 @@ static void worker_main(const sf_sweep_options *o, const sf_study *st, const cha
         }
         _exit(0);
     }
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = group_on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
     sf_study_run_at(st, runs[0], &run);
     int rc = sf_study_run_config(st, &run, &cfg, msg, sizeof msg);
     sf_silo *silo = NULL;
@@ -358,10 +430,16 @@ static void worker_main(const sf_sweep_options *o, const sf_study *st, const cha
         error_to_all(st, runs_dir, runs, count, text);
         _exit(1);
     }
+    const pid_t self = getpid();
     for (int i = 0; i < count; i++) {
         sf_study_run_at(st, runs[i], &run);
         sf_path_join(run_dir, sizeof run_dir, runs_dir, run.name);
         fflush(NULL);
+        /* Blocked from before the fork until the handler knows the child, so a stop signal
+         * either finds no child (and ends the worker) or reaches this one. */
+        block_stop_signals(SIG_BLOCK);
+        if (g_group_stop)
+            die_by(g_group_stop);
         pid_t pid = fork();
         if (pid < 0) {
             snprintf(text, sizeof text, "cannot start a worker: %s", strerror(errno));
@@ -369,6 +447,10 @@ static void worker_main(const sf_sweep_options *o, const sf_study *st, const cha
             _exit(1);
         }
         if (pid == 0) {
+            signal(SIGINT, SIG_DFL);
+            signal(SIGTERM, SIG_DFL);
+            block_stop_signals(SIG_UNBLOCK);
+            end_with_parent(self, SIGKILL);
             rc = sf_study_run_config(st, &run, &cfg, msg, sizeof msg);
             if (rc == SF_OK && (rc = sf_silo_set_aperture(silo, cfg.silo.aperture)) != SF_OK)
                 snprintf(msg, sizeof msg, "%s", sf_silo_error(silo));
@@ -386,14 +468,26 @@ static void worker_main(const sf_sweep_options *o, const sf_study *st, const cha
             }
             _exit(0);
         }
+        g_group_child = pid;
+        block_stop_signals(SIG_UNBLOCK);
+        /* Waited for without reaping, so the handler never signals a reused pid. */
+        siginfo_t info;
+        while (waitid(P_PID, (id_t)pid, &info, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
+        }
+        block_stop_signals(SIG_BLOCK);
+        g_group_child = 0;
         int ws = 0;
         while (waitpid(pid, &ws, 0) < 0 && errno == EINTR) {
         }
+        if (g_group_stop) /* the run was stopped, not failed: no error.txt */
+            die_by(g_group_stop);
+        block_stop_signals(SIG_UNBLOCK);
         if (WIFSIGNALED(ws)) {
             snprintf(text, sizeof text, "the worker was killed by signal %d (%s)", WTERMSIG(ws),
                      strsignal(WTERMSIG(ws)));
             write_error(run_dir, text);
         }
+        tell_parent(report_fd, i, ws);
     }
     _exit(0);
 }
@@ -410,7 +504,20 @@ typedef struct sweep_work {
     slot *slots;  /* one per worker */
     int *unit;    /* the runs of the worker being started */
     int *fds;     /* their locks */
+    struct pollfd *pf; /* one per worker: the group workers' reports */
 } sweep_work;
+
+static void slot_clear(slot *sl)
+{
+    free(sl->runs);
+    free(sl->counted);
+    if (sl->fd >= 0)
+        close(sl->fd);
+    sl->runs = NULL;
+    sl->counted = NULL;
+    sl->count = 0;
+    sl->fd = -1;
+}
 
 static void sweep_free(sweep_work *w)
 {
@@ -419,10 +526,11 @@ static void sweep_free(sweep_work *w)
     free(w->chain);
     if (w->slots)
         for (int j = 0; j < w->o.jobs; j++)
-            free(w->slots[j].runs);
+            slot_clear(&w->slots[j]);
     free(w->slots);
     free(w->unit);
     free(w->fds);
+    free(w->pf);
 }
 
 /* The runs of this task, and room for the workers. */
@@ -433,9 +541,12 @@ static int sweep_alloc(sweep_work *w, char *msg, size_t msg_len)
     w->state = calloc((size_t)total + 1, 1);
     w->chain = malloc(((size_t)total + 1) * sizeof *w->chain);
     w->slots = calloc((size_t)w->o.jobs, sizeof *w->slots);
+    for (int j = 0; w->slots && j < w->o.jobs; j++)
+        w->slots[j].fd = -1;
     w->unit = malloc(((size_t)total + 1) * sizeof *w->unit);
     w->fds = malloc(((size_t)total + 1) * sizeof *w->fds);
-    if (!w->mine || !w->state || !w->chain || !w->slots || !w->unit || !w->fds) {
+    w->pf = malloc((size_t)w->o.jobs * sizeof *w->pf);
+    if (!w->mine || !w->state || !w->chain || !w->slots || !w->unit || !w->fds || !w->pf) {
         snprintf(msg, msg_len, "sweep: out of memory");
         return SF_ERR_NOMEM;
     }
@@ -546,29 +657,48 @@ static int sweep_start_one(sweep_work *w, sweep_state *s, int first, char *msg, 
     }
     if (count == 0)
         return 0;
+    /* A group reports each run's end, so progress moves within the group. */
+    int report[2] = {-1, -1};
+    if (count > 1 && pipe2(report, O_CLOEXEC) != 0)
+        report[0] = report[1] = -1; /* progress then moves when the group ends */
+    if (report[0] >= 0)
+        fcntl(report[0], F_SETFL, O_NONBLOCK);
     fflush(NULL);
+    const pid_t parent = getpid();
     pid_t pid = fork();
     if (pid < 0) {
         snprintf(msg, msg_len, "sweep: cannot start a worker: %s", strerror(errno));
         for (int i = 0; i < count; i++)
             close(w->fds[i]);
+        if (report[0] >= 0) {
+            close(report[0]);
+            close(report[1]);
+        }
         return SF_ERR_IO;
     }
-    if (pid == 0)
-        worker_main(&w->o, w->st, w->runs_dir, w->unit, count);
+    if (pid == 0) {
+        if (report[0] >= 0)
+            close(report[0]);
+        worker_main(&w->o, w->st, w->runs_dir, w->unit, count, parent, report[1]);
+    }
     /* The worker holds the locks through its copies of the descriptors until it ends. */
     for (int i = 0; i < count; i++)
         close(w->fds[i]);
+    if (report[1] >= 0)
+        close(report[1]);
     if (s->first_launch == 0.0)
         s->first_launch = now_s();
     for (int j = 0; j < w->o.jobs; j++)
         if (w->slots[j].pid == 0) {
-            w->slots[j].pid = pid;
-            w->slots[j].runs = malloc((size_t)count * sizeof *w->slots[j].runs);
-            if (w->slots[j].runs)
-                memcpy(w->slots[j].runs, w->unit, (size_t)count * sizeof *w->unit);
-            w->slots[j].count = w->slots[j].runs ? count : 0;
-            w->slots[j].started = now_s();
+            slot *sl = &w->slots[j];
+            sl->pid = pid;
+            sl->runs = malloc((size_t)count * sizeof *sl->runs);
+            sl->counted = calloc((size_t)count, 1);
+            if (sl->runs)
+                memcpy(sl->runs, w->unit, (size_t)count * sizeof *w->unit);
+            sl->count = sl->runs && sl->counted ? count : 0;
+            sl->fd = report[0];
+            sl->started = now_s();
             break;
         }
     return 1;
@@ -593,15 +723,65 @@ static int sweep_reap_one(sweep_work *w, int *wstatus)
     return -1;
 }
 
-/* Runs the remaining runs in up to `jobs` workers until all ended or a stop was asked.
- * Returns SF_OK or the error that stopped new launches (in flight runs are waited for). */
+/* Counts the runs whose end a group worker has reported; returns how many. */
+static int sweep_read_reports(sweep_work *w, sweep_state *s, slot *sl, int *interrupted)
+{
+    int n = 0, m[2];
+    /* Each report is written whole (8 bytes, below PIPE_BUF), so reads never split one. */
+    while (sl->fd >= 0 && read(sl->fd, m, sizeof m) == (ssize_t)sizeof m)
+        if (m[0] >= 0 && m[0] < sl->count && !sl->counted[m[0]]) {
+            sl->counted[m[0]] = 1;
+            account(s, w->runs_dir, sl->runs[m[0]], m[1], interrupted);
+            n++;
+        }
+    return n;
+}
+
+/* Waits up to 50 ms for a group worker's report, and counts what came. */
+static int sweep_wait_reports(sweep_work *w, sweep_state *s, int *interrupted)
+{
+    int np = 0;
+    for (int j = 0; j < w->o.jobs; j++)
+        if (w->slots[j].pid && w->slots[j].fd >= 0)
+            w->pf[np++] = (struct pollfd){.fd = w->slots[j].fd, .events = POLLIN};
+    if (poll(w->pf, (nfds_t)np, 50) <= 0)
+        return 0;
+    int n = 0;
+    for (int j = 0; j < w->o.jobs; j++)
+        if (w->slots[j].pid)
+            n += sweep_read_reports(w, s, &w->slots[j], interrupted);
+    return n;
+}
+
+/* Stops the workers in flight: SIGTERM (a group worker passes it to its run), and SIGKILL for
+ * any still there 10 s later. */
+static void sweep_stop_workers(sweep_work *w, double *term_sent, int *kill_sent)
+{
+    const double t = now_s();
+    if (*term_sent == 0.0 || (!*kill_sent && t - *term_sent > 10.0)) {
+        const int sig = *term_sent == 0.0 ? SIGTERM : SIGKILL;
+        for (int j = 0; j < w->o.jobs; j++)
+            if (w->slots[j].pid > 0)
+                kill(w->slots[j].pid, sig);
+        if (sig == SIGKILL)
+            *kill_sent = 1;
+        else
+            *term_sent = t;
+    }
+}
+
+/* Runs the remaining runs in up to `jobs` workers until all ended or a stop was asked, which
+ * stops the runs in flight (summary.json is written last and atomically, so a stopped run is
+ * not complete and the next sweep runs it). Returns SF_OK or the error that stopped new
+ * launches (in flight runs are then waited for). */
 static int sweep_run_workers(sweep_work *w, sweep_state *s, int *interrupted, char *msg,
                              size_t msg_len)
 {
-    int next = 0, running = 0, launch_error = SF_OK;
-    double last_report = now_s();
+    int next = 0, running = 0, launch_error = SF_OK, kill_sent = 0;
+    double last_report = now_s(), term_sent = 0.0;
     for (;;) {
-        const int stopping = (w->o.stop && *w->o.stop) || launch_error;
+        const int asked = w->o.stop && *w->o.stop;
+        const int stopping = asked || launch_error;
         while (!stopping && running < w->o.jobs && next < w->n) {
             int rc = sweep_start_one(w, s, next++, msg, msg_len);
             if (rc < 0) {
@@ -616,25 +796,37 @@ static int sweep_run_workers(sweep_work *w, sweep_state *s, int *interrupted, ch
         }
         if (running == 0 && (next >= w->n || stopping || launch_error))
             break;
+        if (asked) {
+            if (!s->p.stopping) {
+                s->p.stopping = 1;
+                report(s);
+            }
+            sweep_stop_workers(w, &term_sent, &kill_sent);
+        }
         int wstatus = 0;
         const int j = sweep_reap_one(w, &wstatus);
         if (j < 0) {
-            struct timespec ts = {0, 50 * 1000 * 1000};
-            nanosleep(&ts, NULL);
-            if (now_s() - last_report >= 1.0) {
+            if (sweep_wait_reports(w, s, interrupted) > 0 || now_s() - last_report >= 1.0) {
                 last_report = now_s();
                 report(s);
             }
             continue;
         }
-        w->slots[j].pid = 0;
+        slot *sl = &w->slots[j];
+        sl->pid = 0;
         running--;
         s->p.running = running;
-        for (int i = 0; i < w->slots[j].count; i++)
-            account(s, w->runs_dir, w->slots[j].runs[i], wstatus, interrupted);
-        free(w->slots[j].runs);
-        w->slots[j].runs = NULL;
-        w->slots[j].count = 0;
+        sweep_read_reports(w, s, sl, interrupted);
+        /* A group runs in order: after the reported runs, one was in flight, the rest had
+         * not started (neither is complete; both are left to the next sweep). */
+        int in_flight = 1, not_started = 0;
+        for (int i = 0; i < sl->count; i++)
+            if (!sl->counted[i]) {
+                account(s, w->runs_dir, sl->runs[i], wstatus,
+                        in_flight || sl->fd < 0 ? interrupted : &not_started);
+                in_flight = 0;
+            }
+        slot_clear(sl);
         report(s);
     }
     return launch_error;
@@ -658,8 +850,11 @@ static int sweep_finish(sweep_work *w, sweep_state *s, const char *dir,
         return trc;
     }
     if ((w->o.stop && *w->o.stop) || interrupted) {
-        snprintf(msg, msg_len, "sweep stopped: %d run(s) interrupted, %d left to do", interrupted,
-                 s->p.total - s->p.done - s->p.busy);
+        snprintf(msg, msg_len,
+                 "stopped with %d of %d run(s) done; %d stopped part-way and %d not started have "
+                 "no summary.json, so the same command runs them",
+                 s->p.done, s->p.total, interrupted,
+                 s->p.total - s->p.done - s->p.busy - interrupted);
         return SF_ERR_INTERRUPTED;
     }
     if (s->p.failed) {

@@ -434,7 +434,8 @@ static void test_progress_without_terminal(void **state)
                      2);
     assert_contains(err_text, "--progress-every needs a number of seconds > 0, got '0'");
 
-    /* a sweep of three small runs, one worker */
+    /* a sweep of three small runs, one worker: one packing group (the runs differ only in
+     * aperture), whose runs are counted as each ends, not when the whole group does */
     FILE *f = fopen(path_in("study.ini"), "w");
     fputs("[silo]\nwidth = 14\nheight = 40\naperture = 6, 7, 8\n[grains]\ncount = 120\n"
           "[output]\nsnapshot_scale = 3\n[sweep]\nrealizations = 1\n",
@@ -447,9 +448,11 @@ static void test_progress_without_terminal(void **state)
     n = check_log_lines(err_text, "sweep");
     assert_true(n >= 2);
     assert_contains(err_text, "sweep: 0/3 runs done, 0 clogged, 0 failed, ");
-    last = strstr(err_text, "sweep: 3/3 runs done, ");
+    assert_contains(err_text, "sweep: 1/3 runs done, 0 clogged, 0 failed, 1 running, ");
+    assert_contains(err_text, "sweep: 2/3 runs done, 0 clogged, 0 failed, 1 running, ");
+    /* the last line, once the worker has ended */
+    last = strstr(err_text, "sweep: 3/3 runs done, 0 clogged, 0 failed, 0 running, ");
     assert_non_null(last);
-    assert_contains(last, " 0 running, ");
     assert_string_equal(strchr(last, '\n'), "\n");
     assert_contains(out_text, "sweep: 3 runs: 3 ran");
     /* again: all complete, a single line; --quiet: nothing */

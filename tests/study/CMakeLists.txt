@@ -15,3 +15,10 @@ add_test(NAME study_slurm
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/slurm_sweep.sh $<TARGET_FILE:siloflow>
                  ${CMAKE_CURRENT_BINARY_DIR}/slurm_sweep)
 set_tests_properties(study_slurm PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300)
+
+# SIGINT and SIGTERM to a sweep's (and a paper's) parent alone stop the workers at once; the
+# folder then resumes to the table of an uninterrupted sweep.
+add_test(NAME study_sweep_signal
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_signal.sh $<TARGET_FILE:siloflow>
+                 ${CMAKE_CURRENT_BINARY_DIR}/sweep_signal)
+set_tests_properties(study_sweep_signal PROPERTIES TIMEOUT 300)
