@@ -102,9 +102,12 @@ typedef struct sf_plot_series {
     int marker;           /**< 0: the marker of `style`; k > 0: the marker of style k - 1 (so
                                curves can share a marker and differ by colour) */
     const bool *open;     /**< per point, may be NULL: drawn as the open (hollow) marker, e.g. a
-                               point from a single run, which has no error bar */
+                               point from a single run, which has no error bar; over every
+                               curve, so no filled marker hides it */
     int clogged_n;        /**< x values where the condition has no y (every run clogged): */
-    const double *clogged_x; /**< drawn as open markers on the x axis, never left out */
+    const double *clogged_x; /**< drawn as crosses (×) in the series' colour standing on the x
+                                  axis, side by side when several series share an x; never left
+                                  out, never mistaken for an open marker */
     int line;             /**< PLplot line style of the fit line (1-8); 0: solid */
 } sf_plot_series;
 
@@ -166,9 +169,10 @@ typedef struct sf_plot_panel {
     bool legend;         /**< legend in the upper left corner (upper right with ylog) */
     const char *note;    /**< small text in the lower right corner, above the clogged marks
                               (centred in an empty panel), may be NULL; '\n' separates lines */
-    const char *clogged_legend; /**< legend text of the clogged marks (an open marker), shown
+    const char *clogged_legend; /**< legend text of the clogged marks (a grey cross), shown
                                      when a series has any; NULL for none */
-    const char *open_legend;    /**< legend text of the open markers of points, likewise */
+    const char *open_legend;    /**< legend text of the open markers of points (a grey open
+                                     circle), likewise */
     bool ylog;           /**< logarithmic y axis (e.g. a size distribution n_s, whose exponential
                               tail is then straight): points with y <= 0 are not drawn, the automatic
                               range holds the points and the tops of their error bars, bars that

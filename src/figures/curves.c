@@ -11,11 +11,15 @@
 
 /* Marker glyphs drawn as text, so the legend shows exactly what the panel shows. */
 static const char *const glyphs[] = {"●", "▲", "■", "⬟", "⬢", "◆", "▼", "★"};
-/* The same markers hollow: a point from one run, a condition where every run clogged. */
+/* The same markers hollow: a point from a single run (no error bar). */
 static const char *const open_glyphs[] = {"○", "△", "□", "⬠", "⬡", "◇", "▽", "☆"};
 #define GLYPH_COUNT ((int)(sizeof glyphs / sizeof glyphs[0]))
-/* Clogged marks: this far above the x axis (a fraction of the y range), several at one x this
- * far apart (a fraction of the x range). */
+/* A condition where every run clogged: a cross in its curve's colour on the x axis (no rate
+ * was measured there), never a marker a point could also have. */
+static const char *const CLOGGED_GLYPH = "×";
+static const double CLOGGED_SIZE = 1.8; /* its size, of the text's (the markers are 1.1) */
+/* Clogged marks: several at one x this far apart (a fraction of the x range); the row they
+ * make reaches this far above the axis (a fraction of the y range). */
 static const double MARK_LIFT = 0.045, MARK_SPREAD = 0.025;
 /* The note's lowest line: this much above the marks (fraction of the y range). */
 static const double NOTE_LIFT = 0.03;
@@ -185,6 +189,53 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
         *ymax = *ymin + 1;
 }
 
+/* Over every curve, so no filled marker hides them: the single-run points (the open marker
+ * of their curve, at their place) and the conditions where every run clogged (a cross in their
+ * curve's colour on the x axis, side by side when several curves clogged at the same x). */
+static void draw_marks(const sf_plot_panel *p, double xmin, double xmax, double ymin,
+                       double ymax, double ts)
+{
+    /* The crosses stand on the axis, their centre 0.36 of their glyph's height above it (the
+     * cross is about as tall as a lower-case letter), larger than the markers to be seen; those
+     * at one x are a glyph height apart, or the range's MARK_SPREAD where that is wider. */
+    plschr(0.0, CLOGGED_SIZE * ts);
+    PLFLT def, ht, mx0, mx1, my0, my1, px0, px1, py0, py1;
+    plgchr(&def, &ht);
+    plgspa(&mx0, &mx1, &my0, &my1);
+    plgvpd(&px0, &px1, &py0, &py1);
+    const double vp_h = (py1 - py0) * (my1 - my0), vp_w = (px1 - px0) * (mx1 - mx0);
+    const double stand = vp_h > 0 ? 0.36 * ht / vp_h * (ymax - ymin) : 0.02 * (ymax - ymin);
+    const double spread =
+        fmax(MARK_SPREAD, vp_w > 0 ? ht / vp_w : 0.0) * (xmax - xmin);
+    for (int s = 0; s < p->series_count; s++) {
+        const sf_plot_series *se = &p->series[s];
+        plcol0(style_color(se->style));
+        plschr(0.0, 1.1 * ts);
+        for (int i = 0; se->open && i < se->n; i++) {
+            double px = se->x[i], py = wy(p, se->y[i]);
+            if (se->open[i] && isfinite(px) && isfinite(py))
+                plstring(1, &px, &py, series_open_glyph(se));
+        }
+        plschr(0.0, CLOGGED_SIZE * ts);
+        for (int i = 0; i < se->clogged_n; i++) {
+            double px = se->clogged_x[i];
+            if (!isfinite(px))
+                continue;
+            int before = 0, all = 0;
+            for (int t = 0; t < p->series_count; t++)
+                for (int q = 0; q < p->series[t].clogged_n; q++)
+                    if (fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px))) {
+                        before += t < s;
+                        all++;
+                    }
+            double mx = px + (before - 0.5 * (all - 1)) * spread;
+            double py = ymin + stand;
+            plstring(1, &mx, &py, CLOGGED_GLYPH);
+        }
+    }
+    plschr(0.0, ts);
+}
+
 static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
 {
     const double ts = page->text_scale > 0 ? page->text_scale : 1.0;
@@ -221,25 +272,6 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
                 plline(n, fx, fy);
             pllsty(1);
         }
-        /* Conditions where every run clogged: open markers just above the x axis, side by side
-         * when several curves clogged at the same x. */
-        plschr(0.0, 1.1 * ts);
-        for (int i = 0; i < se->clogged_n; i++) {
-            double px = se->clogged_x[i];
-            if (!isfinite(px))
-                continue;
-            int before = 0, all = 0;
-            for (int t = 0; t < p->series_count; t++)
-                for (int q = 0; q < p->series[t].clogged_n; q++)
-                    if (fabs(p->series[t].clogged_x[q] - px) <= 1e-9 * fmax(1.0, fabs(px))) {
-                        before += t < s;
-                        all++;
-                    }
-            double mx = px + (before - 0.5 * (all - 1)) * MARK_SPREAD * (xmax - xmin);
-            double py = ymin + MARK_LIFT * (ymax - ymin);
-            plstring(1, &mx, &py, series_open_glyph(se));
-        }
-        plschr(0.0, ts);
         if (se->n <= 0)
             continue;
         double *xs = malloc((size_t)se->n * sizeof *xs);
@@ -294,8 +326,8 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             if (!isfinite(se->x[i]) || !isfinite(wy(p, se->y[i])))
                 continue;
             double px = xs[k++], py = wy(p, se->y[i]);
-            plstring(1, &px, &py,
-                     se->open && se->open[i] ? series_open_glyph(se) : series_glyph(se));
+            if (!(se->open && se->open[i]))
+                plstring(1, &px, &py, series_glyph(se));
         }
         plschr(0.0, ts);
         free(xs);
@@ -303,6 +335,7 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         free(lo);
         free(hi);
     }
+    draw_marks(p, xmin, xmax, ymin, ymax, ts);
     plwidth(1.0);
     plcol0(SF_COL_BLACK);
     if (p->note && p->note[0]) {
@@ -333,12 +366,16 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
         for (int i = 0; p->series[s].open && i < p->series[s].n; i++)
             any_open = any_open || p->series[s].open[i];
     }
-    const char *extra[2];
+    const char *extra[2], *extra_sym[2];
     int ne = 0;
-    if (any_clogged && p->clogged_legend)
+    if (any_clogged && p->clogged_legend) {
+        extra_sym[ne] = CLOGGED_GLYPH;
         extra[ne++] = p->clogged_legend;
-    if (any_open && p->open_legend)
+    }
+    if (any_open && p->open_legend) {
+        extra_sym[ne] = open_glyphs[0];
         extra[ne++] = p->open_legend;
+    }
     int nl = ne;
     for (int s = 0; s < p->series_count; s++)
         if (p->series[s].label)
@@ -378,10 +415,10 @@ static void draw_panel(const sf_page *page, int k, const sf_plot_panel *p)
             lcol[j] = scol[j] = SF_COL_GREY;
             lsty[j] = 1;
             lw[j] = 1.0;
-            ss[j] = 1.1 * ts;
+            ss[j] = (extra_sym[e] == CLOGGED_GLYPH ? CLOGGED_SIZE : 1.1) * ts;
             snum[j] = 1;
             text[j] = extra[e];
-            sym[j] = open_glyphs[0];
+            sym[j] = extra_sym[e];
         }
         PLFLT lwid, lhei;
         pllegend(&lwid, &lhei, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,

@@ -97,7 +97,7 @@ static void headroom(sf_plot_panel *p, int np, bool shared)
             }
             clogged = clogged || se->clogged_n > 0;
         }
-        /* The legend: one entry per series, and one per kind of open marker shown. */
+        /* The legend: one entry per series, and one per kind of mark shown (crosses, open). */
         int entries = p[k].series_count + clogged + open;
         p[k].ymin = 0;
         p[k].ymax = top > 0 ? HEADROOM * top + LEGEND_ROOM * top * entries : NAN;
@@ -300,11 +300,11 @@ static void build_caption(const paper_item *it, const double *mu, int nm, const 
         paper_append(c, len, " Dashed lines join the points.");
     }
     if (f->clogged_marks)
-        paper_append(c, len, " Open markers at the D axis: conditions where every run clogged.");
+        paper_append(c, len,
+                     " Crosses on the D axis: conditions where every run clogged (no rate).");
     if (f->single_points)
         paper_append(c, len,
-                     " Open markers elsewhere: points from a single unclogged run (no "
-                     "error bar).");
+                     " Open markers: points from a single unclogged run (no error bar).");
 }
 
 int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out,
@@ -348,7 +348,7 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
         p[k].series = w[k].s;
         p[k].series_count = ns;
         p[k].note = w[k].note;
-        /* What the open markers mean, in the panel's legend. */
+        /* What the crosses and the open markers mean, in the panel's legend. */
         p[k].clogged_legend = "all runs clogged";
         p[k].open_legend = "one run only";
     }

@@ -378,9 +378,10 @@ static void every_item_draws_with_its_provenance(void **state)
     assert_true(access(path_in(out, "report.md"), R_OK) == 0);
 }
 
-/* Pixels near an RGB colour in the band just above the x axis of a one-panel figure (the frame's
- * bottom line is the lowest row that is mostly dark). */
-static long colour_above_axis(const char *path, int r0, int g0, int b0, double band)
+/* Pixels near an RGB colour in the rows from `above` to `nearest` pixels above the x axis of a
+ * one-panel figure (the frame's bottom line is the lowest row that is mostly dark); `above` < 0
+ * counts in that fraction of the panel's height instead. */
+static long colour_in_rows(const char *path, int r0, int g0, int b0, double above, int nearest)
 {
     cairo_surface_t *s = cairo_image_surface_create_from_png(path);
     assert_int_equal(cairo_surface_status(s), CAIRO_STATUS_SUCCESS);
@@ -404,7 +405,8 @@ static long colour_above_axis(const char *path, int r0, int g0, int b0, double b
     }
     assert_true(top >= 0 && bottom > top + 100);
     long count = 0;
-    for (int y = bottom - (int)(band * (bottom - top)); y < bottom - 1; y++)
+    const int from = bottom - (int)(above < 0 ? -above * (bottom - top) : above);
+    for (int y = from; y < bottom - nearest + 1; y++)
         for (int x = 0; x < w; x++) {
             uint32_t v;
             memcpy(&v, data + (long)y * stride + 4L * x, 4);
@@ -415,8 +417,13 @@ static long colour_above_axis(const char *path, int r0, int g0, int b0, double b
     return count;
 }
 
-/* Squares clog at D <= 6 in the synthetic study: Figure 2 marks those conditions with open
- * squares at the D axis (in the squares' colour), names them in its legend and caption, and
+static long colour_above_axis(const char *path, int r0, int g0, int b0, double band)
+{
+    return colour_in_rows(path, r0, g0, b0, -band, 2);
+}
+
+/* Squares clog at D <= 6 in the synthetic study: Figure 2 marks those conditions with crosses
+ * standing on the D axis (in the squares' colour), names them in its legend and caption, and
  * the same figure without those conditions has nothing of that colour there. */
 static void clogged_conditions_are_marked(void **state)
 {
@@ -445,6 +452,13 @@ static void clogged_conditions_are_marked(void **state)
     long plain = colour_above_axis(path_in(out_b, "fig2.png"), 0, 114, 178, 0.08);
     if (!(marked > 30 && plain == 0))
         fail_msg("pixels of the squares' colour above the axis: %ld with the clogged conditions, "
+                 "%ld without",
+                 marked, plain);
+    /* On the axis: in the three rows right above its line. */
+    marked = colour_in_rows(path_in(out_a, "fig2.png"), 0, 114, 178, 4, 2);
+    plain = colour_in_rows(path_in(out_b, "fig2.png"), 0, 114, 178, 4, 2);
+    if (!(marked > 0 && plain == 0))
+        fail_msg("pixels of the squares' colour on the axis: %ld with the clogged conditions, "
                  "%ld without",
                  marked, plain);
     assert_non_null(strstr(a.caption, "every run clogged"));
@@ -502,24 +516,32 @@ static int count_of(const char *text, const char *word)
  * shape at its place, never left out: here the pentagons at D = 7 of Figure 2 with two of
  * their three runs clogged. The legend and the caption say what the open marker means; the same
  * figure with three runs there has no open pentagon and says nothing of single runs. */
-static void single_run_points_are_marked(void **state)
+/* The synthetic study in dir/NAME, and in dir/NAME_one its table with two of the three runs of
+ * the pentagons at D = 7 and mu = 0.5 clogged (a point from a single run). */
+static void single_run_study(const char *study, const char *one)
 {
-    (void)state;
-    char msg[512], study[300], one[300], out_a[300], out_b[300], cmd[1400];
-    snprintf(study, sizeof study, "%s/single", root);
-    snprintf(one, sizeof one, "%s/single_one", root);
-    snprintf(out_a, sizeof out_a, "%s/single_a", root);
-    snprintf(out_b, sizeof out_b, "%s/single_b", root);
+    char msg[512], cmd[1400];
     assert_int_equal(synth_study(study, 0.01, msg, sizeof msg), 0);
     make_dir(one);
-    make_dir(out_a);
-    make_dir(out_b);
     snprintf(cmd, sizeof cmd,
              "sed 's/^pentagon,area,0.5,7,3,0,0,3,\\([^,]*\\),[^,]*,\\([^,]*\\),[^,]*,"
              "\\([^,]*\\),[^,]*$/pentagon,area,0.5,7,3,2,0,1,\\1,,\\2,,\\3,/' '%s/table.csv' > "
              "'%s/table.csv' && grep -q '^pentagon,area,0.5,7,3,2,0,1,' '%s/table.csv'",
              study, one, one);
     assert_int_equal(system(cmd), 0);
+}
+
+static void single_run_points_are_marked(void **state)
+{
+    (void)state;
+    char msg[512], study[300], one[300], out_a[300], out_b[300];
+    snprintf(study, sizeof study, "%s/single", root);
+    snprintf(one, sizeof one, "%s/single_one", root);
+    snprintf(out_a, sizeof out_a, "%s/single_a", root);
+    snprintf(out_b, sizeof out_b, "%s/single_b", root);
+    single_run_study(study, one);
+    make_dir(out_a);
+    make_dir(out_b);
     sf_paper_draw_options o = {false, false, true};
     sf_paper_item_info a, b;
     const char *dirs[1] = {one};
@@ -541,6 +563,123 @@ static void single_run_points_are_marked(void **state)
     assert_null(strstr(a.caption, "Dashed"));
     free(ta);
     free(tb);
+}
+
+/* One text item of an SVG written by PLplot: its characters, colour and place (points, y up). */
+typedef struct svg_item {
+    char text[64];
+    char fill[8];
+    double x, y;
+} svg_item;
+
+/* The text items of an SVG in the order drawn. */
+static int svg_items(const char *path, svg_item *items, int cap)
+{
+    char *t = svg_text(path);
+    int n = 0;
+    for (char *p = t; n < cap && (p = strstr(p, "<text")) != NULL;) {
+        char *end = strstr(p, "</text>");
+        if (!end)
+            break;
+        *end = '\0';
+        svg_item *o = &items[n++];
+        memset(o, 0, sizeof *o);
+        const char *f = strstr(p, "fill=\"");
+        if (f)
+            sscanf(f + 6, "%7[^\"]", o->fill);
+        const char *m = strstr(p, "matrix(");
+        double a, b, c, d;
+        if (m)
+            assert_int_equal(sscanf(m + 7, "%lf %lf %lf %lf %lf %lf", &a, &b, &c, &d, &o->x, &o->y),
+                             6);
+        size_t k = 0;
+        bool tag = false;
+        for (const char *q = p; *q && k + 1 < sizeof o->text; q++) {
+            if (*q == '<' || *q == '>')
+                tag = *q == '<';
+            else if (!tag)
+                o->text[k++] = *q;
+        }
+        o->text[k] = '\0';
+        p = end + 7;
+    }
+    free(t);
+    return n;
+}
+
+static int svg_find(const svg_item *it, int n, const char *text, int from)
+{
+    for (int i = from; i < n; i++)
+        if (strcmp(it[i].text, text) == 0)
+            return i;
+    return -1;
+}
+
+/* The legend's symbol in the row of label `text`. */
+static const char *legend_symbol(const svg_item *it, int n, const char *text)
+{
+    int i = svg_find(it, n, text, 0);
+    assert_true(i >= 0);
+    for (int j = 0; j < n; j++)
+        if (j != i && fabs(it[j].y - it[i].y) < 0.5 && it[j].x < it[i].x)
+            return it[j].text;
+    fail_msg("no legend symbol beside '%s'", text);
+    return "";
+}
+
+/* A condition where every run clogged and a point from one run never look alike: Figure 2 with
+ * both (the squares at D = 5 and 6, the pentagons at D = 7) draws crosses in the squares'
+ * colour as its lowest items, in one row, and the pentagon open, over every filled marker; its
+ * legend explains the two with different symbols. */
+static void clogged_and_single_marks_differ(void **state)
+{
+    (void)state;
+    char msg[512], study[300], one[300], out[300];
+    snprintf(study, sizeof study, "%s/both", root);
+    snprintf(one, sizeof one, "%s/both_one", root);
+    snprintf(out, sizeof out, "%s/both_out", root);
+    single_run_study(study, one);
+    make_dir(out);
+    sf_paper_draw_options o = {false, false, true};
+    sf_paper_item_info info;
+    const char *dirs[1] = {one};
+    assert_int_equal(sf_paper_draw(SF_PAPER_FIG2, dirs, 1, out, &o, &info, msg, sizeof msg), SF_OK);
+    static svg_item it[2000];
+    const int n = svg_items(path_in(out, "fig2.svg"), it, 2000);
+    const char *clog = legend_symbol(it, n, "all runs clogged");
+    const char *single = legend_symbol(it, n, "one run only");
+    if (strcmp(clog, single) == 0)
+        fail_msg("the legend shows '%s' for both all runs clogged and one run only", clog);
+    /* The plot's items come before the legend's, which starts with the disks. */
+    const int legend = svg_find(it, n, "disks", 0);
+    assert_true(legend > 0);
+    int crosses = 0, last_filled = -1, open = -1;
+    double cross_y = NAN, lowest_point = HUGE_VAL;
+    static const char *const filled[] = {"●", "▲", "■", "⬟", "⬢"};
+    for (int i = 0; i < legend; i++) {
+        if (strcmp(it[i].text, clog) == 0) {
+            assert_string_equal(it[i].fill, "#0072B2"); /* the squares' colour */
+            if (crosses++ > 0)
+                assert_true(fabs(it[i].y - cross_y) < 0.01);
+            cross_y = it[i].y;
+        }
+        for (int k = 0; k < 5; k++)
+            if (strcmp(it[i].text, filled[k]) == 0) {
+                last_filled = i;
+                lowest_point = fmin(lowest_point, it[i].y);
+            }
+        if (strcmp(it[i].text, "⬠") == 0) {
+            assert_int_equal(open, -1);
+            open = i;
+            lowest_point = fmin(lowest_point, it[i].y);
+        }
+    }
+    assert_int_equal(crosses, 2);
+    assert_true(cross_y < lowest_point);
+    assert_true(open > last_filled);
+    assert_non_null(strstr(info.caption, "Crosses on the D axis: conditions where every run "
+                                         "clogged"));
+    assert_non_null(strstr(info.caption, "Open markers: points from a single unclogged run"));
 }
 
 /* Runs made before snapshot_mid.csv: Figure 1 shows their pictures and says so. */
@@ -597,6 +736,7 @@ int main(void)
         cmocka_unit_test(every_item_draws_with_its_provenance),
         cmocka_unit_test(clogged_conditions_are_marked),
         cmocka_unit_test(single_run_points_are_marked),
+        cmocka_unit_test(clogged_and_single_marks_differ),
         cmocka_unit_test(figure1_without_outlines_uses_the_pictures),
         cmocka_unit_test(missing_studies_are_reported),
     };
