@@ -54,20 +54,21 @@ typedef struct nv_clist {
 /*
  * What the substep loop reads and writes, for two contact points side by side (lanes 0 and 1)
  * so that both are solved with the same instructions. The two lanes never share a moving body.
- * Each lane reads bodies ra, rb and writes wa, wb: a static body is read where it is but
- * written to a sink slot past the last body (so constraints on one wall do not wait for each
- * other), and an empty lane reads a zero body and writes the sink.
+ * Bodies are named by their slot in w->state. Each lane reads bodies ra, rb and writes wa, wb: a
+ * held body (static or asleep) is read as the zero slot (no velocity, no displacement, no inverse
+ * mass, as such a body itself has, apart from a sleeper's mass) and written to a sink slot past
+ * the last body (so constraints on one wall do not wait for each other); an empty lane reads the
+ * zero slot and writes the sink. The inverse masses are read with the velocities. 232 bytes.
  */
 typedef struct nv_wide {
-    nv_state *ra[2], *rb[2], *wa[2], *wb[2];
-    double ma[2], mb[2], ia[2], ib[2]; /* inverse masses (1/kg) and inertias (1/(kg m^2)) */
-    double wall[2];            /* 1 when one body is static: the wall spring applies */
+    int ra[2], rb[2], wa[2], wb[2];
+    uint8_t wall[2];           /* 1 when one body is static: the wall spring applies */
+    int next_free;             /* 1: the next wide shares no moving body with this one */
     double nx[2], ny[2], mu[2];
     double rna[2], rnb[2], rta[2], rtb[2]; /* cross(anchor, normal), cross(anchor, tangent), m */
     double sep0[2];            /* separation at the start of the step, m */
     double nmass[2], tmass[2]; /* effective masses, kg */
     double ln[2], lt[2];       /* impulses accumulated in the current substep, N s */
-    int next_free;             /* 1: the next wide shares no moving body with this one */
 } nv_wide;
 
 /* Per point data used once per step, indexed by 2 * wide + lane. */

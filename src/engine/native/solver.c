@@ -216,7 +216,7 @@ static void color_chunk(nv_world *w, int ch, uint64_t *used)
 }
 
 /* Fills lane `l` of wide `q` from point k of contact ct; held bodies write `sink`. */
-static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, nv_state *sink)
+static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink)
 {
     const nv_state *A = &w->state[ct->a], *B = &w->state[ct->b];
     const nv_point *p = &ct->p[k];
@@ -230,11 +230,12 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, nv_state
      */
     const int fa = w->is_static[ct->a], fb = w->is_static[ct->b];
     const int ha = fa | w->asleep[ct->a], hb = fb | w->asleep[ct->b];
-    s->ra[l] = &w->state[ct->a];
-    s->rb[l] = &w->state[ct->b];
-    s->wa[l] = ha ? sink : &w->state[ct->a];
-    s->wb[l] = hb ? sink : &w->state[ct->b];
-    s->wall[l] = (fa || fb) ? 1.0 : 0.0;
+    const int zero = w->n + 1;
+    s->ra[l] = ha ? zero : ct->a;
+    s->rb[l] = hb ? zero : ct->b;
+    s->wa[l] = ha ? sink : ct->a;
+    s->wb[l] = hb ? sink : ct->b;
+    s->wall[l] = (uint8_t)(fa || fb);
     s->nx[l] = nx;
     s->ny[l] = ny;
     s->mu[l] = ct->friction;
@@ -246,10 +247,6 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, nv_state
     s->rtb[l] = rtb;
     s->sep0[l] = p->sep0;
     const double ma = A->inv_mass, mb = B->inv_mass, ia = A->inv_inertia, ib = B->inv_inertia;
-    s->ma[l] = ha ? 0.0 : ma;
-    s->mb[l] = hb ? 0.0 : mb;
-    s->ia[l] = ha ? 0.0 : ia;
-    s->ib[l] = hb ? 0.0 : ib;
     const double kn = ma + mb + ia * rna * rna + ib * rnb * rnb;
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
     s->nmass[l] = kn > 0.0 ? 1.0 / kn : 0.0;
@@ -265,13 +262,12 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, nv_state
 }
 
 /* An empty lane: reads the zero body, writes the sink, has no mass and so no impulse. */
-static void empty_lane(nv_world *w, int q, int l, nv_state *sink)
+static void empty_lane(nv_world *w, int q, int l, int sink)
 {
     nv_wide *s = &w->wide[q];
-    s->ra[l] = s->rb[l] = &w->state[w->n + 1];
+    s->ra[l] = s->rb[l] = w->n + 1;
     s->wa[l] = s->wb[l] = sink;
-    s->ma[l] = s->mb[l] = s->ia[l] = s->ib[l] = 0.0;
-    s->wall[l] = 0.0;
+    s->wall[l] = 0;
     s->nx[l] = 1.0;
     s->ny[l] = 0.0;
     s->mu[l] = s->rna[l] = s->rnb[l] = s->rta[l] = s->rtb[l] = s->sep0[l] = 0.0;
@@ -284,7 +280,7 @@ static void empty_lane(nv_world *w, int q, int l, nv_state *sink)
  * empty lanes read), thread t > 0 slot n + 1 + t. Each thread writes only its own sink, so
  * sweeping constraints on walls in parallel writes no memory twice.
  */
-static nv_state *sink_of(nv_world *w, int t) { return &w->state[t == 0 ? w->n : w->n + 1 + t]; }
+static int sink_of(const nv_world *w, int t) { return t == 0 ? w->n : w->n + 1 + t; }
 
 /* The wides [lo, hi) that thread t sweeps of segment [q0, q1): split at even offsets, so that
  * the side-by-side pairs (next_free) stay with one thread. */
@@ -323,7 +319,7 @@ static void fill_chunk(nv_world *w, int ch)
             const int seg[3] = {q0, q1, group_split(w, k, q0, q1)};
             int t = 0, lo, hi;
             seg_range(w, seg, 0, &lo, &hi);
-            nv_state *sink = sink_of(w, 0);
+            int sink = sink_of(w, 0);
             for (int o = start[k]; o < start[k + 1]; ++o) {
                 nv_contact *ct = &w->contacts[order[o]];
                 if (ct->count <= pt)
@@ -428,48 +424,66 @@ static int prepare(nv_world *w)
     return SF_OK;
 }
 
-/* Velocities of one side (a or b) of a wide constraint, lanes 0 and 1. */
+/* Velocities and inverse masses of one side (a or b) of a wide constraint, lanes 0 and 1. */
 typedef struct side {
-    v2 vx, vy, w;
+    v2 vx, vy, w, im, ii;
 } side;
 
-static inline void gather(const nv_wide *s, side *a, side *b)
+static inline void gather1(const nv_state *p, const nv_state *q, side *a)
 {
-    a->vx = mk(s->ra[0]->vx, s->ra[1]->vx);
-    a->vy = mk(s->ra[0]->vy, s->ra[1]->vy);
-    a->w = mk(s->ra[0]->w, s->ra[1]->w);
-    b->vx = mk(s->rb[0]->vx, s->rb[1]->vx);
-    b->vy = mk(s->rb[0]->vy, s->rb[1]->vy);
-    b->w = mk(s->rb[0]->w, s->rb[1]->w);
+    a->vx = mk(p->vx, q->vx);
+    a->vy = mk(p->vy, q->vy);
+    a->w = mk(p->w, q->w);
+    a->im = mk(p->inv_mass, q->inv_mass);
+    a->ii = mk(p->inv_inertia, q->inv_inertia);
 }
 
-static inline void scatter(const nv_wide *s, const side *a, const side *b)
+static inline void gather(const nv_state *st, const nv_wide *s, side *a, side *b)
 {
-    s->wa[0]->vx = lo(a->vx), s->wa[0]->vy = lo(a->vy), s->wa[0]->w = lo(a->w);
-    s->wa[1]->vx = hi(a->vx), s->wa[1]->vy = hi(a->vy), s->wa[1]->w = hi(a->w);
-    s->wb[0]->vx = lo(b->vx), s->wb[0]->vy = lo(b->vy), s->wb[0]->w = lo(b->w);
-    s->wb[1]->vx = hi(b->vx), s->wb[1]->vy = hi(b->vy), s->wb[1]->w = hi(b->w);
+    gather1(st + s->ra[0], st + s->ra[1], a);
+    gather1(st + s->rb[0], st + s->rb[1], b);
+}
+
+static inline void scatter1(nv_state *p, nv_state *q, const side *a)
+{
+    p->vx = lo(a->vx), p->vy = lo(a->vy), p->w = lo(a->w);
+    q->vx = hi(a->vx), q->vy = hi(a->vy), q->w = hi(a->w);
+}
+
+static inline void scatter(nv_state *st, const nv_wide *s, const side *a, const side *b)
+{
+    scatter1(st + s->wa[0], st + s->wa[1], a);
+    scatter1(st + s->wb[0], st + s->wb[1], b);
+}
+
+/* The lanes where one body is static, as a mask. */
+static inline v2 wall_mask(const nv_wide *s)
+{
+#if defined(__SSE2__)
+    return _mm_castsi128_pd(_mm_set_epi64x(-(long long)s->wall[1], -(long long)s->wall[0]));
+#else
+    return mk(s->wall[0], s->wall[1]);
+#endif
 }
 
 /* Applies impulse (Px, Py) with angular parts (la, lb) to the two sides. */
-static inline void apply(const nv_wide *s, side *a, side *b, v2 Px, v2 Py, v2 la, v2 lb)
+static inline void apply(side *a, side *b, v2 Px, v2 Py, v2 la, v2 lb)
 {
-    const v2 ma = ld(s->ma), mb = ld(s->mb);
+    const v2 ma = a->im, mb = b->im;
     a->vx = sub(a->vx, mul(ma, Px));
     a->vy = sub(a->vy, mul(ma, Py));
-    a->w = sub(a->w, mul(ld(s->ia), la));
+    a->w = sub(a->w, mul(a->ii, la));
     b->vx = add(b->vx, mul(mb, Px));
     b->vy = add(b->vy, mul(mb, Py));
-    b->w = add(b->w, mul(ld(s->ib), lb));
+    b->w = add(b->w, mul(b->ii, lb));
 }
 
 /* Applies impulse magnitude imp along (dx, dy) with lever arms ra, rb, in the order of a point
  * update: (m imp) d. */
-static inline void apply_along(const nv_wide *s, side *a, side *b, v2 imp, v2 dx, v2 dy, v2 ra,
-                               v2 rb)
+static inline void apply_along(side *a, side *b, v2 imp, v2 dx, v2 dy, v2 ra, v2 rb)
 {
-    const v2 ia = mul(ld(s->ma), imp), ib = mul(ld(s->mb), imp);
-    const v2 ja = mul(ld(s->ia), imp), jb = mul(ld(s->ib), imp);
+    const v2 ia = mul(a->im, imp), ib = mul(b->im, imp);
+    const v2 ja = mul(a->ii, imp), jb = mul(b->ii, imp);
     a->vx = sub(a->vx, mul(ia, dx));
     a->vy = sub(a->vy, mul(ia, dy));
     a->w = sub(a->w, mul(ja, ra));
@@ -482,7 +496,7 @@ static inline void warm_one(nv_wide *s, side *a, side *b)
 {
     const v2 ln = ld(s->ln), lt = ld(s->lt), nx = ld(s->nx), ny = ld(s->ny);
     const v2 Px = add(mul(ln, nx), mul(lt, ny)), Py = sub(mul(ln, ny), mul(lt, nx));
-    apply(s, a, b, Px, Py, add(mul(ln, ld(s->rna)), mul(lt, ld(s->rta))),
+    apply(a, b, Px, Py, add(mul(ln, ld(s->rna)), mul(lt, ld(s->rta))),
           add(mul(ln, ld(s->rnb)), mul(lt, ld(s->rtb))));
 }
 
@@ -495,7 +509,7 @@ static inline void warm_one(nv_wide *s, side *a, side *b)
  * by side, so that their dependency chains overlap; the result is that of one after the other.
  */
 #ifdef NV_AVX2
-__attribute__((target("avx2"))) static void warm_pair4(nv_wide *s, nv_wide *t);
+__attribute__((target("avx2"))) static void warm_pair4(nv_state *st, nv_wide *s, nv_wide *t);
 #endif
 
 static void warm_start(nv_world *w, int q0, int q1, int with_totals)
@@ -503,27 +517,28 @@ static void warm_start(nv_world *w, int q0, int q1, int with_totals)
 #ifdef NV_AVX2
     const int four = w->lanes == 4;
 #endif
+    nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
 #ifdef NV_AVX2
         if (s->next_free && four) {
-            warm_pair4(s, s + 1);
+            warm_pair4(st, s, s + 1);
         } else
 #endif
         if (s->next_free) {
             nv_wide *t = s + 1;
             side a1, b1;
-            gather(s, &a0, &b0);
-            gather(t, &a1, &b1);
+            gather(st, s, &a0, &b0);
+            gather(st, t, &a1, &b1);
             warm_one(s, &a0, &b0);
             warm_one(t, &a1, &b1);
-            scatter(s, &a0, &b0);
-            scatter(t, &a1, &b1);
+            scatter(st, s, &a0, &b0);
+            scatter(st, t, &a1, &b1);
         } else {
-            gather(s, &a0, &b0);
+            gather(st, s, &a0, &b0);
             warm_one(s, &a0, &b0);
-            scatter(s, &a0, &b0);
+            scatter(st, s, &a0, &b0);
         }
         const int last = q + s->next_free;
         if (with_totals) {
@@ -547,19 +562,21 @@ typedef struct solve_params {
 
 /* The normal constraint of both lanes (soft when biased and overlapping, speculative when
  * apart), then Coulomb friction. */
-static inline void solve_one(nv_wide *s, side *a, side *b, const solve_params *P)
+static inline void solve_one(const nv_state *st, nv_wide *s, side *a, side *b,
+                             const solve_params *P)
 {
     const v2 zero = splat(0.0), one = splat(1.0);
     const v2 nx = ld(s->nx), ny = ld(s->ny), rna = ld(s->rna), rnb = ld(s->rnb);
-    const v2 ddx = sub(mk(s->rb[0]->dpx, s->rb[1]->dpx), mk(s->ra[0]->dpx, s->ra[1]->dpx));
-    const v2 ddy = sub(mk(s->rb[0]->dpy, s->rb[1]->dpy), mk(s->ra[0]->dpy, s->ra[1]->dpy));
-    const v2 dqa = mk(s->ra[0]->dq, s->ra[1]->dq), dqb = mk(s->rb[0]->dq, s->rb[1]->dq);
+    const nv_state *A0 = st + s->ra[0], *A1 = st + s->ra[1], *B0 = st + s->rb[0], *B1 = st + s->rb[1];
+    const v2 ddx = sub(mk(B0->dpx, B1->dpx), mk(A0->dpx, A1->dpx));
+    const v2 ddy = sub(mk(B0->dpy, B1->dpy), mk(A0->dpy, A1->dpy));
+    const v2 dqa = mk(A0->dq, A1->dq), dqb = mk(B0->dq, B1->dq);
     const v2 sep = sub(add(add(add(ld(s->sep0), mul(nx, ddx)), mul(ny, ddy)), mul(dqb, rnb)),
                        mul(dqa, rna));
     const v2 apart = gt(sep, zero);
     v2 bias, mscale, iscale;
     if (P->use_bias) {
-        const v2 wall = gt(ld(s->wall), zero);
+        const v2 wall = wall_mask(s);
         const v2 push = vmax(mul(sel(wall, P->br_f, P->br_d), sep), P->neg_push);
         bias = sel(apart, mul(sep, P->ih), push);
         mscale = sel(apart, one, sel(wall, P->ms_f, P->ms_d));
@@ -577,7 +594,7 @@ static inline void solve_one(nv_wide *s, side *a, side *b, const solve_params *P
     const v2 ln = vmax(add(ln0, imp), zero);
     imp = sub(ln, ln0);
     put(s->ln, ln);
-    apply_along(s, a, b, imp, nx, ny, rna, rnb);
+    apply_along(a, b, imp, nx, ny, rna, rnb);
 
     const v2 tx = ny, ty = sub(zero, nx), rta = ld(s->rta), rtb = ld(s->rtb);
     const v2 vt = sub(add(add(mul(sub(b->vx, a->vx), tx), mul(sub(b->vy, a->vy), ty)),
@@ -587,7 +604,7 @@ static inline void solve_one(nv_wide *s, side *a, side *b, const solve_params *P
     const v2 lt = vmin(vmax(sub(lt0, mul(ld(s->tmass), vt)), sub(zero, lim)), lim);
     const v2 it = sub(lt, lt0);
     put(s->lt, lt);
-    apply_along(s, a, b, it, tx, ty, rta, rtb);
+    apply_along(a, b, it, tx, ty, rta, rtb);
 }
 
 static solve_params make_params(const nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
@@ -613,62 +630,73 @@ AVX2_FN void transpose4(v4 r0, v4 r1, v4 r2, v4 r3, v4 *c0, v4 *c1, v4 *c2, v4 *
     *c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
 }
 
-/* vx, vy, w (and inv_mass, kept for the store) of the four bodies p[0..1], q[0..1]. */
-AVX2_FN void load_vel4(nv_state *const *p, nv_state *const *q, v4 *vx, v4 *vy, v4 *w, v4 *im)
+/* The records of four bodies, slots p[0..1] and q[0..1] of st. */
+typedef struct rec4 {
+    nv_state *r[4];
+} rec4;
+
+AVX2_FN rec4 recs4(nv_state *st, const int *p, const int *q)
 {
-    transpose4(_mm256_loadu_pd(&p[0]->vx), _mm256_loadu_pd(&p[1]->vx), _mm256_loadu_pd(&q[0]->vx),
-               _mm256_loadu_pd(&q[1]->vx), vx, vy, w, im);
+    return (rec4){{st + p[0], st + p[1], st + q[0], st + q[1]}};
 }
 
-/* dpx, dpy, dq of the four bodies. */
-AVX2_FN void load_disp4(nv_state *const *p, nv_state *const *q, v4 *dx, v4 *dy, v4 *dq)
+/* vx, vy, w (and inv_mass, kept for the store) of the four bodies. */
+AVX2_FN void load_vel4(const rec4 *R, v4 *vx, v4 *vy, v4 *w, v4 *im)
 {
-    v4 ii;
-    transpose4(_mm256_loadu_pd(&p[0]->inv_inertia), _mm256_loadu_pd(&p[1]->inv_inertia),
-               _mm256_loadu_pd(&q[0]->inv_inertia), _mm256_loadu_pd(&q[1]->inv_inertia), &ii, dx,
-               dy, dq);
+    transpose4(_mm256_loadu_pd(&R->r[0]->vx), _mm256_loadu_pd(&R->r[1]->vx),
+               _mm256_loadu_pd(&R->r[2]->vx), _mm256_loadu_pd(&R->r[3]->vx), vx, vy, w, im);
+}
+
+/* inv_inertia, dpx, dpy, dq of the four bodies. */
+AVX2_FN void load_disp4(const rec4 *R, v4 *ii, v4 *dx, v4 *dy, v4 *dq)
+{
+    transpose4(_mm256_loadu_pd(&R->r[0]->inv_inertia), _mm256_loadu_pd(&R->r[1]->inv_inertia),
+               _mm256_loadu_pd(&R->r[2]->inv_inertia), _mm256_loadu_pd(&R->r[3]->inv_inertia), ii,
+               dx, dy, dq);
+}
+
+/* inv_inertia alone of the four bodies. */
+AVX2_FN v4 load_ii4(const rec4 *R)
+{
+    return _mm256_set_pd(R->r[3]->inv_inertia, R->r[2]->inv_inertia, R->r[1]->inv_inertia,
+                         R->r[0]->inv_inertia);
 }
 
 /* Writes vx, vy, w and inv_mass (unchanged: as read) of the four bodies, in lane order. */
-AVX2_FN void store_vel4(nv_state *const *p, nv_state *const *q, v4 vx, v4 vy, v4 w, v4 im)
+AVX2_FN void store_vel4(const rec4 *R, v4 vx, v4 vy, v4 w, v4 im)
 {
     const v4 t0 = _mm256_permute2f128_pd(vx, w, 0x20), t2 = _mm256_permute2f128_pd(vx, w, 0x31);
     const v4 t1 = _mm256_permute2f128_pd(vy, im, 0x20), t3 = _mm256_permute2f128_pd(vy, im, 0x31);
-    _mm256_storeu_pd(&p[0]->vx, _mm256_unpacklo_pd(t0, t1));
-    _mm256_storeu_pd(&p[1]->vx, _mm256_unpackhi_pd(t0, t1));
-    _mm256_storeu_pd(&q[0]->vx, _mm256_unpacklo_pd(t2, t3));
-    _mm256_storeu_pd(&q[1]->vx, _mm256_unpackhi_pd(t2, t3));
+    _mm256_storeu_pd(&R->r[0]->vx, _mm256_unpacklo_pd(t0, t1));
+    _mm256_storeu_pd(&R->r[1]->vx, _mm256_unpackhi_pd(t0, t1));
+    _mm256_storeu_pd(&R->r[2]->vx, _mm256_unpacklo_pd(t2, t3));
+    _mm256_storeu_pd(&R->r[3]->vx, _mm256_unpackhi_pd(t2, t3));
 }
 
-/* Velocities of one side of two wides, four lanes, with the inverse masses read with them. */
+/* Velocities and inverse masses of one side of two wides, four lanes. */
 typedef struct side4 {
-    v4 vx, vy, w, im;
+    v4 vx, vy, w, im, ii;
 } side4;
-
-AVX2_FN void gather4(const nv_wide *s, const nv_wide *t, side4 *a, side4 *b)
-{
-    load_vel4(s->ra, t->ra, &a->vx, &a->vy, &a->w, &a->im);
-    load_vel4(s->rb, t->rb, &b->vx, &b->vy, &b->w, &b->im);
-}
 
 /*
  * The writes of scatter(s) and scatter(t). Two lanes write one record only when both write a
  * sink, which nothing reads; a record written is one read (or the sink), so the inverse mass
  * stored back is its own.
  */
-AVX2_FN void scatter4(const nv_wide *s, const nv_wide *t, const side4 *a, const side4 *b)
+AVX2_FN void scatter4(nv_state *st, const nv_wide *s, const nv_wide *t, const side4 *a,
+                      const side4 *b)
 {
-    store_vel4(s->wa, t->wa, a->vx, a->vy, a->w, a->im);
-    store_vel4(s->wb, t->wb, b->vx, b->vy, b->w, b->im);
+    const rec4 WA = recs4(st, s->wa, t->wa), WB = recs4(st, s->wb, t->wb);
+    store_vel4(&WA, a->vx, a->vy, a->w, a->im);
+    store_vel4(&WB, b->vx, b->vy, b->w, b->im);
 }
 
 #define LD4(f) ld4(s->f, t->f)
 
-AVX2_FN void apply_along4(const nv_wide *s, const nv_wide *t, side4 *a, side4 *b, v4 imp, v4 dx,
-                          v4 dy, v4 ra, v4 rb)
+AVX2_FN void apply_along4(side4 *a, side4 *b, v4 imp, v4 dx, v4 dy, v4 ra, v4 rb)
 {
-    const v4 ia = mul4(LD4(ma), imp), ib = mul4(LD4(mb), imp);
-    const v4 ja = mul4(LD4(ia), imp), jb = mul4(LD4(ib), imp);
+    const v4 ia = mul4(a->im, imp), ib = mul4(b->im, imp);
+    const v4 ja = mul4(a->ii, imp), jb = mul4(b->ii, imp);
     a->vx = sub4(a->vx, mul4(ia, dx));
     a->vy = sub4(a->vy, mul4(ia, dy));
     a->w = sub4(a->w, mul4(ja, ra));
@@ -678,22 +706,24 @@ AVX2_FN void apply_along4(const nv_wide *s, const nv_wide *t, side4 *a, side4 *b
 }
 
 /* warm_one of s and t (apply of the two-lane path, term by term). */
-__attribute__((target("avx2"))) static void warm_pair4(nv_wide *s, nv_wide *t)
+__attribute__((target("avx2"))) static void warm_pair4(nv_state *st, nv_wide *s, nv_wide *t)
 {
     side4 a, b;
-    gather4(s, t, &a, &b);
+    const rec4 RA = recs4(st, s->ra, t->ra), RB = recs4(st, s->rb, t->rb);
+    load_vel4(&RA, &a.vx, &a.vy, &a.w, &a.im);
+    load_vel4(&RB, &b.vx, &b.vy, &b.w, &b.im);
     const v4 ln = LD4(ln), lt = LD4(lt), nx = LD4(nx), ny = LD4(ny);
     const v4 Px = add4(mul4(ln, nx), mul4(lt, ny)), Py = sub4(mul4(ln, ny), mul4(lt, nx));
     const v4 la = add4(mul4(ln, LD4(rna)), mul4(lt, LD4(rta)));
     const v4 lb = add4(mul4(ln, LD4(rnb)), mul4(lt, LD4(rtb)));
-    const v4 ma = LD4(ma), mb = LD4(mb);
+    const v4 ma = a.im, mb = b.im;
     a.vx = sub4(a.vx, mul4(ma, Px));
     a.vy = sub4(a.vy, mul4(ma, Py));
-    a.w = sub4(a.w, mul4(LD4(ia), la));
+    a.w = sub4(a.w, mul4(load_ii4(&RA), la));
     b.vx = add4(b.vx, mul4(mb, Px));
     b.vy = add4(b.vy, mul4(mb, Py));
-    b.w = add4(b.w, mul4(LD4(ib), lb));
-    scatter4(s, t, &a, &b);
+    b.w = add4(b.w, mul4(load_ii4(&RB), lb));
+    scatter4(st, s, t, &a, &b);
 }
 
 typedef struct solve_params4 {
@@ -702,24 +732,33 @@ typedef struct solve_params4 {
     int use_bias;
 } solve_params4;
 
+/* The lanes of s and t where one body is static, as a mask. */
+AVX2_FN v4 wall_mask4(const nv_wide *s, const nv_wide *t)
+{
+    return _mm256_castsi256_pd(_mm256_set_epi64x(-(long long)t->wall[1], -(long long)t->wall[0],
+                                                 -(long long)s->wall[1], -(long long)s->wall[0]));
+}
+
 /* solve_one of s and t. */
-__attribute__((target("avx2"))) static void solve_pair4(nv_wide *s, nv_wide *t,
+__attribute__((target("avx2"))) static void solve_pair4(nv_state *st, nv_wide *s, nv_wide *t,
                                                        const solve_params4 *P)
 {
     side4 a, b;
-    gather4(s, t, &a, &b);
+    const rec4 RA = recs4(st, s->ra, t->ra), RB = recs4(st, s->rb, t->rb);
+    load_vel4(&RA, &a.vx, &a.vy, &a.w, &a.im);
+    load_vel4(&RB, &b.vx, &b.vy, &b.w, &b.im);
     const v4 zero = splat4(0.0), one = splat4(1.0);
     const v4 nx = LD4(nx), ny = LD4(ny), rna = LD4(rna), rnb = LD4(rnb);
     v4 dxa, dya, dqa, dxb, dyb, dqb;
-    load_disp4(s->ra, t->ra, &dxa, &dya, &dqa);
-    load_disp4(s->rb, t->rb, &dxb, &dyb, &dqb);
+    load_disp4(&RA, &a.ii, &dxa, &dya, &dqa);
+    load_disp4(&RB, &b.ii, &dxb, &dyb, &dqb);
     const v4 ddx = sub4(dxb, dxa), ddy = sub4(dyb, dya);
     const v4 sep = sub4(add4(add4(add4(LD4(sep0), mul4(nx, ddx)), mul4(ny, ddy)), mul4(dqb, rnb)),
                         mul4(dqa, rna));
     const v4 apart = gt4(sep, zero);
     v4 bias, mscale, iscale;
     if (P->use_bias) {
-        const v4 wall = gt4(LD4(wall), zero);
+        const v4 wall = wall_mask4(s, t);
         const v4 push = max4(mul4(sel4(wall, P->br_f, P->br_d), sep), P->neg_push);
         bias = sel4(apart, mul4(sep, P->ih), push);
         mscale = sel4(apart, one, sel4(wall, P->ms_f, P->ms_d));
@@ -737,7 +776,7 @@ __attribute__((target("avx2"))) static void solve_pair4(nv_wide *s, nv_wide *t,
     const v4 ln = max4(add4(ln0, imp), zero);
     imp = sub4(ln, ln0);
     put4(s->ln, t->ln, ln);
-    apply_along4(s, t, &a, &b, imp, nx, ny, rna, rnb);
+    apply_along4(&a, &b, imp, nx, ny, rna, rnb);
 
     const v4 tx = ny, ty = sub4(zero, nx), rta = LD4(rta), rtb = LD4(rtb);
     const v4 vt = sub4(add4(add4(mul4(sub4(b.vx, a.vx), tx), mul4(sub4(b.vy, a.vy), ty)),
@@ -747,8 +786,8 @@ __attribute__((target("avx2"))) static void solve_pair4(nv_wide *s, nv_wide *t,
     const v4 lt = min4(max4(sub4(lt0, mul4(LD4(tmass), vt)), sub4(zero, lim)), lim);
     const v4 it = sub4(lt, lt0);
     put4(s->lt, t->lt, lt);
-    apply_along4(s, t, &a, &b, it, tx, ty, rta, rtb);
-    scatter4(s, t, &a, &b);
+    apply_along4(&a, &b, it, tx, ty, rta, rtb);
+    scatter4(st, s, t, &a, &b);
 }
 
 /* solve() on the constraints q0..q1-1 with the side-by-side pairs on four lanes. */
@@ -760,16 +799,17 @@ __attribute__((target("avx2"))) static void solve4(nv_world *w, int q0, int q1,
                               WIDEN(is_d), WIDEN(br_f),     WIDEN(ms_f), WIDEN(is_f),
                               P->use_bias};
 #undef WIDEN
+    nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         if (s->next_free) {
-            solve_pair4(s, s + 1, &P4);
+            solve_pair4(st, s, s + 1, &P4);
             ++q;
         } else {
             side a0, b0;
-            gather(s, &a0, &b0);
-            solve_one(s, &a0, &b0, P);
-            scatter(s, &a0, &b0);
+            gather(st, s, &a0, &b0);
+            solve_one(st, s, &a0, &b0, P);
+            scatter(st, s, &a0, &b0);
         }
     }
 }
@@ -802,23 +842,24 @@ static void solve(nv_world *w, int q0, int q1, const solve_params *P)
         return;
     }
 #endif
+    nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
         if (s->next_free) {
             nv_wide *t = s + 1;
             side a1, b1;
-            gather(s, &a0, &b0);
-            gather(t, &a1, &b1);
-            solve_one(s, &a0, &b0, P);
-            solve_one(t, &a1, &b1, P);
-            scatter(s, &a0, &b0);
-            scatter(t, &a1, &b1);
+            gather(st, s, &a0, &b0);
+            gather(st, t, &a1, &b1);
+            solve_one(st, s, &a0, &b0, P);
+            solve_one(st, t, &a1, &b1, P);
+            scatter(st, s, &a0, &b0);
+            scatter(st, t, &a1, &b1);
             ++q;
         } else {
-            gather(s, &a0, &b0);
-            solve_one(s, &a0, &b0, P);
-            scatter(s, &a0, &b0);
+            gather(st, s, &a0, &b0);
+            solve_one(st, s, &a0, &b0, P);
+            scatter(st, s, &a0, &b0);
         }
     }
 }
@@ -834,8 +875,8 @@ static void restitution(nv_world *w, int q0, int q1)
             const double e = x->restitution;
             if (e == 0.0 || x->approach > -threshold || x->total_normal == 0.0)
                 continue;
-            const nv_state *A = s->ra[l], *B = s->rb[l];
-            nv_state *WA = s->wa[l], *WB = s->wb[l];
+            const nv_state *A = w->state + s->ra[l], *B = w->state + s->rb[l];
+            nv_state *WA = w->state + s->wa[l], *WB = w->state + s->wb[l];
             const double nx = s->nx[l], ny = s->ny[l], rna = s->rna[l], rnb = s->rnb[l];
             const double vn = (B->vx - A->vx) * nx + (B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
             double imp = -s->nmass[l] * (vn + e * x->approach);
