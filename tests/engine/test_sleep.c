@@ -40,13 +40,22 @@ static bool asleep(const sf_world *w, sf_body_id id)
     return b.asleep;
 }
 
-/*
- * `count` disks and triangles of the silo scene's material (bodies 3.., every other one a
- * triangle, `row` to a row from the floor up) dropped into a box 1.2 row + 0.2 wide.
- */
-static void pile_of(sf_world *w, int count, int row)
+/* A box like scene_container's, `width` inside, centred on x = x0. */
+static void container_at(sf_world *w, double x0, double width)
 {
-    scene_container(w, 1.2 * row + 0.2);
+    scene_box(w, x0, -0.5, 0.5 * width + 1, 0.5, 0, 0.5, 0.01);
+    scene_box(w, x0 - 0.5 * width - 0.5, 20, 0.5, 20.5, 0, 0.5, 0.01);
+    scene_box(w, x0 + 0.5 * width + 0.5, 20, 0.5, 20.5, 0, 0.5, 0.01);
+}
+
+/*
+ * `count` disks and triangles of the silo scene's material (every other one a triangle, `row`
+ * to a row from the floor up, grain i turned by i `turn` rad) dropped into a box 1.2 row + 0.2
+ * wide centred on x = x0.
+ */
+static void pile_at(sf_world *w, int count, int row, double x0, double turn)
+{
+    container_at(w, x0, 1.2 * row + 0.2);
     const double tri_r = sqrt(2 * M_PI * 0.25 / (3 * sin(2 * M_PI / 3)));
     sf_vec2 tri[3];
     scene_ngon(3, tri_r, tri);
@@ -55,9 +64,9 @@ static void pile_of(sf_world *w, int count, int row)
         d.density = 0.01;
         d.friction = 0.5;
         d.restitution = 0.01;
-        d.position = (sf_vec2){-0.6 * (row - 1) + 1.2 * (i % row) + 0.05 * (i % 3),
+        d.position = (sf_vec2){x0 - 0.6 * (row - 1) + 1.2 * (i % row) + 0.05 * (i % 3),
                                0.8 + 1.3 * (i / row)};
-        d.angle = 0.37 * i;
+        d.angle = turn * i;
         if (i % 2) {
             d.type = SF_SHAPE_POLYGON;
             d.vertex_count = 3;
@@ -67,8 +76,16 @@ static void pile_of(sf_world *w, int count, int row)
     }
 }
 
+static void pile_of(sf_world *w, int count, int row)
+{
+    pile_at(w, count, row, 0.0, 0.37);
+}
+
 /* GRAINS of them, four to a row in a box 5 wide. */
-static void pile(sf_world *w) { pile_of(w, GRAINS, 4); }
+static void pile(sf_world *w)
+{
+    pile_of(w, GRAINS, 4);
+}
 
 /* The pile left for 12 s: all asleep. */
 static sf_world *sleeping_pile(void)
@@ -138,20 +155,128 @@ static sf_body_id top_grain(const sf_world *w, double x)
     return top;
 }
 
-enum { WIDE = 96, WIDE_ROW = 12 };
+/* Contact c and its two bodies. */
+static void contact_at(const sf_world *w, int c, sf_contact_view *v, sf_body_view *a,
+                       sf_body_view *b)
+{
+    assert_int_equal(sf_world_get_contact(w, c, v), SF_OK);
+    assert_int_equal(sf_world_find_body(w, v->body_a, a), SF_OK);
+    assert_int_equal(sf_world_find_body(w, v->body_b, b), SF_OK);
+}
 
 /*
- * A disk dropped at 1 m/s from 0.1 m above the leftmost top grain of a wide pile (96 grains, 12
- * to a row, 14.6 wide). Fills moved[id] for the grains that moved: woke, with sleeping on;
- * faster than sleep_speed at some step, with it off. Returns the count.
+ * The largest unbalance of a sleeping body: the speed |dv| + |dw| R that the step's contact
+ * impulses (from the contact views) and its weight would give it if it were free, m/s.
  */
-static int drop_on_wide_pile(bool sleep, bool *moved, double *x_of)
+static double worst_unbalance(const sf_world *w)
 {
-    sf_world *w = sleepy_world(sleep);
-    pile_of(w, WIDE, WIDE_ROW);
+    const int n = sf_world_body_count(w);
+    sf_body_id top = 0;
+    for (int i = 0; i < n; ++i) {
+        sf_body_view b;
+        sf_world_get_body(w, i, &b);
+        top = b.id > top ? b.id : top;
+    }
+    double *f = calloc(3 * (size_t)(top + 1), sizeof *f);
+    assert_non_null(f);
+    for (int c = 0; c < sf_world_contact_count(w); ++c) {
+        sf_contact_view v;
+        sf_body_view A, B;
+        contact_at(w, c, &v, &A, &B);
+        const double nx = v.normal.x, ny = v.normal.y, tx = ny, ty = -nx;
+        for (int k = 0; k < v.point_count; ++k) {
+            /* the impulse on b; a receives its opposite */
+            const double jx = v.normal_impulse[k] * nx + v.tangent_impulse[k] * tx;
+            const double jy = v.normal_impulse[k] * ny + v.tangent_impulse[k] * ty;
+            double *fa = f + 3 * v.body_a, *fb = f + 3 * v.body_b;
+            fb[0] += jx;
+            fb[1] += jy;
+            fb[2] += (v.points[k].x - B.position.x) * jy - (v.points[k].y - B.position.y) * jx;
+            fa[0] -= jx;
+            fa[1] -= jy;
+            fa[2] -= (v.points[k].x - A.position.x) * jy - (v.points[k].y - A.position.y) * jx;
+        }
+    }
+    const sf_vec2 g = sf_default_world_def().gravity;
+    double worst = 0.0;
+    for (int i = 0; i < n; ++i) {
+        sf_body_view b;
+        sf_world_get_body(w, i, &b);
+        if (!b.asleep)
+            continue;
+        const double *fb = f + 3 * b.id;
+        const double jx = fb[0] + b.mass * g.x * DT, jy = fb[1] + b.mass * g.y * DT;
+        const double dv = hypot(jx, jy) / b.mass + fabs(fb[2]) * b.radius / b.inertia;
+        worst = dv > worst ? dv : worst;
+    }
+    free(f);
+    return worst;
+}
+
+/*
+ * A sleeper is held only while the forces on it balance: free, the net impulse it may carry in a
+ * step would not set it moving at sleep_speed.
+ */
+static double unbalance_bound(void)
+{
+    return sf_default_world_def().sleep_speed;
+}
+
+/* A pile that fell asleep holds no forces that would set it moving once free. */
+static void test_sleeping_pile_is_balanced(void **state)
+{
+    (void)state;
+    sf_world *w = sleeping_pile();
+    const double worst = worst_unbalance(w);
+    printf("sleeping pile: largest unbalance %.3g m/s (bound %.3g)\n", worst, unbalance_bound());
+    assert_true(worst < unbalance_bound());
+    sf_world_destroy(w);
+}
+
+enum { WIDE = 96, WIDE_ROW = 12, SIDE = 12, SIDE_ROW = 4 };
+static const double SIDE_X = 30.0; /* a second pile, in its own box, far from the first */
+
+/* Body ids of the grains of the wide pile and of the side pile (each box has three walls). */
+static bool in_wide(sf_body_id id)
+{
+    return id >= WALLS && id < WALLS + WIDE;
+}
+static bool in_side(sf_body_id id, int first)
+{
+    return id >= first + WALLS && id < first + WALLS + SIDE;
+}
+
+/* For every body: touches a dynamic body that is awake. */
+static void touching_awake(const sf_world *w, bool *out, int nid)
+{
+    for (int i = 0; i < nid; ++i)
+        out[i] = false;
+    for (int c = 0; c < sf_world_contact_count(w); ++c) {
+        sf_contact_view v;
+        sf_body_view A, B;
+        contact_at(w, c, &v, &A, &B);
+        if (!A.is_static && !A.asleep && v.body_b < nid)
+            out[v.body_b] = true;
+        if (!B.is_static && !B.asleep && v.body_a < nid)
+            out[v.body_a] = true;
+    }
+}
+
+/*
+ * A disk dropped at 1 m/s from 0.1 m above the leftmost top grain of a wide sleeping pile (96
+ * grains, 12 to a row, grain i turned by i `turn`), with a second sleeping pile in a box of its
+ * own. Checks, at every step, that a grain wakes only through a contact with a body that was
+ * awake; that the grain hit wakes; that the other pile never wakes; and that the pile falls
+ * asleep again, balanced. Returns how many grains of the wide pile woke.
+ */
+enum { NID = 2 * WALLS + WIDE + SIDE + 1 };
+static int drop_on_wide_pile(double turn)
+{
+    sf_world *w = sleepy_world(true);
+    pile_at(w, WIDE, WIDE_ROW, 0.0, turn);
+    pile_at(w, SIDE, SIDE_ROW, SIDE_X, turn);
     step(w, 1500);
-    if (sleep)
-        assert_int_equal(sf_world_sleeping_count(w), WIDE);
+    assert_int_equal(sf_world_sleeping_count(w), WIDE + SIDE);
     const sf_body_id top = top_grain(w, -4.0);
     sf_body_view t;
     assert_int_equal(sf_world_find_body(w, top, &t), SF_OK);
@@ -160,52 +285,100 @@ static int drop_on_wide_pile(bool sleep, bool *moved, double *x_of)
     d.restitution = 0.01;
     d.position = (sf_vec2){t.position.x, t.position.y + 1.1};
     d.velocity = (sf_vec2){0.0, -1.0};
-    assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
-    const double v_rest = sf_default_world_def().sleep_speed;
-    for (int s = 0; s < 400; ++s) {
+    sf_body_id disk;
+    assert_int_equal(sf_world_add_body(w, &d, &disk), SF_OK);
+    assert_int_equal(disk, NID - 1);
+    bool woke[NID] = {false}, was_awake[NID], touched_before[NID];
+    for (int id = 0; id < NID; ++id)
+        was_awake[id] = id == disk;
+    touching_awake(w, touched_before, NID);
+    int resleep = -1;
+    for (int s = 0; s < 1000 && resleep < 0; ++s) {
         step(w, 1);
-        for (sf_body_id id = WALLS; id < WALLS + WIDE; ++id) {
+        /* what touched a body that was awake in the step, before the step or after it */
+        bool touched_mover[NID];
+        for (int id = 0; id < NID; ++id)
+            touched_mover[id] = touched_before[id];
+        for (int c = 0; c < sf_world_contact_count(w); ++c) {
+            sf_contact_view v;
+            sf_world_get_contact(w, c, &v);
+            touched_mover[v.body_b] |= was_awake[v.body_a];
+            touched_mover[v.body_a] |= was_awake[v.body_b];
+        }
+        for (sf_body_id id = 0; id < NID; ++id) {
             sf_body_view b;
             assert_int_equal(sf_world_find_body(w, id, &b), SF_OK);
-            const double v = hypot(b.velocity.x, b.velocity.y) + fabs(b.angular_velocity) * b.radius;
-            moved[id] |= sleep ? !b.asleep : v >= v_rest;
-            x_of[id] = b.position.x;
+            const bool awake = !b.is_static && !b.asleep;
+            if (awake && !was_awake[id])
+                assert_true(touched_mover[id]); /* woken through a contact with a mover */
+            if (in_side(id, WALLS + WIDE))
+                assert_false(awake);
+            woke[id] |= awake;
+            was_awake[id] = awake;
         }
+        touching_awake(w, touched_before, NID);
+        if (sf_world_sleeping_count(w) == WIDE + SIDE + 1)
+            resleep = s + 1;
     }
-    assert_true(moved[top]);
-    if (sleep) /* and everything sleeps again, the dropped disk included */
-        assert_int_equal(sf_world_sleeping_count(w), WIDE + 1);
+    assert_true(woke[top]);
+    printf("turn %.3f: the pile slept again %d steps after the drop\n", turn, resleep);
+    assert_true(resleep > 0);
+    assert_true(worst_unbalance(w) < unbalance_bound());
     sf_world_destroy(w);
     int n = 0;
-    for (sf_body_id id = WALLS; id < WALLS + WIDE; ++id)
-        n += moved[id];
+    for (sf_body_id id = 0; id < NID; ++id)
+        n += in_wide(id) && woke[id];
     return n;
 }
 
 /*
- * The dropped disk wakes the grain it hits, no more grains than move faster than sleep_speed in
- * the same scene without sleeping, and none on the far half of the pile.
+ * The dropped disk wakes the grain it hits and, through contacts, the grains whose forces it
+ * changes, never a pile it does not touch; the pile then sleeps again. The start angles of the
+ * pile are varied, since where the disk lands and rolls depends on them.
  */
 static void test_drop_wakes_what_it_touches(void **state)
 {
     (void)state;
-    bool moved_off[WALLS + WIDE] = {false}, woke[WALLS + WIDE] = {false};
-    double x[WALLS + WIDE];
-    const int n_off = drop_on_wide_pile(false, moved_off, x);
-    const int n_on = drop_on_wide_pile(true, woke, x);
-    printf("dropped disk: %d of %d grains woke; %d moved faster than sleep_speed without "
-           "sleeping\n", n_on, WIDE, n_off);
-    assert_true(n_on <= n_off);
-    for (sf_body_id id = WALLS; id < WALLS + WIDE; ++id)
-        if (x[id] > 0.0)
-            assert_false(woke[id]);
+    const double turns[] = {0.37, 0.372, 0.38};
+    for (size_t k = 0; k < sizeof turns / sizeof turns[0]; ++k)
+        printf("dropped disk, turn %.3f: %d of %d grains woke\n", turns[k],
+               drop_on_wide_pile(turns[k]), WIDE);
 }
 
-/* Removing the grain a sleeping grain rests on wakes it at once, and it falls. */
+/* The dynamic bodies connected to `from` through contacts, `from` included: member[id]. */
+static void pile_of_body(const sf_world *w, sf_body_id from, bool *member, int nid)
+{
+    for (int i = 0; i < nid; ++i)
+        member[i] = false;
+    member[from] = true;
+    for (bool grew = true; grew;) {
+        grew = false;
+        for (int c = 0; c < sf_world_contact_count(w); ++c) {
+            sf_contact_view v;
+            sf_body_view A, B;
+            contact_at(w, c, &v, &A, &B);
+            if (A.is_static || B.is_static || member[v.body_a] == member[v.body_b])
+                continue;
+            member[v.body_a] = member[v.body_b] = true;
+            grew = true;
+        }
+    }
+}
+
+/*
+ * Removing the grain a sleeping grain rests on wakes, at once, exactly the removed grain's pile
+ * (every grain connected to it through contacts, as Box2D wakes an island), not a pile it does
+ * not touch; and the grain that rested on it falls.
+ */
 static void test_removal_wakes_what_rested_on_it(void **state)
 {
     (void)state;
-    sf_world *w = sleeping_pile();
+    enum { N = 2 * WALLS + GRAINS + SIDE };
+    sf_world *w = sleepy_world(true);
+    pile(w);
+    pile_at(w, SIDE, SIDE_ROW, SIDE_X, 0.37);
+    step(w, 1500);
+    assert_int_equal(sf_world_sleeping_count(w), GRAINS + SIDE);
     /* a grain of the second row (bodies 7..10) resting on one of the bottom row (3..6) */
     sf_body_id upper = -1, lower = -1;
     for (int c = 0; c < sf_world_contact_count(w) && upper < 0; ++c) {
@@ -219,14 +392,67 @@ static void test_removal_wakes_what_rested_on_it(void **state)
         }
     }
     assert_true(upper >= 0);
-    assert_true(asleep(w, upper));
+    bool member[N];
+    pile_of_body(w, lower, member, N);
+    int expect_awake = 0;
+    for (int id = 0; id < N; ++id)
+        expect_awake += member[id] && id != lower;
     sf_body_view before, after;
     assert_int_equal(sf_world_find_body(w, upper, &before), SF_OK);
     assert_int_equal(sf_world_remove_body(w, lower), SF_OK);
-    assert_false(asleep(w, upper));
+    for (sf_body_id id = 0; id < N; ++id) {
+        sf_body_view b;
+        if (id == lower || sf_world_find_body(w, id, &b) != SF_OK || b.is_static)
+            continue;
+        assert_int_equal(b.asleep, !member[id]); /* before any step */
+    }
+    assert_int_equal(sf_world_sleeping_count(w), GRAINS + SIDE - 1 - expect_awake);
     step(w, 20);
     assert_int_equal(sf_world_find_body(w, upper, &after), SF_OK);
     assert_true(after.position.y < before.position.y - 0.05);
+    for (sf_body_id id = 0; id < N; ++id)
+        if (in_side(id, WALLS + GRAINS))
+            assert_true(asleep(w, id)); /* the other pile sleeps on */
+    sf_world_destroy(w);
+}
+
+/*
+ * A grain laid on a sleeping pile without any speed (so that no contact meets the pile faster
+ * than sleep_speed) is weight the sleeping grains did not carry when they fell asleep: the grain
+ * under it wakes, and the pile sleeps again once it carries it, balanced.
+ */
+static void test_laid_grain_wakes_what_carries_it(void **state)
+{
+    (void)state;
+    sf_world *w = sleeping_pile();
+    /* the highest disk of the pile (the even grains are disks) */
+    sf_body_id under = -1;
+    double y = -INFINITY;
+    sf_body_view t;
+    for (sf_body_id id = WALLS; id < WALLS + GRAINS; id += 2) {
+        assert_int_equal(sf_world_find_body(w, id, &t), SF_OK);
+        if (t.position.y > y) {
+            y = t.position.y;
+            under = id;
+        }
+    }
+    assert_int_equal(sf_world_find_body(w, under, &t), SF_OK);
+    sf_body_def d = sf_default_body_def();
+    d.density = 0.01;
+    d.friction = 0.5;
+    d.restitution = 0.01;
+    d.position = (sf_vec2){t.position.x, t.position.y + 1.0}; /* touching it, at rest */
+    assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+    bool woke = false;
+    for (int s = 0; s < 5 && !woke; ++s) {
+        step(w, 1);
+        woke = !asleep(w, under);
+    }
+    assert_true(woke);
+    for (int s = 0; s < 1000 && sf_world_sleeping_count(w) < GRAINS + 1; ++s)
+        step(w, 1);
+    assert_int_equal(sf_world_sleeping_count(w), GRAINS + 1);
+    assert_true(worst_unbalance(w) < unbalance_bound());
     sf_world_destroy(w);
 }
 
@@ -340,9 +566,11 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_pile_falls_asleep),
+        cmocka_unit_test(test_sleeping_pile_is_balanced),
         cmocka_unit_test(test_off_changes_nothing),
         cmocka_unit_test(test_drop_wakes_what_it_touches),
         cmocka_unit_test(test_removal_wakes_what_rested_on_it),
+        cmocka_unit_test(test_laid_grain_wakes_what_carries_it),
         cmocka_unit_test(test_batched_removals_wake_the_same),
         cmocka_unit_test(test_set_state_and_wake),
         cmocka_unit_test(test_floor_removed),

@@ -59,7 +59,8 @@ int nv_grow_bodies(nv_world *w, int need)
     G(friction) G(restitution) G(user) G(half_extents) G(p1) G(p2) G(vert_off) G(vert_count)
     G(state) G(cos_a) G(sin_a) G(margin) G(body_colors) G(dead) G(new_index) G(asleep) G(rest_time) G(active)
 #undef G
-    if (grow((void **)&w->box, 4 * sizeof *w->box, cap) != SF_OK)
+    if (grow((void **)&w->box, 4 * sizeof *w->box, cap) != SF_OK ||
+        grow((void **)&w->imbalance, 3 * sizeof *w->imbalance, cap) != SF_OK)
         return SF_ERR_NOMEM;
     w->cap = cap;
     return SF_OK;

@@ -131,6 +131,7 @@ typedef struct nv_world {
     double *box;        /* 4 per body: min x, min y, max x, max y */
     uint8_t *asleep;    /* dynamic body sleeping: held in place, solved as if static */
     double *rest_time;  /* how long the body has been slower than sleep_speed, s */
+    double *imbalance;  /* 3 per body, sleep.c scratch: a sleeper's net impulse (x, y) and angular impulse in the step */
     int *active;        /* the dynamic bodies awake this step, in index order */
     int nactive, nsleeping;
     int *adj_start, *adj, *queue; /* contacts by body, for waking what touches a body */

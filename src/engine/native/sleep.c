@@ -4,13 +4,15 @@
  *
  * A dynamic body is at rest in a step when its speed |v| + |w| R (R its bounding radius) is below
  * sleep_speed, no body touching it moves faster than that, and no contact of it approached faster
- * than that at the start of the step. After sleep_time at rest it falls asleep: its velocity is
- * set to zero and it stops moving. Contacts between bodies that do not move (asleep or static)
- * are kept as they were, neither recomputed nor solved; a sleeping body in contact with an awake
- * one acts on it like a wall. It wakes when a body touching it moves or meets it faster than
- * sleep_speed, when a body it touches is removed (nv_flush_removals), when its state is set or
- * on request (nv_backend_wake); waking spreads through a pile one contact per step, as far as the
- * motion goes.
+ * than that at the start of the step. After sleep_time at rest it falls asleep, if the forces on
+ * it balance (check_balance): its velocity is set to zero and it stops moving. Contacts between
+ * bodies that do not move (asleep or static) are kept as they were, neither recomputed nor
+ * solved; a sleeping body in contact with an awake one acts on it like a wall. It wakes when a
+ * body touching it moves or meets it faster than sleep_speed, when the forces on it stop
+ * balancing (a neighbour leans on it harder, a grain comes to rest on it, a support goes), when
+ * a body it touches is removed (nv_flush_removals), when its state is set or on request
+ * (nv_backend_wake); waking spreads through a pile one contact per step, as far as the motion
+ * and the change of forces go.
  */
 #define _GNU_SOURCE /* sincos */
 #include <math.h>
@@ -142,6 +144,65 @@ static void disturb(nv_world *w, int i)
         nv_wake(w, i);
 }
 
+/*
+ * A sleeper is held only while holding it changes nothing: while the step's contact impulses on
+ * it and its weight balance. Each sleeping body, and each one about to fall asleep, sums the
+ * impulses of all its contacts (kept ones with the impulses they had when they were last solved,
+ * the others with what they carried this step) and gravity over the step. A sleeper wakes, and a
+ * grain at rest does not fall asleep, when that net impulse would give it, free, a speed
+ * |dv| + |dw| R of sleep_speed or more within the step: what the speed test would see if it
+ * moved. So a sleeper wakes when a neighbour leans on it harder, when a grain comes to rest on it
+ * (however slowly it arrived) and when a support goes away (its contact ends or stops pushing),
+ * as a free grain would start moving. Leaves in imbalance[3 i] whether body i may sleep (1) or
+ * not (0).
+ */
+static void check_balance(nv_world *w)
+{
+    double *f = w->imbalance;
+    const double dt = w->dt, gx = w->def.gravity.x * dt, gy = w->def.gravity.y * dt;
+    uint8_t *held = (uint8_t *)w->body_colors; /* asleep or about to fall asleep */
+    int any = 0;
+    for (int i = 0; i < w->n; ++i) {
+        held[i] = w->asleep[i] || (!w->is_static[i] && w->rest_time[i] >= w->def.sleep_time);
+        any |= held[i];
+        f[3 * i] = w->mass[i] * gx;
+        f[3 * i + 1] = w->mass[i] * gy;
+        f[3 * i + 2] = 0.0;
+    }
+    if (!any)
+        return;
+    for (int c = 0; c < w->ncontacts; ++c) {
+        const nv_contact *ct = &w->contacts[c];
+        const int a = ct->a, b = ct->b;
+        if (a < 0 || (!held[a] && !held[b]))
+            continue;
+        const double nx = ct->nx, ny = ct->ny, tx = ny, ty = -nx;
+        for (int k = 0; k < ct->count; ++k) {
+            const nv_point *p = &ct->p[k];
+            /* the impulse on b; a receives its opposite */
+            const double jx = p->total_normal * nx + p->total_tangent * tx;
+            const double jy = p->total_normal * ny + p->total_tangent * ty;
+            f[3 * b] += jx;
+            f[3 * b + 1] += jy;
+            f[3 * b + 2] += p->rbx * jy - p->rby * jx;
+            f[3 * a] -= jx;
+            f[3 * a + 1] -= jy;
+            f[3 * a + 2] -= p->rax * jy - p->ray * jx;
+        }
+    }
+    const double dv_max = w->def.sleep_speed;
+    for (int i = 0; i < w->n; ++i) {
+        if (!held[i])
+            continue;
+        const nv_state *s = &w->state[i];
+        const double dv = sqrt(f[3 * i] * f[3 * i] + f[3 * i + 1] * f[3 * i + 1]) * s->inv_mass +
+                          fabs(f[3 * i + 2]) * s->inv_inertia * w->radius[i];
+        f[3 * i] = dv < dv_max;
+        if (!f[3 * i] && w->asleep[i])
+            nv_wake(w, i);
+    }
+}
+
 void nv_update_sleep(nv_world *w)
 {
     const double v_rest = w->def.sleep_speed, dt = w->dt;
@@ -165,10 +226,11 @@ void nv_update_sleep(nv_world *w)
         if (fast || speed[ct->a] >= v_rest)
             disturb(w, ct->b);
     }
+    check_balance(w);
     const double half_spec = 0.5 * w->def.speculative_distance;
     for (int k = 0; k < w->nactive; ++k) {
         const int i = w->active[k];
-        if (w->rest_time[i] < w->def.sleep_time)
+        if (w->rest_time[i] < w->def.sleep_time || w->imbalance[3 * i] == 0.0)
             continue;
         w->asleep[i] = 1;
         w->nsleeping++;
