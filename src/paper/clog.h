@@ -94,10 +94,7 @@ typedef int (*clog_draw_fn)(const clog_item *it, const paper_data *d, const char
                             size_t len);
 
 struct clog_item {
-    int id; /* 1 ... SF_CLOG_ITEM_COUNT */
-    const char *name;
-    const char *const *studies;
-    const char *caption;
+    paper_item_record rec; /* id 1 ... SF_CLOG_ITEM_COUNT; first, as in paper_item */
     clog_draw_fn draw;
     const clog_figure_def *fig; /* the series of fig1 (snapshots) too */
 };

@@ -301,7 +301,7 @@ int clog_draw_figure(const clog_item *it, const paper_data *d, const char *out,
 {
     const clog_figure_def *f = it->fig;
     if (f->panel_count > MAX_PANELS || f->series_count > MAX_SERIES) {
-        paper_set_msg(msg, len, "%s: %d panels, %d series (at most %d, %d)", it->name,
+        paper_set_msg(msg, len, "%s: %d panels, %d series (at most %d, %d)", it->rec.name,
                       f->panel_count, f->series_count, MAX_PANELS, MAX_SERIES);
         return SF_ERR_INVALID;
     }
@@ -364,7 +364,7 @@ int clog_draw_figure(const clog_item *it, const paper_data *d, const char *out,
                      st->absent);
     if (rc == SF_OK && u.avalanches == 0) {
         paper_set_msg(msg, len, "%s: no avalanches of its conditions in the study folders",
-                      it->name);
+                      it->rec.name);
         rc = SF_ERR_INVALID;
     }
     if (rc == SF_OK) {
@@ -374,7 +374,7 @@ int clog_draw_figure(const clog_item *it, const paper_data *d, const char *out,
                          "limit came first): left out of n_s, <s>, the arch means; kept at risk "
                          "in J_50 (Kaplan-Meier). ",
                          u.censored, u.avalanches);
-        rc = paper_write_formats(out, it->name, o, draw_page, st, info, msg, len);
+        rc = paper_write_formats(out, it->rec.name, o, draw_page, st, info, msg, len);
     }
     clog_provenance(d, &u, info);
     clog_used_free(&u);

@@ -42,7 +42,6 @@ static const char *const local_s[] = {"local", NULL};
 static const char *const global_s[] = {"global", NULL};
 static const char *const both_s[] = {"local", "global", NULL};
 static const char *const apothem_s[] = {"local", "apothem", NULL};
-static const char *const none_s[] = {NULL};
 
 /* The six shapes of the paper, same area. */
 static const clog_series_def every_shape[] = {
@@ -118,80 +117,72 @@ static const clog_figure_def fig9_def = {TWO_PANELS("Triangles matched by area a
 /* ---- the items ------------------------------------------------------------------------------ */
 
 static const clog_item items[SF_CLOG_ITEM_COUNT] = {
-    {1, "fig1", local_s,
-     "Clogged silos under local restarts, one per shape (same area, μ = 0.5): the grains, the "
-     "contact network between grain centres (grey, side-to-side contacts green), the blocking "
-     "arch (orange grains, red bonds) and the contacts with the base (blue); each the first "
-     "clog its run saved, at the aperture nearest to D = 4 d.",
+    {{1, "fig1", local_s,
+      "Clogged silos under local restarts, one per shape (same area, μ = 0.5): the grains, the "
+      "contact network between grain centres (grey, side-to-side contacts green), the blocking "
+      "arch (orange grains, red bonds) and the contacts with the base (blue); each the first "
+      "clog its run saved, at the aperture nearest to D = 4 d."},
      clog_draw_snapshots, &fig1_def},
-    {2, "fig2", local_s,
-     "Avalanche size distribution n_s at D = 4 d for every shape, local restarts, semi-log "
-     "(an exponential tail is a straight line); error bars are binomial.",
+    {{2, "fig2", local_s,
+      "Avalanche size distribution n_s at D = 4 d for every shape, local restarts, semi-log "
+      "(an exponential tail is a straight line); error bars are binomial."},
      clog_draw_figure, &fig2_def},
-    {3, "fig3", global_s,
-     "Avalanche size distribution n_s at D = 4 d for every shape, global restarts, semi-log.",
+    {{3, "fig3", global_s,
+      "Avalanche size distribution n_s at D = 4 d for every shape, global restarts, semi-log."},
      clog_draw_figure, &fig3_def},
-    {4, "fig4", both_s,
-     "ln(<s> + 1) against (D/d)^2 for every shape, (a) local and (b) global restarts; <s> over "
-     "the avalanches that ended in a clog, error bars from its standard error.",
+    {{4, "fig4", both_s,
+      "ln(<s> + 1) against (D/d)^2 for every shape, (a) local and (b) global restarts; <s> over "
+      "the avalanches that ended in a clog, error bars from its standard error."},
      clog_draw_figure, &fig4_def},
-    {5, "fig5", both_s,
-     "J_50, the fraction of avalanches smaller than 50 grains (Kaplan-Meier, Greenwood errors), "
-     "against D for every shape, (a) local and (b) global restarts.",
+    {{5, "fig5", both_s,
+      "J_50, the fraction of avalanches smaller than 50 grains (Kaplan-Meier, Greenwood errors), "
+      "against D for every shape, (a) local and (b) global restarts."},
      clog_draw_figure, &fig5_def},
-    {6, "fig6", both_s,
-     "Fraction of side-to-side contacts in the clogged silo against D, (a) local and (b) global "
-     "restarts; mean over the clogs and its standard error.",
+    {{6, "fig6", both_s,
+      "Fraction of side-to-side contacts in the clogged silo against D, (a) local and (b) global "
+      "restarts; mean over the clogs and its standard error."},
      clog_draw_figure, &fig6_def},
-    {7, "fig7", both_s,
-     "Mean size of the blocking arch (grains) against D, (a) local and (b) global restarts, "
-     "over the clogs whose arch was saved (arches.snapshots).",
+    {{7, "fig7", both_s,
+      "Mean size of the blocking arch (grains) against D, (a) local and (b) global restarts, "
+      "over the clogs whose arch was saved (arches.snapshots)."},
      clog_draw_figure, &fig7_def},
-    {8, "fig8", local_s,
-     "Box plots of the blocking arches at D = 4.5 d, local restarts: (a) aspect ratio (half the "
-     "horizontal extent of the arch's centres over their vertical extent), (b) height of the "
-     "arch's centre of mass y_cm / d. Boxes: quartiles and median; whiskers: the furthest "
-     "values within 1.5 IQR; circles beyond; diamonds: means.",
+    {{8, "fig8", local_s,
+      "Box plots of the blocking arches at D = 4.5 d, local restarts: (a) aspect ratio (half the "
+      "horizontal extent of the arch's centres over their vertical extent), (b) height of the "
+      "arch's centre of mass y_cm / d. Boxes: quartiles and median; whiskers: the furthest "
+      "values within 1.5 IQR; circles beyond; diamonds: means."},
      clog_draw_figure, &fig8_def},
-    {9, "fig9", apothem_s,
-     "Triangles of the same area as the disk against triangles of the same apothem (inradius "
-     "d/2), local restarts: (a) n_s at D = 4 d, (b) J_50 against D.",
+    {{9, "fig9", apothem_s,
+      "Triangles of the same area as the disk against triangles of the same apothem (inradius "
+      "d/2), local restarts: (a) n_s at D = 4 d, (b) J_50 against D."},
      clog_draw_figure, &fig9_def},
 };
 
+static const paper_item_table table = {items, SF_CLOG_ITEM_COUNT, sizeof items[0]};
+
 static const clog_item *find(int id)
 {
-    return (id >= 1 && id <= SF_CLOG_ITEM_COUNT) ? &items[id - 1] : NULL;
+    return (const clog_item *)paper_record_find(&table, id);
 }
 
 const char *sf_clog_item_name(int item)
 {
-    const clog_item *it = find(item);
-    return it ? it->name : NULL;
+    return paper_record_name(&table, item);
 }
 
 int sf_clog_item_parse(const char *name, int *item)
 {
-    if (!name || !item)
-        return SF_ERR_INVALID;
-    for (int i = 0; i < SF_CLOG_ITEM_COUNT; i++)
-        if (strcmp(name, items[i].name) == 0) {
-            *item = items[i].id;
-            return SF_OK;
-        }
-    return SF_ERR_INVALID;
+    return paper_record_parse(&table, name, item);
 }
 
 const char *const *sf_clog_item_studies(int item)
 {
-    const clog_item *it = find(item);
-    return it ? it->studies : none_s;
+    return paper_record_studies(&table, item);
 }
 
 const char *sf_clog_item_caption(int item)
 {
-    const clog_item *it = find(item);
-    return it ? it->caption : "";
+    return paper_record_caption(&table, item);
 }
 
 const char *sf_clog_quick_note(void)
@@ -215,7 +206,7 @@ int sf_clog_draw(int item, const char *const *study_dirs, int dir_count, const c
     }
     sf_paper_draw_options o = paper_draw_options_of(opts);
     sf_paper_item_info info;
-    paper_info_start(&info, item, it->name);
+    paper_info_start(&info, item, it->rec.name);
     paper_data d;
     int rc = paper_data_load(study_dirs, dir_count, &d, msg, msg_len);
     if (rc == SF_OK) {

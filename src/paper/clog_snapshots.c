@@ -77,11 +77,11 @@ int clog_draw_snapshots(const clog_item *it, const paper_data *d, const char *ou
         paper_set_msg(msg, len,
                       "%s: no saved clog picture (arches/clog_NNNN.png, "
                       "arches.snapshots > 0) under %s restarts in the study folders",
-                      it->name, restart);
+                      it->rec.name, restart);
         return SF_ERR_INVALID;
     }
     sf_montage_def mdef = {700, NULL, NULL, 0.0, NULL};
-    int rc = paper_write_montage(out, it->name, images, caps, n, &mdef, o, info, msg, len);
+    int rc = paper_write_montage(out, it->rec.name, images, caps, n, &mdef, o, info, msg, len);
     if (o->svg)
         paper_append(info->notes, sizeof info->notes,
                      "the clog pictures are PNG files: no SVG of this figure. ");

@@ -307,3 +307,54 @@ int paper_write_formats(const char *out_dir, const char *name, const sf_paper_dr
     }
     return SF_OK;
 }
+
+/* ---- item records --------------------------------------------------------------------------- */
+
+/* The record of the table's item i. */
+static const paper_item_record *record_at(const paper_item_table *t, int i)
+{
+    return (const paper_item_record *)((const char *)t->items + (size_t)i * t->stride);
+}
+
+const paper_item_record *paper_record_find(const paper_item_table *t, int id)
+{
+    for (int i = 0; i < t->count; i++) {
+        const paper_item_record *r = record_at(t, i);
+        if (r->id == id)
+            return r;
+    }
+    return NULL;
+}
+
+const char *paper_record_name(const paper_item_table *t, int id)
+{
+    const paper_item_record *r = paper_record_find(t, id);
+    return r ? r->name : NULL;
+}
+
+const char *const *paper_record_studies(const paper_item_table *t, int id)
+{
+    static const char *const none[] = {NULL};
+    const paper_item_record *r = paper_record_find(t, id);
+    return r ? r->studies : none;
+}
+
+const char *paper_record_caption(const paper_item_table *t, int id)
+{
+    const paper_item_record *r = paper_record_find(t, id);
+    return r ? r->caption : "";
+}
+
+int paper_record_parse(const paper_item_table *t, const char *name, int *id)
+{
+    if (!name || !id)
+        return SF_ERR_INVALID;
+    for (int i = 0; i < t->count; i++) {
+        const paper_item_record *r = record_at(t, i);
+        if (strcmp(name, r->name) == 0) {
+            *id = r->id;
+            return SF_OK;
+        }
+    }
+    return SF_ERR_INVALID;
+}

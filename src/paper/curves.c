@@ -271,7 +271,7 @@ static void build_caption(const paper_item *it, const double *mu, int nm, const 
     const paper_curves_def *def = it->curves;
     char *c = info->caption;
     const size_t len = sizeof info->caption;
-    snprintf(c, len, "%s", it->caption);
+    snprintf(c, len, "%s", it->rec.caption);
     if (def->by_friction) {
         paper_append(c, len, " Friction coefficients run: μ = ");
         for (int k = 0; k < nm; k++)
@@ -317,7 +317,8 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
     if (def->by_friction) {
         nm = frictions(d, def, mu, PAPER_MAX_SERIES);
         if (nm == 0) {
-            paper_set_msg(msg, len, "%s: no same-area condition in the study folders", it->name);
+            paper_set_msg(msg, len, "%s: no same-area condition in the study folders",
+                          it->rec.name);
             return SF_ERR_INVALID;
         }
     }
@@ -354,7 +355,7 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
     }
     int rc = SF_OK;
     if (total == 0) {
-        paper_set_msg(msg, len, "%s: %s", it->name, def->empty);
+        paper_set_msg(msg, len, "%s: %s", it->rec.name, def->empty);
         rc = SF_ERR_INVALID;
     } else {
         if (def->shared_axes)
@@ -362,7 +363,7 @@ int paper_draw_curves(const paper_item *it, const paper_data *d, const char *out
         headroom(p, def->panel_count, def->shared_axes);
         build_caption(it, mu, nm, &facts, info);
         curves_job j = {def->page, p, def->panel_count};
-        rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
+        rc = paper_write_formats(out, it->rec.name, o, draw_page, &j, info, msg, len);
     }
     free(w);
     free(p);

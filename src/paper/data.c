@@ -35,16 +35,6 @@ void paper_append(char *buf, size_t len, const char *fmt, ...)
     va_end(ap);
 }
 
-static const char *const shape_order[] = {"disk", "triangle", "square", "pentagon", "hexagon"};
-
-int paper_shape_order(const char *shape)
-{
-    for (int i = 0; i < 5; i++)
-        if (strcmp(shape, shape_order[i]) == 0)
-            return i;
-    return 5;
-}
-
 const char *paper_shape_label(const char *shape)
 {
     sf_look l;

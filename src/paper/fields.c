@@ -180,7 +180,7 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
     if (nsel[0] + nsel[1] == 0) {
         paper_set_msg(msg, len,
                       "%s: no run with fields.csv for disks or triangles (same area, mu = 0.5)",
-                      it->name);
+                      it->rec.name);
         rc = SF_ERR_INVALID;
         goto done;
     }
@@ -258,7 +258,7 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
             all[nsel[0] * s + i] = sel[s][i];
     info->conditions = (nsel[0] > 0) + (nsel[1] > 0);
     /* The caption says where and from what the maps were averaged. */
-    snprintf(info->caption, sizeof info->caption, "%s", it->caption);
+    snprintf(info->caption, sizeof info->caption, "%s", it->rec.caption);
     if (nsel[0] > 0 && nsel[1] > 0 && paper_near(ap[0], ap[1]))
         paper_append(info->caption, sizeof info->caption, " D = %g d.", ap[0]);
     else
@@ -280,7 +280,7 @@ int paper_draw_fields(const paper_item *it, const paper_data *d, const char *out
                          "as zero).",
                          sf_field_name(def->kinds[k]), 100 * ONE_SIDED);
     paper_provenance(d, NULL, all, nsel[0] + nsel[1], info);
-    rc = paper_write_formats(out, it->name, o, draw_page, &j, info, msg, len);
+    rc = paper_write_formats(out, it->rec.name, o, draw_page, &j, info, msg, len);
 done:
     for (int i = 0; i < 4; i++)
         sf_field_grid_free(&grids[i]);
@@ -288,6 +288,6 @@ done:
     free(sel[1]);
     free(all);
     if (rc == SF_ERR_NOMEM)
-        paper_set_msg(msg, len, "%s: out of memory", it->name);
+        paper_set_msg(msg, len, "%s: out of memory", it->rec.name);
     return rc;
 }

@@ -151,16 +151,38 @@ typedef struct paper_snapshots_def {
     int height; /* common height of the pictures, px */
 } paper_snapshots_def;
 
+/* What an item of either paper starts with: the public accessors (its name, the name parsed,
+ * its studies, its caption) read only this. */
+typedef struct paper_item_record {
+    int id;
+    const char *name;           /* "fig2": the file name and the CLI's word */
+    const char *const *studies; /* the paper studies it reads, NULL-terminated */
+    const char *caption;
+} paper_item_record;
+
+/* A table of `count` items `stride` bytes apart, each starting with its record. */
+typedef struct paper_item_table {
+    const void *items;
+    int count;
+    size_t stride;
+} paper_item_table;
+
+/* The record of item `id`, or NULL (common.c). */
+const paper_item_record *paper_record_find(const paper_item_table *t, int id);
+/* Its name (NULL for an unknown id), studies (an empty list) and caption (""). */
+const char *paper_record_name(const paper_item_table *t, int id);
+const char *const *paper_record_studies(const paper_item_table *t, int id);
+const char *paper_record_caption(const paper_item_table *t, int id);
+/* The id of the item called name: SF_OK, or SF_ERR_INVALID when none is. */
+int paper_record_parse(const paper_item_table *t, const char *name, int *id);
+
 typedef struct paper_item paper_item;
 typedef int (*paper_draw_fn)(const paper_item *it, const paper_data *d, const char *out,
                              const sf_paper_draw_options *o, sf_paper_item_info *info,
                              paper_used *u, char *msg, size_t len);
 
 struct paper_item {
-    sf_paper_item_id id;
-    const char *name;           /* "fig2": the file name and the CLI's word */
-    const char *const *studies; /* the paper studies it reads, NULL-terminated */
-    const char *caption;
+    paper_item_record rec; /* first, so a record found in the table is its item */
     paper_draw_fn draw;
     bool rows_provenance; /* its runs are those of the table rows it used */
     const paper_curves_def *curves;

@@ -43,7 +43,6 @@ static const char *const fig2_s[] = {"fig2", NULL};
 static const char *const fig3_s[] = {"fig2", "fig3", NULL};
 static const char *const fig7_s[] = {"fig2", "fig7", NULL};
 static const char *const fig8_s[] = {"fig2", "fig7", "fig8", NULL};
-static const char *const none_s[] = {NULL};
 
 /* The five shapes as series of a panel that fixes the size rule. */
 static const paper_series_def every_shape[] = {
@@ -135,50 +134,49 @@ static const paper_snapshots_def fig1_def = {3, {"disk", "triangle", "square"}, 
 /* ---- the items ------------------------------------------------------------------------------ */
 
 static const paper_item items[SF_PAPER_ITEM_COUNT] = {
-    {SF_PAPER_FIG1, "fig1", fig1_s,
-     "Snapshots of disks, triangles and squares of the same area in the middle of the measuring "
-     "window; the lower part of each silo, grains coloured by speed.",
+    {{SF_PAPER_FIG1, "fig1", fig1_s,
+      "Snapshots of disks, triangles and squares of the same area in the middle of the measuring "
+      "window; the lower part of each silo, grains coloured by speed."},
      paper_draw_snapshots, false, NULL, NULL, &fig1_def},
-    {SF_PAPER_FIG2, "fig2", fig2_s,
-     "Mass flow rate Q against aperture D for every shape, same area (mass), μ = 0.5.",
+    {{SF_PAPER_FIG2, "fig2", fig2_s,
+      "Mass flow rate Q against aperture D for every shape, same area (mass), μ = 0.5."},
      paper_draw_curves, true, &fig2_def, NULL, NULL},
-    {SF_PAPER_FIG3, "fig3", fig3_s,
-     "Mass flow rate against D, one panel per shape, one curve per friction coefficient μ, "
-     "same area.",
+    {{SF_PAPER_FIG3, "fig3", fig3_s,
+      "Mass flow rate against D, one panel per shape, one curve per friction coefficient μ, "
+      "same area."},
      paper_draw_curves, true, &fig3_def, NULL, NULL},
-    {SF_PAPER_FIG4, "fig4", fig2_s,
-     "Mean packing fraction during the discharge, disks (a) and triangles (b), μ = 0.5, same "
-     "area, over the lowest part of the silo; 1 d x 1 d cells, exact grain/cell overlaps.",
+    {{SF_PAPER_FIG4, "fig4", fig2_s,
+      "Mean packing fraction during the discharge, disks (a) and triangles (b), μ = 0.5, same "
+      "area, over the lowest part of the silo; 1 d x 1 d cells, exact grain/cell overlaps."},
      paper_draw_fields, false, NULL, &fig4_def, NULL},
-    {SF_PAPER_FIG5, "fig5", fig2_s,
-     "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, (d) vy triangles; "
-     "μ = 0.5, same area, over the lowest part of the silo; m/s.",
+    {{SF_PAPER_FIG5, "fig5", fig2_s,
+      "Mean particle velocity: (a) vx disks, (b) vx triangles, (c) vy disks, (d) vy triangles; "
+      "μ = 0.5, same area, over the lowest part of the silo; m/s."},
      paper_draw_fields, false, NULL, &fig5_def, NULL},
-    {SF_PAPER_FIG6, "fig6", fig2_s,
-     "Mean kinetic energy per grain: translational (a) disks, (b) triangles; rotational "
-     "(c) disks, (d) triangles; μ = 0.5, same area, over the lowest part of the silo; J.",
+    {{SF_PAPER_FIG6, "fig6", fig2_s,
+      "Mean kinetic energy per grain: translational (a) disks, (b) triangles; rotational "
+      "(c) disks, (d) triangles; μ = 0.5, same area, over the lowest part of the silo; J."},
      paper_draw_fields, false, NULL, &fig6_def, NULL},
-    {SF_PAPER_FIG7, "fig7", fig7_s,
-     "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
-     "perimeter or area, or with side = d; μ = 0.5. Markers tell the shape, colours and fit "
-     "lines the size rule; each condition has the same look in every figure.",
+    {{SF_PAPER_FIG7, "fig7", fig7_s,
+      "Mass flow rate against D for disks and for triangles matching the disk's circumradius, "
+      "perimeter or area, or with side = d; μ = 0.5. Markers tell the shape, colours and fit "
+      "lines the size rule; each condition has the same look in every figure."},
      paper_draw_curves, true, &fig7_def, NULL, NULL},
-    {SF_PAPER_FIG8, "fig8", fig8_s,
-     "Particle flow rate against D for every shape with (a) the same circumradius and (b) the "
-     "same perimeter as the disk; μ = 0.5.",
+    {{SF_PAPER_FIG8, "fig8", fig8_s,
+      "Particle flow rate against D for every shape with (a) the same circumradius and (b) the "
+      "same perimeter as the disk; μ = 0.5."},
      paper_draw_curves, true, &fig8_def, NULL, NULL},
-    {SF_PAPER_TABLE1, "table1", fig2_s,
-     "Beverloo fit parameters C and k per shape (same area, mu = 0.5) beside the published "
-     "values (squares: not fitted in the paper).",
+    {{SF_PAPER_TABLE1, "table1", fig2_s,
+      "Beverloo fit parameters C and k per shape (same area, mu = 0.5) beside the published "
+      "values (squares: not fitted in the paper)."},
      paper_draw_table1, true, NULL, NULL, NULL},
 };
 
+static const paper_item_table table = {items, SF_PAPER_ITEM_COUNT, sizeof items[0]};
+
 const paper_item *paper_item_find(int id)
 {
-    for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++)
-        if ((int)items[i].id == id)
-            return &items[i];
-    return NULL;
+    return (const paper_item *)paper_record_find(&table, id);
 }
 
 int sf_paper_item_at(int i)
@@ -191,32 +189,22 @@ int sf_paper_item_at(int i)
 
 const char *sf_paper_item_name(int item)
 {
-    const paper_item *it = paper_item_find(item);
-    return it ? it->name : NULL;
+    return paper_record_name(&table, item);
 }
 
 int sf_paper_item_parse(const char *name, int *item)
 {
-    if (!name || !item)
-        return SF_ERR_INVALID;
-    for (int i = 0; i < SF_PAPER_ITEM_COUNT; i++)
-        if (strcmp(name, items[i].name) == 0) {
-            *item = (int)items[i].id;
-            return SF_OK;
-        }
-    return SF_ERR_INVALID;
+    return paper_record_parse(&table, name, item);
 }
 
 const char *const *sf_paper_item_studies(int item)
 {
-    const paper_item *it = paper_item_find(item);
-    return it ? it->studies : none_s;
+    return paper_record_studies(&table, item);
 }
 
 const char *sf_paper_item_caption(int item)
 {
-    const paper_item *it = paper_item_find(item);
-    return it ? it->caption : "";
+    return paper_record_caption(&table, item);
 }
 
 static const sf_paper_published table1[] = {
@@ -273,7 +261,7 @@ int sf_paper_draw(int item, const char *const *study_dirs, int dir_count, const 
     }
     sf_paper_draw_options o = paper_draw_options_of(opts);
     sf_paper_item_info info;
-    paper_info_start(&info, item, it->name);
+    paper_info_start(&info, item, it->rec.name);
     paper_data d;
     int rc = paper_data_load(study_dirs, dir_count, &d, msg, msg_len);
     if (rc != SF_OK) {

@@ -59,9 +59,8 @@ bool paper_same_match(const char *shape, const char *row_match, const char *want
 bool paper_run_matches(const paper_run *run, const paper_row *row);
 
 /* Shape display names ("disks", "triangles", ... from the looks table of figures.h; other names
- * as given) and order (0 disks .. 4 hexagons, 5 other). */
+ * as given). */
 const char *paper_shape_label(const char *shape);
-int paper_shape_order(const char *shape);
 
 /* Appends text to a bounded buffer (space- or comma-separated lists, notes). */
 void paper_append(char *buf, size_t len, const char *fmt, ...);

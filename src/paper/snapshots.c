@@ -45,7 +45,7 @@ static void caption(const paper_item *it, const paper_data *d, const int *sel, i
 {
     char *c = info->caption;
     const size_t len = sizeof info->caption;
-    snprintf(c, len, "%s", it->caption);
+    snprintf(c, len, "%s", it->rec.caption);
     bool same = true;
     for (int i = 1; i < n; i++)
         same = same && paper_near(d->runs[sel[i]].aperture, d->runs[sel[0]].aperture) &&
@@ -104,13 +104,13 @@ static int vector_figure(const paper_item *it, const paper_data *d, const int *s
         if (!want[f])
             continue;
         char path[1200];
-        snprintf(path, sizeof path, "%s/%s.%s", out, it->name, sf_plot_format_ext(fmt[f]));
+        snprintf(path, sizeof path, "%s/%s.%s", out, it->rec.name, sf_plot_format_ext(fmt[f]));
         page.format = fmt[f];
         int rc = sf_plot_grains(path, &page, panels, n, msg, len);
         if (rc != SF_OK)
             return rc;
         paper_append(info->files, sizeof info->files, "%s%s.%s", info->files[0] ? " " : "",
-                     it->name, sf_plot_format_ext(fmt[f]));
+                     it->rec.name, sf_plot_format_ext(fmt[f]));
     }
     return SF_OK;
 }
@@ -134,7 +134,7 @@ static int raster_figure(const paper_item *it, const paper_data *d, const int *s
     paper_append(info->notes, sizeof info->notes,
                  "the runs have no snapshot_mid.csv (older runs): drawn from their pictures. ");
     caption(it, d, sel, n, false, info);
-    return paper_write_montage(out, it->name, images, captions, n, &mdef, o, info, msg, len);
+    return paper_write_montage(out, it->rec.name, images, captions, n, &mdef, o, info, msg, len);
 }
 
 int paper_write_montage(const char *out, const char *name, const char *const *images,
@@ -198,7 +198,7 @@ int paper_draw_snapshots(const paper_item *it, const paper_data *d, const char *
         paper_set_msg(msg, len,
                       "%s: no disk, triangle or square run with snapshot_mid.png "
                       "(output.snapshots = true)",
-                      it->name);
+                      it->rec.name);
         return SF_ERR_INVALID;
     }
     info->conditions = n;
@@ -215,6 +215,6 @@ int paper_draw_snapshots(const paper_item *it, const paper_data *d, const char *
                : raster_figure(it, d, sel, images, captions, keep, left, n, out, o, info, msg, len);
     if (rc == SF_OK && o->svg)
         paper_append(info->notes, sizeof info->notes, "%s is drawn as PNG and PDF only. ",
-                     it->name);
+                     it->rec.name);
     return rc;
 }

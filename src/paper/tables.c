@@ -66,7 +66,7 @@ int paper_draw_table1(const paper_item *it, const paper_data *d, const char *out
         rc = sf_table_create(8, by_cols, &by);
     if (rc != SF_OK) {
         sf_table_free(t);
-        paper_set_msg(msg, len, "%s: out of memory", it->name);
+        paper_set_msg(msg, len, "%s: out of memory", it->rec.name);
         return rc;
     }
     int count = 0, any = 0;
@@ -136,7 +136,7 @@ int paper_draw_table1(const paper_item *it, const paper_data *d, const char *out
     }
     if (rc == SF_OK && any == 0) {
         paper_set_msg(msg, len, "%s: no same-area condition at friction 0.5 in the study folders",
-                      it->name);
+                      it->rec.name);
         rc = SF_ERR_INVALID;
     }
     if (rc == SF_OK)
