@@ -50,13 +50,16 @@ static int add_wall(sf_world *w, double x, double y, double hx, double hy)
 typedef struct size_result {
     int grains, threads;
     double width_d, ms_per_step, cpu_ms_per_step, ns_per_grain_step, rss_mb;
-    int contacts;
+    int contacts, steps;
     uint64_t state_hash;
+    /* per timed step: wall ms of each part, threads' ms waiting at barriers in it, barriers */
+    double phase_ms[SF_PROFILE_PHASES], wait_ms[SF_PROFILE_PHASES], barriers;
 } size_result;
 
-static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
+static int run_size(int n, int threads, int steps, size_result *r, char *msg, size_t len)
 {
     memset(r, 0, sizeof *r);
+    r->steps = steps;
     r->grains = n;
     r->threads = threads;
     sf_world_def def = sf_default_world_def();
@@ -98,16 +101,23 @@ static int run_size(int n, int threads, size_result *r, char *msg, size_t len)
     for (int s = 0; s < WARM && rc == SF_OK; ++s)
         rc = sf_world_step(w, dt);
     const double c0 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID), t0 = bench_clock_s(CLOCK_MONOTONIC);
-    for (int s = 0; s < STEPS && rc == SF_OK; ++s)
+    for (int s = 0; s < steps && rc == SF_OK; ++s) {
         rc = sf_world_step(w, dt);
+        const sf_step_profile p = sf_world_profile(w);
+        for (int k = 0; k < SF_PROFILE_PHASES; ++k) {
+            r->phase_ms[k] += 1e3 * p.phase[k] / steps;
+            r->wait_ms[k] += 1e3 * p.wait[k] / steps;
+        }
+        r->barriers += (double)p.barriers / steps;
+    }
     const double c1 = bench_clock_s(CLOCK_PROCESS_CPUTIME_ID), t1 = bench_clock_s(CLOCK_MONOTONIC);
     if (rc != SF_OK) {
         snprintf(msg, len, "stepping the pile of %d grains: %s", n, sf_world_error(w));
         sf_world_destroy(w);
         return rc;
     }
-    r->ms_per_step = 1e3 * (t1 - t0) / STEPS;
-    r->cpu_ms_per_step = 1e3 * (c1 - c0) / STEPS;
+    r->ms_per_step = 1e3 * (t1 - t0) / steps;
+    r->cpu_ms_per_step = 1e3 * (c1 - c0) / steps;
     r->ns_per_grain_step = 1e6 * r->cpu_ms_per_step / n;
     r->contacts = sf_world_contact_count(w);
     r->state_hash = sf_world_state_hash(w);
@@ -150,7 +160,7 @@ static int bad(const char *fmt, const char *what)
 
 int sf_bench_scaling_main(int argc, char **argv)
 {
-    int sizes[MAX_SIZES], nsizes = 0, threads = 1;
+    int sizes[MAX_SIZES], nsizes = 0, threads = 1, steps = STEPS, phases = 0;
     const char *json = NULL;
     for (int i = 1; i < argc; ++i) {
         if (strcmp(argv[i], "--scaling") == 0 && i + 1 < argc) {
@@ -166,16 +176,25 @@ int sf_bench_scaling_main(int argc, char **argv)
             if (errno || end == argv[i] || *end || t < 1 || t > SF_MAX_THREADS)
                 return bad("--threads \"%s\": allowed an integer from 1 to 64", argv[i]);
             threads = (int)t;
+        } else if (strcmp(argv[i], "--steps") == 0 && i + 1 < argc) {
+            char *end = NULL;
+            errno = 0;
+            const long t = strtol(argv[++i], &end, 10);
+            if (errno || end == argv[i] || *end || t < 1 || t > 100000)
+                return bad("--steps \"%s\": allowed an integer from 1 to 100000", argv[i]);
+            steps = (int)t;
+        } else if (strcmp(argv[i], "--phases") == 0) {
+            phases = 1;
         } else if (strcmp(argv[i], "--json") == 0 && i + 1 < argc) {
             json = argv[++i];
         } else {
-            return bad("\"%s\": allowed --scaling LIST [--threads N] [--json FILE]", argv[i]);
+            return bad("\"%s\": allowed --scaling LIST [--threads N] [--steps N] [--phases] [--json FILE]", argv[i]);
         }
     }
     if (nsizes == 0)
         return bad("%s", "--scaling needs a list of grain counts");
     qsort(sizes, (size_t)nsizes, sizeof sizes[0], cmp_int);
-    printf("native engine, packed disk pile, %d warm-up steps then %d timed\n", WARM, STEPS);
+    printf("native engine, packed disk pile, %d warm-up steps then %d timed\n", WARM, steps);
     printf("  grains  threads  width_d  contacts  ms_per_step  cpu_ms_per_step  ns_per_grain_step  "
            "rss_mb  state_hash\n");
     cJSON *arr = cJSON_CreateArray();
@@ -184,7 +203,7 @@ int sf_bench_scaling_main(int argc, char **argv)
         fprintf(stderr, "scaling: %d grains\n", sizes[k]);
         size_result r;
         char msg[300] = "";
-        if (run_size(sizes[k], threads, &r, msg, sizeof msg) != SF_OK) {
+        if (run_size(sizes[k], threads, steps, &r, msg, sizeof msg) != SF_OK) {
             fprintf(stderr, "siloflow-bench --scaling: %s\n", msg);
             failed = 1;
             continue;
@@ -194,19 +213,33 @@ int sf_bench_scaling_main(int argc, char **argv)
         printf("%8d  %7d  %7.1f  %8d  %11.3f  %15.3f  %17.1f  %6.1f  %s\n", r.grains, r.threads,
                r.width_d, r.contacts, r.ms_per_step, r.cpu_ms_per_step, r.ns_per_grain_step,
                r.rss_mb, hash);
+        if (phases) {
+            printf("    part of the step   wall ms/step   barrier wait ms/step (all threads)\n");
+            for (int p = 0; p < SF_PROFILE_PHASES; ++p)
+                printf("    %-16s %14.3f %14.3f\n", sf_profile_phase_name(p), r.phase_ms[p],
+                       r.wait_ms[p]);
+            printf("    barriers per step: %.1f\n", r.barriers);
+        }
         fflush(stdout);
         cJSON *o = cJSON_CreateObject();
         cJSON_AddNumberToObject(o, "grains", r.grains);
         cJSON_AddNumberToObject(o, "threads", r.threads);
         cJSON_AddNumberToObject(o, "width_d", r.width_d);
         cJSON_AddNumberToObject(o, "warmup_steps", WARM);
-        cJSON_AddNumberToObject(o, "timed_steps", STEPS);
+        cJSON_AddNumberToObject(o, "timed_steps", r.steps);
         cJSON_AddNumberToObject(o, "contacts", r.contacts);
         cJSON_AddNumberToObject(o, "ms_per_step", r.ms_per_step);
         cJSON_AddNumberToObject(o, "cpu_ms_per_step", r.cpu_ms_per_step);
         cJSON_AddNumberToObject(o, "ns_per_grain_step", r.ns_per_grain_step);
         cJSON_AddNumberToObject(o, "rss_mb", r.rss_mb);
         cJSON_AddStringToObject(o, "state_hash", hash);
+        cJSON *ph = cJSON_AddObjectToObject(o, "phases");
+        for (int p = 0; p < SF_PROFILE_PHASES; ++p) {
+            cJSON *q = cJSON_AddObjectToObject(ph, sf_profile_phase_name(p));
+            cJSON_AddNumberToObject(q, "ms_per_step", r.phase_ms[p]);
+            cJSON_AddNumberToObject(q, "barrier_wait_ms_per_step", r.wait_ms[p]);
+        }
+        cJSON_AddNumberToObject(o, "barriers_per_step", r.barriers);
         cJSON_AddItemToArray(arr, o);
     }
     if (json) {

@@ -135,7 +135,8 @@ static void usage(FILE *f)
             "  --repeats R       runs per combination, the median time is kept, 1..100 (default: 1)\n"
             "  --json FILE       write the results as a JSON array (atomically)\n"
             "  --scaling LIST    instead: cost per grain and step of packed piles of these grain\n"
-            "                    counts (docs/benchmark.md); with --json FILE and --threads N\n"
+            "                    counts (docs/benchmark.md); with --json FILE, --threads N,\n"
+            "                    --steps N (timed steps, default 200) and --phases (time per part)\n"
             "  --help            this text\n"
             "\n"
             "Exit status: 0 all runs succeeded, 1 some run failed, 2 bad arguments.\n");

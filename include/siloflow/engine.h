@@ -223,11 +223,23 @@ int sf_world_get_contact(const sf_world *world, int index, sf_contact_view *out)
 /** FNV-1a hash of the bit patterns of every body's state, in id order. */
 uint64_t sf_world_state_hash(const sf_world *world);
 
+/** Parts of a native step timed on their own (sf_step_profile.phase, sf_profile_phase_name). */
+#define SF_PROFILE_PHASES 12
+
 /** Time spent in the phases of the last step, s (0 where a back end does not measure). */
 typedef struct sf_step_profile {
     double collide, solve, total;
+    /** Wall time of each part of the step (native engine; sf_profile_phase_name names them). */
+    double phase[SF_PROFILE_PHASES];
+    /** Time the threads spent waiting at barriers within each part, summed over the threads;
+     * measured only in builds configured with SILOFLOW_PHASE_TIMES (0 otherwise). */
+    double wait[SF_PROFILE_PHASES];
+    /** Barriers of all threads passed in the step (native engine with threads, else 0). */
+    int barriers;
 } sf_step_profile;
 sf_step_profile sf_world_profile(const sf_world *world);
+/** Short name of part k of sf_step_profile.phase ("?" outside 0 .. SF_PROFILE_PHASES - 1). */
+const char *sf_profile_phase_name(int k);
 
 #ifdef __cplusplus
 }

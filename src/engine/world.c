@@ -291,6 +291,14 @@ uint64_t sf_world_state_hash(const sf_world *w)
 
 sf_step_profile sf_world_profile(const sf_world *w) { return w->ops->profile(w->impl); }
 
+const char *sf_profile_phase_name(int k)
+{
+    static const char *const names[SF_PROFILE_PHASES] = {
+        "contacts", "bodies", "grid", "pairs", "merge", "walls",
+        "color", "schedule", "fill", "substeps", "finish", "sleep_check"};
+    return k >= 0 && k < SF_PROFILE_PHASES ? names[k] : "?";
+}
+
 sf_body_def sf_default_body_def(void)
 {
     sf_body_def d;

@@ -2,8 +2,9 @@
  * Threads of the native engine: the state after a fixed scene is bit-identical whatever the
  * number of threads a world steps with.
  *
- * The scene is large enough that the solver splits its colours among the threads and colours
- * several chunks of contacts (about 9000 contacts of 5600 grains, chunks of 8192): a packed
+ * The scene is large enough that the solver sweeps its contacts band by band, each thread its
+ * own bands (about 9000 contacts of 5600 grains, above the one chunk of 8192 contacts that
+ * smaller worlds colour together and split colour by colour among the threads): a packed
  * pile of disks and triangles in a box, dropped, with grains removed and thrown back in while
  * it settles; once with sleeping on (a short sleep time, so that grains fall asleep and are
  * woken within the scene) and once with it off. The hashes of 2, 3 and 4 threads must equal the

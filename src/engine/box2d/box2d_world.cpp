@@ -453,7 +453,7 @@ int get_contact(const void *impl, int index, sf_contact_view *out)
 sf_step_profile profile(const void *impl)
 {
     const b2Profile &p = static_cast<const Box2dWorld *>(impl)->world.GetProfile();
-    sf_step_profile out;
+    sf_step_profile out = {};
     out.collide = 1e-3 * static_cast<double>(p.collide);
     /* Box2D times the narrow phase as collide; its solve includes the broad-phase update, and
      * the time-of-impact pass is timed on its own, so it is counted as solving. */

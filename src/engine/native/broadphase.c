@@ -154,6 +154,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
     if (T == 1) {
         nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts};
         const int rc = grain_pairs(v, 0, v->ny, &out);
+        nv_tick(w, NV_PH_PAIRS);
         w->contacts = out.c;
         w->ncontacts = out.n;
         w->cap_contacts = out.cap;
@@ -178,6 +179,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         J.out[t].n = 0;
     }
     nv_run(w, pairs_part, &J);
+    nv_tick(w, NV_PH_PAIRS);
     w->contacts = J.out[0].c;
     w->ncontacts = J.out[0].n;
     w->cap_contacts = J.out[0].cap;
@@ -201,6 +203,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
     w->cap_contacts = all.cap;
     nv_run(w, pairs_copy, &J);
     w->ncontacts = J.base[T];
+    nv_tick(w, NV_PH_MERGE);
     return SF_OK;
 }
 
@@ -287,6 +290,23 @@ int nv_find_pairs(nv_world *w)
         start[k + 1] += start[k];
         fill[k] = start[k];
     }
+    /* Bands of whole rows, about NV_BAND_GRAINS binned grains each, and each body's band. */
+    if (nv_grow_ints(&g->row_band, &g->cap_row_band, ny) != SF_OK ||
+        nv_grow_ints(&g->band, &g->cap_band, n) != SF_OK)
+        return SF_ERR_NOMEM;
+    int nbands = 0;
+    for (int y = 0, band_start = 0; y < ny; ++y) {
+        if (start[y * nx] - band_start >= NV_BAND_GRAINS) {
+            ++nbands;
+            band_start = start[y * nx];
+        }
+        g->row_band[y] = nbands;
+    }
+    g->nbands = nbands + 1;
+    for (int s = 0; s < nsmall; ++s)
+        g->band[g->small[s]] = g->row_band[home[s] / nx];
+    for (int s = 0; s < nbig; ++s)
+        g->band[g->big[s]] = g->row_band[cell_of(w->py[g->big[s]], loy, inv_c, ny)];
     /* Boxes copied in cell order, so that the pair loops below read memory in sequence. */
     if (nv_grow_doubles(&g->sbox, &g->cap_sbox, SB * nsmall) != SF_OK)
         return SF_ERR_NOMEM;
@@ -308,6 +328,7 @@ int nv_find_pairs(nv_world *w)
 
     const grid_view view = {w, nx, ny, nbig, nsmall, start, e, awake, g->big, sb, box,
                             lox, loy, c, inv_c, half};
+    nv_tick(w, NV_PH_GRID);
     int rc = all_grain_pairs(w, &view);
     if (rc != SF_OK)
         return rc;
@@ -317,6 +338,7 @@ int nv_find_pairs(nv_world *w)
     w->contacts = out.c;
     w->ncontacts = out.n;
     w->cap_contacts = out.cap;
+    nv_tick(w, NV_PH_WALLS);
     return rc;
 }
 

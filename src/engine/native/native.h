@@ -89,8 +89,15 @@ typedef struct nv_solver_buf {
     int *chunk_start; /* per chunk, the colour starts (NV_COLORS + 1) of its contact order */
     int *chunk_two;   /* per chunk and colour, the contacts with two points */
     int *group_q;     /* first wide of each group, and the end past the last */
-    int *seg;         /* 3 per segment: first wide, end, split (1) or thread 0 alone (0) */
+    int *seg;         /* 4 per segment: first wide, end, kind (solver.c), first cut */
     int cap_chunk_start, cap_chunk_two, cap_group_q, cap_seg, nseg;
+    int nchunks;
+    int phases;       /* 0: one chunk; 1: chunks of bands swept by parity (solver.c) */
+    int *member;      /* the contacts of each chunk, chunk after chunk */
+    int *chunk_first; /* per chunk, where its contacts start in member (nchunks + 1) */
+    int *chunk_owner; /* per chunk, the thread that sweeps it (bands) or 0 */
+    int *cut;         /* per owned segment, threads + 1 wide offsets */
+    int cap_member, cap_chunk_first, cap_chunk_owner, cap_cut;
     uint64_t *used[SF_MAX_THREADS]; /* colours used at each body while colouring, per thread */
     int cap_used[SF_MAX_THREADS];
 } nv_solver_buf;
@@ -107,7 +114,16 @@ typedef struct nv_grid {
     int cap_sbox;
     int *awake;   /* per cell: binned grains awake (sleeping ones do not move) */
     int cap_awake;
+    /* Bands: runs of whole cell rows holding about NV_BAND_GRAINS binned grains each, numbered
+     * from the bottom; per body the band of its centre's row (large bodies too, clamped to the
+     * grid). A contact touches bodies of one band or of two neighbouring ones, so the contacts
+     * of bands two apart share no body (solver.c). */
+    int *band, *row_band;
+    int cap_band, cap_row_band, nbands;
 } nv_grid;
+
+/* Binned grains per band of the broad phase's grid (solver.c sweeps bands on separate threads). */
+enum { NV_BAND_GRAINS = 512 };
 
 typedef struct nv_world {
     sf_world_def def;
@@ -169,6 +185,7 @@ typedef struct nv_world {
     double h;      /* substep of the current step, s */
     double last_h; /* substep of the previous step, s (0 before the first) */
     sf_step_profile profile;
+    double tick;   /* when the part of the step being timed began, s (nv_tick) */
 
     /* threads of a step: the pool (NULL for one thread), the threads the current step runs on
      * (the pool's, or 1 for a world too small to gain from more) and per-thread scratch */
@@ -188,6 +205,14 @@ static inline void nv_run(nv_world *w, nv_job job, void *arg)
     else
         job(arg, 0);
 }
+
+/* The parts of a step that sf_step_profile times (names in sf_profile_phase_name). */
+enum nv_phase {
+    NV_PH_CONTACTS, NV_PH_BODIES, NV_PH_GRID, NV_PH_PAIRS, NV_PH_MERGE, NV_PH_WALLS,
+    NV_PH_COLOR, NV_PH_SCHEDULE, NV_PH_FILL, NV_PH_SUBSTEPS, NV_PH_FINISH, NV_PH_SLEEP_CHECK
+};
+/* Ends the timing of part `phase` of the step (on thread 0, between jobs) and starts the next. */
+void nv_tick(nv_world *w, enum nv_phase phase);
 
 /* Barrier of the world's threads inside a job. */
 static inline void nv_sync(nv_world *w)

@@ -12,6 +12,7 @@
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
+#include <time.h>
 
 #include "siloflow/engine.h"
 
@@ -24,6 +25,23 @@ static inline void cpu_relax(void) {}
 
 /* Spins before sleeping: about ten microseconds. */
 enum { SPIN = 100 };
+
+#ifdef SILOFLOW_PHASE_TIMES
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+/* The pool thread index of the calling thread (0 for the caller of nv_pool_run). */
+static _Thread_local int my_t;
+#endif
+
+/* Per thread: time waited at barriers inside jobs, and when it finished its last job. Each is
+ * written by its thread only and read by thread 0 after the barrier that ends a job. */
+typedef struct timing {
+    _Alignas(64) double wait, job_end;
+} timing;
 
 typedef struct worker {
     nv_pool *pool;
@@ -44,6 +62,8 @@ struct nv_pool {
     pthread_mutex_t lock;
     pthread_cond_t wake;
     worker workers[SF_MAX_THREADS];
+    timing timing[SF_MAX_THREADS];
+    double waited; /* summed over threads since the last nv_pool_take_wait (thread 0) */
 };
 
 static void wait_for(nv_pool *p, atomic_uint *word, unsigned value)
@@ -71,7 +91,7 @@ static void publish(nv_pool *p, atomic_uint *word, unsigned value)
     }
 }
 
-void nv_pool_sync(nv_pool *p)
+static void barrier(nv_pool *p)
 {
     /* The generation cannot move on before this thread arrives, so this is the current one. */
     const unsigned gen = atomic_load(&p->bar_gen);
@@ -83,10 +103,33 @@ void nv_pool_sync(nv_pool *p)
     }
 }
 
+void nv_pool_sync(nv_pool *p)
+{
+#ifdef SILOFLOW_PHASE_TIMES
+    const double t0 = now();
+    barrier(p);
+    p->timing[my_t].wait += now() - t0;
+#else
+    barrier(p);
+#endif
+}
+
+unsigned nv_pool_barriers(const nv_pool *p) { return atomic_load(&p->bar_gen); }
+
+double nv_pool_take_wait(nv_pool *p)
+{
+    const double w = p->waited;
+    p->waited = 0.0;
+    return w;
+}
+
 static void *worker_main(void *arg)
 {
     worker *me = arg;
     nv_pool *p = me->pool;
+#ifdef SILOFLOW_PHASE_TIMES
+    my_t = me->t;
+#endif
     /* Counted from the pool's start: a job published before this thread ran is still its next. */
     unsigned seen = 0;
     for (;;) {
@@ -95,7 +138,10 @@ static void *worker_main(void *arg)
         if (p->quit)
             return NULL;
         p->job(p->arg, me->t);
-        nv_pool_sync(p);
+#ifdef SILOFLOW_PHASE_TIMES
+        p->timing[me->t].job_end = now();
+#endif
+        barrier(p);
     }
 }
 
@@ -157,5 +203,18 @@ void nv_pool_run(nv_pool *p, nv_job job, void *arg)
     p->arg = arg;
     publish(p, &p->job_gen, atomic_load(&p->job_gen) + 1);
     job(arg, 0);
-    nv_pool_sync(p);
+#ifdef SILOFLOW_PHASE_TIMES
+    /* The wait at the job's last barrier: each thread waited from its end for the last one. */
+    p->timing[0].job_end = now();
+    barrier(p);
+    double last = 0.0;
+    for (int t = 0; t < p->threads; ++t)
+        last = p->timing[t].job_end > last ? p->timing[t].job_end : last;
+    for (int t = 0; t < p->threads; ++t) {
+        p->waited += p->timing[t].wait + (last - p->timing[t].job_end);
+        p->timing[t].wait = 0.0;
+    }
+#else
+    barrier(p);
+#endif
 }

@@ -24,6 +24,12 @@ void nv_pool_run(nv_pool *p, nv_job job, void *arg);
 /* Barrier of all threads, called by each thread of a running job the same number of times. */
 void nv_pool_sync(nv_pool *p);
 
+/* Barriers passed since the pool started (read between jobs). */
+unsigned nv_pool_barriers(const nv_pool *p);
+/* Seconds the threads spent waiting at barriers since the last call, summed over the threads
+ * (read between jobs); measured only with SILOFLOW_PHASE_TIMES, else 0. */
+double nv_pool_take_wait(nv_pool *p);
+
 /* The part [lo, hi) of 0 .. n - 1 that thread t of `threads` takes: contiguous, in order. */
 static inline void nv_split(int n, int t, int threads, int *lo, int *hi)
 {

@@ -115,9 +115,10 @@ static inline double min2(double a, double b) { return a < b ? a : b; }
 enum {
     NV_COLORS = 64,
     /*
-     * Contacts are coloured and solved in chunks of this many, in their order (the broad phase's
-     * cell order), so that the bodies one chunk touches stay in cache while its colours are
-     * swept; a pile of a few thousand grains is one chunk.
+     * Up to this many contacts are coloured and solved as one chunk, in their order; a larger
+     * world's contacts are coloured and solved band by band (the broad phase's bands of rows,
+     * about NV_BAND_GRAINS grains each), so that the bodies one chunk touches stay in cache
+     * while its colours are swept and the threads can sweep chunks at once (see schedule).
      */
     NV_CHUNK = 8192,
     /* A group is split among the threads only when each gets at least this many wides; smaller
@@ -125,18 +126,21 @@ enum {
     NV_MIN_SPLIT = 24
 };
 
-static int grow_constraints(nv_world *w, int points, int contacts)
+static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
 {
     /* Each colour's two point sets of each chunk may leave one lane empty: room for that too. */
-    const int chunks = contacts / NV_CHUNK + 1;
     const int need = points / 2 + chunks * 2 * NV_COLORS + 2;
     nv_solver_buf *b = &w->sb;
     /* The order array holds every contact's place in its chunk's order, then its colour. */
     if (nv_grow_ints(&w->color_order, &b->cap_order, 2 * contacts + 1) != SF_OK ||
+        nv_grow_ints(&b->member, &b->cap_member, contacts) != SF_OK ||
+        nv_grow_ints(&b->chunk_first, &b->cap_chunk_first, chunks + 1) != SF_OK ||
+        nv_grow_ints(&b->chunk_owner, &b->cap_chunk_owner, chunks) != SF_OK ||
+        nv_grow_ints(&b->cut, &b->cap_cut, 3 * (w->threads + 1)) != SF_OK ||
         nv_grow_ints(&b->chunk_start, &b->cap_chunk_start, chunks * (NV_COLORS + 1)) != SF_OK ||
         nv_grow_ints(&b->chunk_two, &b->cap_chunk_two, chunks * NV_COLORS) != SF_OK ||
         nv_grow_ints(&b->group_q, &b->cap_group_q, chunks * 2 * NV_COLORS + 1) != SF_OK ||
-        nv_grow_ints(&b->seg, &b->cap_seg, 3 * (chunks * 2 * NV_COLORS + 1)) != SF_OK)
+        nv_grow_ints(&b->seg, &b->cap_seg, 4 * (chunks * 2 * NV_COLORS + 1)) != SF_OK)
         return SF_ERR_NOMEM;
     for (int t = 0; t < w->threads; ++t) {
         if (b->cap_used[t] >= w->n)
@@ -164,7 +168,7 @@ static int grow_constraints(nv_world *w, int points, int contacts)
     return SF_OK;
 }
 
-static int chunk_count(const nv_world *w) { return (w->ncontacts + NV_CHUNK - 1) / NV_CHUNK; }
+static int chunk_count(const nv_world *w) { return w->sb.nchunks; }
 
 /*
  * Orders the contacts of chunk ch by a greedy colouring in which no two contacts of one colour
@@ -175,16 +179,18 @@ static int chunk_count(const nv_world *w) { return (w->ncontacts + NV_CHUNK - 1)
  */
 static void color_chunk(nv_world *w, int ch, uint64_t *used)
 {
-    const int c0 = ch * NV_CHUNK, c1 = w->ncontacts - c0 > NV_CHUNK ? c0 + NV_CHUNK : w->ncontacts;
-    int *order = w->color_order + c0, *color = w->color_order + w->ncontacts;
+    const int m0 = w->sb.chunk_first[ch], m1 = w->sb.chunk_first[ch + 1];
+    const int *member = w->sb.member;
+    int *order = w->color_order + m0, *color = w->color_order + w->ncontacts;
     int *start = w->sb.chunk_start + ch * (NV_COLORS + 1), *two = w->sb.chunk_two + ch * NV_COLORS;
     for (int k = 0; k <= NV_COLORS; ++k)
         start[k] = 0;
     for (int k = 0; k < NV_COLORS; ++k)
         two[k] = 0;
-    for (int c = c0; c < c1; ++c)
-        used[w->contacts[c].a] = used[w->contacts[c].b] = 0;
-    for (int c = c0; c < c1; ++c) {
+    for (int m = m0; m < m1; ++m)
+        used[w->contacts[member[m]].a] = used[w->contacts[member[m]].b] = 0;
+    for (int m = m0; m < m1; ++m) {
+        const int c = member[m];
         if (w->contacts[c].frozen) {
             color[c] = -1;
             continue;
@@ -210,9 +216,9 @@ static void color_chunk(nv_world *w, int ch, uint64_t *used)
     int fill[NV_COLORS];
     for (int k = 0; k < NV_COLORS; ++k)
         fill[k] = start[k];
-    for (int c = c0; c < c1; ++c)
-        if (color[c] >= 0)
-            order[fill[color[c]]++] = c;
+    for (int m = m0; m < m1; ++m)
+        if (color[member[m]] >= 0)
+            order[fill[color[member[m]]]++] = member[m];
 }
 
 /* Fills lane `l` of wide `q` from point k of contact ct; held bodies write `sink`. */
@@ -282,14 +288,23 @@ static void empty_lane(nv_world *w, int q, int l, int sink)
  */
 static int sink_of(const nv_world *w, int t) { return t == 0 ? w->n : w->n + 1 + t; }
 
+/* Segment kinds: swept by thread 0 alone, split evenly, or in the threads' own chunks. */
+enum { SEG_ONE, SEG_SPLIT, SEG_OWNED };
+
 /* The wides [lo, hi) that thread t sweeps of segment [q0, q1): split at even offsets, so that
- * the side-by-side pairs (next_free) stay with one thread. */
+ * the side-by-side pairs (next_free) stay with one thread, or at the cuts between the threads'
+ * chunks (seg[3]: where the segment's cuts start in sb.cut). */
 static void seg_range(const nv_world *w, const int *seg, int t, int *lo, int *hi)
 {
     const int q0 = seg[0], q1 = seg[1];
-    if (!seg[2]) {
+    if (seg[2] == SEG_ONE) {
         *lo = q0;
         *hi = t == 0 ? q1 : q0;
+        return;
+    }
+    if (seg[2] == SEG_OWNED) {
+        *lo = w->sb.cut[seg[3] + t];
+        *hi = w->sb.cut[seg[3] + t + 1];
         return;
     }
     int u0, u1;
@@ -300,15 +315,16 @@ static void seg_range(const nv_world *w, const int *seg, int t, int *lo, int *hi
 
 static inline int group_split(const nv_world *w, int k, int q0, int q1)
 {
-    return w->threads > 1 && k < NV_COLORS - 1 && q1 - q0 >= NV_MIN_SPLIT * w->threads;
+    return w->threads > 1 && w->sb.phases == 0 && k < NV_COLORS - 1 &&
+           q1 - q0 >= NV_MIN_SPLIT * w->threads;
 }
 
 /* Lanes of chunk ch: within each colour the first points of its contacts, then the second
  * points, are paired lane by lane; the overflow colour is not paired. */
 static void fill_chunk(nv_world *w, int ch)
 {
-    const int c0 = ch * NV_CHUNK;
-    const int *order = w->color_order + c0, *start = w->sb.chunk_start + ch * (NV_COLORS + 1);
+    const int *order = w->color_order + w->sb.chunk_first[ch];
+    const int *start = w->sb.chunk_start + ch * (NV_COLORS + 1);
     for (int k = 0; k < NV_COLORS; ++k) {
         const int pairable = k < NV_COLORS - 1;
         for (int pt = 0; pt < 2; ++pt) {
@@ -316,10 +332,10 @@ static void fill_chunk(nv_world *w, int ch)
             const int q0 = w->sb.group_q[g], q1 = w->sb.group_q[g + 1];
             int q = q0, lane = 0;
             /* the thread that sweeps wide q, whose sink its held sides write */
-            const int seg[3] = {q0, q1, group_split(w, k, q0, q1)};
-            int t = 0, lo, hi;
+            const int seg[4] = {q0, q1, group_split(w, k, q0, q1), 0};
+            int t = w->sb.chunk_owner[ch], lo, hi;
             seg_range(w, seg, 0, &lo, &hi);
-            int sink = sink_of(w, 0);
+            int sink = sink_of(w, t);
             for (int o = start[k]; o < start[k + 1]; ++o) {
                 nv_contact *ct = &w->contacts[order[o]];
                 if (ct->count <= pt)
@@ -370,16 +386,69 @@ static void fill_job(void *arg, int t)
         fill_chunk(w, ch);
 }
 
+/* Appends segment [q0, q1) of `kind` (cuts from sb.cut + cut); a SEG_ONE after a SEG_ONE
+ * extends it. */
+static void add_segment(nv_solver_buf *b, int q0, int q1, int kind, int cut)
+{
+    if (q1 == q0)
+        return;
+    int *last = b->nseg > 0 ? b->seg + 4 * (b->nseg - 1) : NULL;
+    if (kind == SEG_ONE && last && last[2] == SEG_ONE) {
+        last[1] = q1;
+        return;
+    }
+    int *sg = b->seg + 4 * b->nseg++;
+    sg[0] = q0;
+    sg[1] = q1;
+    sg[2] = kind;
+    sg[3] = cut;
+}
+
 /*
- * Where each group's wides go (group_q), and the segments of a sweep: a group large enough is
- * split among the threads; smaller ones in a row, and everything with one thread, are swept
- * by thread 0 in one segment.
+ * The chunks [ch0, ch1) of one phase (their contacts share no moving body from one chunk to
+ * another) as one segment in which each thread sweeps a run of whole chunks, the runs cut where
+ * the wides before them come closest to an equal share; the owners go to chunk_owner.
+ */
+static void owned_segment(nv_world *w, int ch0, int ch1, int cut)
+{
+    nv_solver_buf *b = &w->sb;
+    const int T = w->threads;
+    const int *gq = b->group_q; /* chunk ch starts at wide gq[ch * 2 * NV_COLORS] */
+#define CQ(ch) ((long long)gq[(ch) * 2 * NV_COLORS])
+    const int q0 = (int)CQ(ch0), q1 = (int)CQ(ch1);
+    int ch = ch0;
+    b->cut[cut] = q0;
+    for (int t = 0; t < T; ++t) {
+        const long long want = q0 + (long long)(q1 - q0) * (t + 1) / T;
+        int end = ch;
+        if (t == T - 1)
+            end = ch1;
+        while (end < ch1 && llabs(CQ(end + 1) - want) < llabs(CQ(end) - want))
+            ++end;
+        for (; ch < end; ++ch)
+            b->chunk_owner[ch] = t;
+        b->cut[cut + t + 1] = (int)CQ(ch);
+    }
+#undef CQ
+    b->cut[cut + T] = q1;
+    add_segment(b, q0, q1, SEG_OWNED, cut);
+}
+
+/*
+ * Where each group's wides go (group_q), and the segments of a sweep. With one chunk, a group
+ * large enough is split among the threads; smaller ones in a row, and everything with one
+ * thread, are swept by thread 0 in one segment. With bands, the sweep is the chunks of the even
+ * bands, then of the odd bands, then the leftover chunk; the chunks of one parity share no moving
+ * body, so each thread sweeps its own run of them without waiting (one barrier per parity).
  */
 static void schedule(nv_world *w)
 {
     nv_solver_buf *b = &w->sb;
     const int chunks = chunk_count(w);
-    int q = 0, g = 0, nseg = 0;
+    int q = 0, g = 0;
+    b->nseg = 0;
+    for (int ch = 0; ch < chunks; ++ch)
+        b->chunk_owner[ch] = 0;
     for (int ch = 0; ch < chunks; ++ch) {
         const int *start = b->chunk_start + ch * (NV_COLORS + 1), *two = b->chunk_two + ch * NV_COLORS;
         for (int k = 0; k < NV_COLORS; ++k) {
@@ -388,39 +457,99 @@ static void schedule(nv_world *w)
                 const int q0 = q;
                 b->group_q[g] = q0;
                 q += k < NV_COLORS - 1 ? (points + 1) / 2 : points;
-                if (q == q0)
-                    continue;
-                const int split = group_split(w, k, q0, q);
-                int *last = nseg > 0 ? b->seg + 3 * (nseg - 1) : NULL;
-                if (!split && last && !last[2]) {
-                    last[1] = q;
-                    continue;
-                }
-                b->seg[3 * nseg] = q0;
-                b->seg[3 * nseg + 1] = q;
-                b->seg[3 * nseg + 2] = split;
-                nseg++;
+                if (!b->phases)
+                    add_segment(b, q0, q, group_split(w, k, q0, q) ? SEG_SPLIT : SEG_ONE, 0);
             }
         }
     }
     b->group_q[g] = q;
-    b->nseg = nseg;
     w->nwide = q;
+    if (b->phases) {
+        const int bands = chunks - 1, even = (bands + 1) / 2, T = w->threads;
+        if (T == 1) {
+            add_segment(b, 0, q, SEG_ONE, 0);
+        } else {
+            owned_segment(w, 0, even, 0);
+            owned_segment(w, even, bands, T + 1);
+            add_segment(b, b->group_q[bands * 2 * NV_COLORS], q, SEG_ONE, 0);
+        }
+    }
+}
+
+/*
+ * The chunk of contact ct with bands: the band of its moving bodies, or of the lower of two
+ * neighbouring bands, the even bands' chunks first (band k is chunk k / 2), then the odd ones'
+ * (even + k / 2); contacts whose bodies are bands further apart (a fast grain's) go to the last,
+ * leftover chunk. -1 for a contact that is not solved.
+ */
+static int chunk_of(const nv_world *w, const nv_contact *ct, int even, int bands)
+{
+    if (ct->frozen)
+        return -1;
+    const int *band = w->grid.band;
+    int ba = nv_still(w, ct->a) ? -1 : band[ct->a], bb = nv_still(w, ct->b) ? -1 : band[ct->b];
+    ba = ba < 0 ? bb : ba;
+    bb = bb < 0 ? ba : bb;
+    const int lo = ba < bb ? ba : bb, hi = ba < bb ? bb : ba;
+    if (hi - lo > 1)
+        return bands;
+    return lo % 2 == 0 ? lo / 2 : even + lo / 2;
+}
+
+/* The contacts of each chunk (member, in contact order) and the points to solve. */
+static int make_chunks(nv_world *w)
+{
+    nv_solver_buf *b = &w->sb;
+    const int nc = w->ncontacts;
+    int points = 0;
+    for (int c = 0; c < nc; ++c)
+        points += w->contacts[c].frozen ? 0 : w->contacts[c].count;
+    /* One chunk up to NV_CHUNK contacts (or with nothing awake: no bands this step). */
+    b->phases = nc > NV_CHUNK && w->nactive > 0 && w->grid.nbands > 1;
+    const int bands = b->phases ? w->grid.nbands : 0, even = (bands + 1) / 2;
+    b->nchunks = b->phases ? bands + 1 : 1;
+    if (grow_constraints(w, points, nc, b->nchunks) != SF_OK)
+        return SF_ERR_NOMEM;
+    int *first = b->chunk_first, *member = b->member;
+    if (!b->phases) {
+        first[0] = 0;
+        first[1] = nc;
+        for (int c = 0; c < nc; ++c)
+            member[c] = c;
+        return SF_OK;
+    }
+    /* Counting sort by chunk, stable: each chunk lists its contacts in contact order. */
+    for (int ch = 0; ch <= b->nchunks; ++ch)
+        first[ch] = 0;
+    int *chunk = w->color_order + nc; /* scratch until the colouring */
+    for (int c = 0; c < nc; ++c) {
+        chunk[c] = chunk_of(w, &w->contacts[c], even, bands);
+        if (chunk[c] >= 0)
+            first[chunk[c] + 1]++;
+    }
+    for (int ch = 0; ch < b->nchunks; ++ch)
+        first[ch + 1] += first[ch];
+    int *fill = w->color_order; /* cursors, then overwritten by the colouring */
+    for (int ch = 0; ch < b->nchunks; ++ch)
+        fill[ch] = first[ch];
+    for (int c = 0; c < nc; ++c)
+        if (chunk[c] >= 0)
+            member[fill[chunk[c]]++] = c;
+    return SF_OK;
 }
 
 /* Constraints from the manifolds, coloured and filled chunk by chunk on the world's threads. */
 static int prepare(nv_world *w)
 {
-    int points = 0;
-    for (int c = 0; c < w->ncontacts; ++c)
-        points += w->contacts[c].frozen ? 0 : w->contacts[c].count;
-    if (nv_grow_bodies(w, w->n + 1 + w->threads) != SF_OK ||
-        grow_constraints(w, points, w->ncontacts) != SF_OK)
+    if (nv_grow_bodies(w, w->n + 1 + w->threads) != SF_OK || make_chunks(w) != SF_OK)
         return SF_ERR_NOMEM;
     memset(&w->state[w->n], 0, (size_t)(1 + w->threads) * sizeof w->state[0]);
     nv_run(w, color_job, w);
+    nv_tick(w, NV_PH_COLOR);
     schedule(w);
+    nv_tick(w, NV_PH_SCHEDULE);
     nv_run(w, fill_job, w);
+    nv_tick(w, NV_PH_FILL);
     return SF_OK;
 }
 
@@ -904,7 +1033,7 @@ enum sweep_kind { WARM, WARM_TOTALS, SOLVE, RESTITUTION };
 static void sweep(nv_world *w, int t, enum sweep_kind kind, const solve_params *P)
 {
     const int *seg = w->sb.seg;
-    for (int k = 0; k < w->sb.nseg; ++k, seg += 3) {
+    for (int k = 0; k < w->sb.nseg; ++k, seg += 4) {
         int lo, hi;
         seg_range(w, seg, t, &lo, &hi);
         if (kind == SOLVE)
@@ -986,6 +1115,7 @@ int nv_solve(nv_world *w, double dt)
         w->lanes = nv_solver_lanes(-1);
     substep_job job = {w, h, make_params(w, inv_h, dyn, fix, 1), make_params(w, inv_h, dyn, fix, 0)};
     nv_run(w, substeps, &job);
+    nv_tick(w, NV_PH_SUBSTEPS);
     return SF_OK;
 }
 

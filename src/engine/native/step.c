@@ -21,6 +21,15 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+void nv_tick(nv_world *w, enum nv_phase phase)
+{
+    const double t = now();
+    w->profile.phase[phase] += t - w->tick;
+    if (w->pool)
+        w->profile.wait[phase] += nv_pool_take_wait(w->pool);
+    w->tick = t;
+}
+
 static int native_create(const sf_world_def *def, void **impl, char *msg, size_t msg_len)
 {
     nv_world *w = calloc(1, sizeof *w);
@@ -50,11 +59,12 @@ static void native_destroy(void *impl)
                       w->cos_a, w->sin_a, w->margin, w->box, w->asleep, w->rest_time, w->imbalance, w->active, w->adj_start, w->adj, w->queue, w->local, w->local_n, w->world_v, w->world_n,
                       w->contacts, w->prev, w->wide, w->extra, w->dead, w->new_index, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->grid.cell_start,
                       w->grid.entries, w->grid.fill, w->grid.big, w->grid.small,
-                      w->grid.cell_of_small, w->grid.sbox, w->grid.awake};
+                      w->grid.cell_of_small, w->grid.sbox, w->grid.awake, w->grid.band, w->grid.row_band};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; ++k)
         free(arrays[k]);
     nv_pool_destroy(w->pool);
-    void *sb[] = {w->sb.chunk_start, w->sb.chunk_two, w->sb.group_q, w->sb.seg};
+    void *sb[] = {w->sb.chunk_start, w->sb.chunk_two, w->sb.group_q, w->sb.seg,
+                  w->sb.member, w->sb.chunk_first, w->sb.chunk_owner, w->sb.cut};
     for (size_t k = 0; k < sizeof sb / sizeof sb[0]; ++k)
         free(sb[k]);
     for (int t = 0; t < SF_MAX_THREADS; ++t) {
@@ -135,6 +145,9 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
 {
     nv_world *w = impl;
     const double t0 = now();
+    const unsigned bar0 = w->pool ? nv_pool_barriers(w->pool) : 0;
+    w->profile = (sf_step_profile){0};
+    w->tick = t0;
     /* Below a few hundred bodies a step is too short to share: the barriers would cost more
      * than they save. The result is the same either way. */
     w->threads = w->n >= NV_PARALLEL_BODIES ? nv_pool_threads(w->pool) : 1;
@@ -142,8 +155,10 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
     int rc = nv_begin_contacts(w);
+    nv_tick(w, NV_PH_CONTACTS);
     nv_list_active(w);
     nv_run(w, prepare_bodies, w); /* per body: split among the threads */
+    nv_tick(w, NV_PH_BODIES);
     /* With nothing awake, every pair is between bodies that do not move: nothing to find. */
     if (rc == SF_OK && w->nactive > 0)
         rc = nv_find_pairs(w);
@@ -158,12 +173,18 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
         return rc;
     }
     nv_finish_contacts(w);
+    nv_tick(w, NV_PH_FINISH);
     if (w->def.sleep)
         nv_update_sleep(w);
     const double t2 = now();
     w->last_h = w->h;
-    w->profile = (sf_step_profile){t1 - t0, t2 - t1, t2 - t0};
-    return check_finite(w, msg, msg_len);
+    rc = check_finite(w, msg, msg_len);
+    nv_tick(w, NV_PH_SLEEP_CHECK);
+    w->profile.collide = t1 - t0;
+    w->profile.solve = t2 - t1;
+    w->profile.total = t2 - t0;
+    w->profile.barriers = w->pool ? (int)(nv_pool_barriers(w->pool) - bar0) : 0;
+    return rc;
 }
 
 static sf_step_profile native_profile(const void *impl) { return ((const nv_world *)impl)->profile; }
