@@ -58,7 +58,7 @@ for line in "${commands[@]}"; do
   fi
   out=$(cat "$W/stdout")
   [ "$cmd" = "build/siloflow run --out out/first" ] && cp "$W/stdout" "$W/first.txt"
-  echo "$out" | head -12
+  head -12 <<< "$out"
   case "$sub" in
     run)
       if [[ $cmd == *--print-config* ]]; then
@@ -66,29 +66,29 @@ for line in "${commands[@]}"; do
         [ -n "$file" ] && grep -q '^\[grains\]' "$W/$file" && grep -q '^seed = ' "$W/$file" ||
           fail "'$cmd' did not write a configuration"
       elif [[ $comment == *clog* ]]; then
-        echo "$out" | grep -q '^clogged: ' || fail "'$cmd' promises a clog; it printed: $out"
-        echo "$out" | grep -Eq '^  flow rate +(partial|not measured)' ||
+        grep -q '^clogged: ' <<< "$out" || fail "'$cmd' promises a clog; it printed: $out"
+        grep -Eq '^  flow rate +(partial|not measured)' <<< "$out" ||
           fail "'$cmd' does not say what became of the flow rate"
       else
-        echo "$out" | grep -Eq '^  mass flow rate +Q += [0-9.e+-]+ \+/- [0-9.e+-]+ kg/s$' ||
+        grep -Eq '^  mass flow rate +Q += [0-9.e+-]+ \+/- [0-9.e+-]+ kg/s$' <<< "$out" ||
           fail "'$cmd' printed no flow rate: $out"
-        echo "$out" | grep -Eq '^  dimensionless .* = [0-9.e+-]+ \+/- [0-9.e+-]+$' ||
+        grep -Eq '^  dimensionless .* = [0-9.e+-]+ \+/- [0-9.e+-]+$' <<< "$out" ||
           fail "'$cmd' printed no dimensionless rate"
       fi
       ;;
     sweep)
-      echo "$out" | grep -Eq '^sweep: 9 runs: 9 ran, 0 already complete, 0 failed' ||
+      grep -Eq '^sweep: 9 runs: 9 ran, 0 already complete, 0 failed' <<< "$out" ||
         fail "'$cmd': not the nine runs of the example study: $out"
       dir=$(echo "$cmd" | sed -n 's/.*--out \([^ ]*\).*/\1/p')
       [ "$(wc -l <"$W/$dir/table.csv")" -eq 4 ] || fail "'$cmd': table.csv has not 3 rows"
       ;;
     fit)
-      echo "$out" | grep -q '^Beverloo fits of ' || fail "'$cmd' printed no table of fits"
-      echo "$out" | grep -Eq ' beverloo +[0-9]+  [0-9.]+ \+/- [0-9.]+  [0-9.-]+ \+/- [0-9.]+ ' ||
+      grep -q '^Beverloo fits of ' <<< "$out" || fail "'$cmd' printed no table of fits"
+      grep -Eq ' beverloo +[0-9]+  [0-9.]+ \+/- [0-9.]+  [0-9.-]+ \+/- [0-9.]+ ' <<< "$out" ||
         fail "'$cmd' printed no fitted C and k: $out"
       ;;
     paper)
-      echo "$out" | grep -q '^Table I' || fail "'$cmd' printed no Table I"
+      grep -q '^Table I' <<< "$out" || fail "'$cmd' printed no Table I"
       dir=$(echo "$cmd" | sed -n 's/.*--out \([^ ]*\).*/\1/p')
       for f in table1.csv report.html fig1.png fig8.png; do
         [ -s "$W/$dir/$f" ] || fail "'$cmd' wrote no $f"
