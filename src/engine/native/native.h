@@ -97,7 +97,8 @@ typedef struct nv_solver_buf {
     int *chunk_first; /* per chunk, where its contacts start in member (nchunks + 1) */
     int *chunk_owner; /* per chunk, the thread that sweeps it (bands) or 0 */
     int *cut;         /* per owned segment, threads + 1 wide offsets */
-    int cap_member, cap_chunk_first, cap_chunk_owner, cap_cut;
+    int *tcount;      /* per thread and chunk: contacts counted, then where they go */
+    int cap_member, cap_chunk_first, cap_chunk_owner, cap_cut, cap_tcount;
     uint64_t *used[SF_MAX_THREADS]; /* colours used at each body while colouring, per thread */
     int cap_used[SF_MAX_THREADS];
 } nv_solver_buf;

@@ -496,45 +496,94 @@ static int chunk_of(const nv_world *w, const nv_contact *ct, int even, int bands
     return lo % 2 == 0 ? lo / 2 : even + lo / 2;
 }
 
-/* The contacts of each chunk (member, in contact order) and the points to solve. */
+/*
+ * Sorting the contacts into chunks on the world's threads: each thread counts the points and the
+ * contacts per chunk of its own range of contacts, then places them, so that each chunk lists
+ * its contacts in contact order (a stable counting sort, whatever the number of threads).
+ */
+typedef struct chunks_job {
+    nv_world *w;
+    int even, bands;
+    int points[SF_MAX_THREADS];
+} chunks_job;
+
+static void chunks_count(void *arg, int t)
+{
+    chunks_job *J = arg;
+    nv_world *w = J->w;
+    nv_solver_buf *b = &w->sb;
+    const int nc = w->ncontacts, nch = b->nchunks;
+    int c0, c1, points = 0;
+    nv_split(nc, t, w->threads, &c0, &c1);
+    int *chunk = w->color_order + nc; /* scratch until the colouring */
+    int *count = b->tcount + t * nch;
+    for (int ch = 0; ch < nch; ++ch)
+        count[ch] = 0;
+    for (int c = c0; c < c1; ++c) {
+        const nv_contact *ct = &w->contacts[c];
+        points += ct->frozen ? 0 : ct->count;
+        if (b->phases) {
+            chunk[c] = chunk_of(w, ct, J->even, J->bands);
+            if (chunk[c] >= 0)
+                count[chunk[c]]++;
+        }
+    }
+    J->points[t] = points;
+}
+
+static void chunks_place(void *arg, int t)
+{
+    chunks_job *J = arg;
+    nv_world *w = J->w;
+    nv_solver_buf *b = &w->sb;
+    const int nc = w->ncontacts;
+    int c0, c1;
+    nv_split(nc, t, w->threads, &c0, &c1);
+    int *member = b->member;
+    if (!b->phases) {
+        for (int c = c0; c < c1; ++c)
+            member[c] = c;
+        return;
+    }
+    const int *chunk = w->color_order + nc;
+    int *next = b->tcount + t * b->nchunks; /* this thread's place in each chunk */
+    for (int c = c0; c < c1; ++c)
+        if (chunk[c] >= 0)
+            member[next[chunk[c]]++] = c;
+}
+
+/* The contacts of each chunk (member, in contact order) and the constraint records' room. */
 static int make_chunks(nv_world *w)
 {
     nv_solver_buf *b = &w->sb;
-    const int nc = w->ncontacts;
-    int points = 0;
-    for (int c = 0; c < nc; ++c)
-        points += w->contacts[c].frozen ? 0 : w->contacts[c].count;
+    const int nc = w->ncontacts, T = w->threads;
     /* One chunk up to NV_CHUNK contacts (or with nothing awake: no bands this step). */
     b->phases = nc > NV_CHUNK && w->nactive > 0 && w->grid.nbands > 1;
-    const int bands = b->phases ? w->grid.nbands : 0, even = (bands + 1) / 2;
+    const int bands = b->phases ? w->grid.nbands : 0;
     b->nchunks = b->phases ? bands + 1 : 1;
-    if (grow_constraints(w, points, nc, b->nchunks) != SF_OK)
+    const int nch = b->nchunks;
+    if (grow_constraints(w, 0, nc, nch) != SF_OK ||
+        nv_grow_ints(&b->tcount, &b->cap_tcount, T * nch) != SF_OK)
         return SF_ERR_NOMEM;
-    int *first = b->chunk_first, *member = b->member;
-    if (!b->phases) {
-        first[0] = 0;
-        first[1] = nc;
-        for (int c = 0; c < nc; ++c)
-            member[c] = c;
-        return SF_OK;
+    chunks_job J = {.w = w, .even = (bands + 1) / 2, .bands = bands};
+    nv_run(w, chunks_count, &J);
+    int points = 0;
+    for (int t = 0; t < T; ++t)
+        points += J.points[t];
+    /* Where each chunk starts, and where each thread's contacts of it go. */
+    int *first = b->chunk_first, at = 0;
+    for (int ch = 0; ch < nch; ++ch) {
+        first[ch] = at;
+        for (int t = 0; t < T; ++t) {
+            const int k = b->tcount[t * nch + ch];
+            b->tcount[t * nch + ch] = b->phases ? at : 0;
+            at += k;
+        }
     }
-    /* Counting sort by chunk, stable: each chunk lists its contacts in contact order. */
-    for (int ch = 0; ch <= b->nchunks; ++ch)
-        first[ch] = 0;
-    int *chunk = w->color_order + nc; /* scratch until the colouring */
-    for (int c = 0; c < nc; ++c) {
-        chunk[c] = chunk_of(w, &w->contacts[c], even, bands);
-        if (chunk[c] >= 0)
-            first[chunk[c] + 1]++;
-    }
-    for (int ch = 0; ch < b->nchunks; ++ch)
-        first[ch + 1] += first[ch];
-    int *fill = w->color_order; /* cursors, then overwritten by the colouring */
-    for (int ch = 0; ch < b->nchunks; ++ch)
-        fill[ch] = first[ch];
-    for (int c = 0; c < nc; ++c)
-        if (chunk[c] >= 0)
-            member[fill[chunk[c]]++] = c;
+    first[nch] = b->phases ? at : nc;
+    if (grow_constraints(w, points, nc, nch) != SF_OK)
+        return SF_ERR_NOMEM;
+    nv_run(w, chunks_place, &J);
     return SF_OK;
 }
 

@@ -64,7 +64,8 @@ static void native_destroy(void *impl)
         free(arrays[k]);
     nv_pool_destroy(w->pool);
     void *sb[] = {w->sb.chunk_start, w->sb.chunk_two, w->sb.group_q, w->sb.seg,
-                  w->sb.member, w->sb.chunk_first, w->sb.chunk_owner, w->sb.cut};
+                  w->sb.member, w->sb.chunk_first, w->sb.chunk_owner, w->sb.cut,
+                  w->sb.tcount};
     for (size_t k = 0; k < sizeof sb / sizeof sb[0]; ++k)
         free(sb[k]);
     for (int t = 0; t < SF_MAX_THREADS; ++t) {
