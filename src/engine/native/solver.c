@@ -123,7 +123,13 @@ enum {
     NV_CHUNK = 8192,
     /* A group is split among the threads only when each gets at least this many wides; smaller
      * groups in a row are swept by thread 0 alone, with one barrier after them all. */
-    NV_MIN_SPLIT = 24
+    NV_MIN_SPLIT = 24,
+    /*
+     * The sweeps and the filling of the constraints read contacts and body records in the
+     * colouring's order, which the hardware cannot foresee: those NV_AHEAD places on are asked
+     * for in advance (a hint to the cache only, so the results are the same).
+     */
+    NV_AHEAD = 8
 };
 
 static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
@@ -338,6 +344,9 @@ static void fill_chunk(nv_world *w, int ch)
             int sink = sink_of(w, t);
             for (int o = start[k]; o < start[k + 1]; ++o) {
                 nv_contact *ct = &w->contacts[order[o]];
+                if (o + NV_AHEAD < start[k + 1]) /* read in colour order: ask ahead */
+                    for (int b = 0; b < (int)sizeof *ct; b += 64)
+                        __builtin_prefetch((const char *)&w->contacts[order[o + NV_AHEAD]] + b);
                 if (ct->count <= pt)
                     continue;
                 while (q >= hi && t + 1 < w->threads) {
@@ -678,6 +687,19 @@ static inline void warm_one(nv_wide *s, side *a, side *b)
           add(mul(ln, ld(s->rnb)), mul(lt, ld(s->rtb))));
 }
 
+/* The body records of the wide NV_AHEAD places on (and its neighbour), asked for in advance. */
+static inline void prefetch_bodies(const nv_world *w, int q, int q1)
+{
+    if (q + NV_AHEAD + 1 >= q1)
+        return;
+    const nv_wide *s = &w->wide[q + NV_AHEAD];
+    for (int r = 0; r < 2; ++r, ++s)
+        for (int l = 0; l < 2; ++l) {
+            __builtin_prefetch(w->state + s->ra[l], 1);
+            __builtin_prefetch(w->state + s->rb[l], 1);
+        }
+}
+
 /*
  * Applies the impulses carried over from the previous substep (or step). Those impulses are the
  * whole impulse the previous substep delivered, so they are also summed here into the step's
@@ -699,6 +721,7 @@ static void warm_start(nv_world *w, int q0, int q1, int with_totals)
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
+        prefetch_bodies(w, q, q1);
 #ifdef NV_AVX2
         if (s->next_free && four) {
             warm_pair4(st, s, s + 1);
@@ -980,6 +1003,7 @@ __attribute__((target("avx2"))) static void solve4(nv_world *w, int q0, int q1,
     nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
+        prefetch_bodies(w, q, q1);
         if (s->next_free) {
             solve_pair4(st, s, s + 1, &P4);
             ++q;
@@ -1024,6 +1048,7 @@ static void solve(nv_world *w, int q0, int q1, const solve_params *P)
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
         side a0, b0;
+        prefetch_bodies(w, q, q1);
         if (s->next_free) {
             nv_wide *t = s + 1;
             side a1, b1;
