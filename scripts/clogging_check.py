@@ -12,7 +12,13 @@ that rule have such rows, and they are dropped here (the current program retries
 and records none). Then the exponential tail: the complementary distribution P(S >= s) of the
 clogged sizes fitted by least squares as ln P = a - s / s0 over s >= its median, with the
 coefficient of determination R^2 of that semi-log line (straight: R^2 near 1), and the
-coefficient of variation (1 for an exponential with s0 = mean).
+coefficient of variation (1 for an exponential with s0 = mean). Also the arch's y_cm (mean,
+s/sqrt(n) and largest, units of d) and the side-to-side fraction with s/sqrt(n).
+
+A second table follows each series of one shape and restart over three or more apertures D:
+ln(<s> + 1) at each D with its error (err(<s>) / (<s> + 1)), and the curvature test of
+"ln(<s> + 1) linear in D^2": the middle aperture's value minus the straight line through the
+first and last (in D^2), with its error; positive means growing less than linearly.
 """
 import csv
 import json
@@ -95,7 +101,10 @@ def main(dirs):
                 s = json.load(f)
             restart = s["config"]["protocol"]["restart"]
             key = (os.path.basename(os.path.normpath(top)), re.sub(r"_r\d+$", "", name), restart)
-            g = groups.setdefault(key, {"runs": 0, "cpu": 0.0, "rows": [], "failed": 0})
+            g = groups.setdefault(key, {"runs": 0, "cpu": 0.0, "rows": [], "failed": 0,
+                                        "d": s["config"]["silo"]["d"],
+                                        "D": s["config"]["silo"]["aperture"],
+                                        "shape": s["config"]["grains"]["shape"]})
             g["runs"] += 1
             g["cpu"] += s.get("cpu_seconds") or float("nan")
             with open(os.path.join(d, "avalanches.csv")) as f:
@@ -106,9 +115,10 @@ def main(dirs):
                         continue
                     g["rows"].append(row)
     print("| sweep | condition | restart | runs | avalanches (censored) | failed triggers dropped "
-          "| <s> +- err | J50 +- err | arch size +- err | side-to-side | tail s0 (R^2) | CV "
-          "| CPU s (per avalanche) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "| <s> +- err | J50 +- err | arch size +- err | side-to-side +- err | y_cm +- err (max), d "
+          "| tail s0 (R^2) | CV | CPU s (per avalanche) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    series = {}
     for (sweep, cond, restart), g in sorted(groups.items()):
         rows = g["rows"]
         sizes = [int(r["size"]) for r in rows]
@@ -119,15 +129,38 @@ def main(dirs):
         arch = [float(r["arch_size"]) for r in rows if r["arch_size"]]
         a, a_se = mean_se(arch)
         sts = [float(r["side_to_side_fraction"]) for r in rows if r["side_to_side_fraction"]]
-        st, _ = mean_se(sts)
+        st, st_se = mean_se(sts)
+        ycm = [float(r["arch_ycm"]) / g["d"] for r in rows if r["arch_ycm"]]
+        y, y_se = mean_se(ycm)
         s0, r2 = tail_fit(clogged)
         cv = (math.sqrt(sum((v - m) ** 2 for v in clogged) / (len(clogged) - 1)) / m
               if len(clogged) > 1 and m > 0 else float("nan"))
         n = len(rows)
         print(f"| {sweep} | {cond} | {restart} | {g['runs']} | {n} ({sum(cens)}) | {g['failed']} "
               f"| {fmt(m)} +- {fmt(m_se, 2)} | {fmt(j)} +- {fmt(j_se, 2)} "
-              f"| {fmt(a)} +- {fmt(a_se, 2)} | {fmt(st, 2)} | {fmt(s0)} ({fmt(r2, 2)}) "
+              f"| {fmt(a)} +- {fmt(a_se, 2)} | {fmt(st, 2)} +- {fmt(st_se, 1)} "
+              f"| {fmt(y)} +- {fmt(y_se, 2)} ({fmt(max(ycm) if ycm else float('nan'))}) "
+              f"| {fmt(s0)} ({fmt(r2, 2)}) "
               f"| {fmt(cv, 2)} | {fmt(g['cpu'], 3)} ({fmt(g['cpu'] / n if n else float('nan'), 2)}) |")
+
+        series.setdefault((sweep, g["shape"], restart), []).append((g["D"], m, m_se, len(clogged)))
+    print()
+    print("| sweep | shape | restart | D (clogged avalanches): ln(<s> + 1) +- err "
+          "| middle minus chord +- err |")
+    print("|---|---|---|---|---|")
+    for (sweep, shape, restart), pts in sorted(series.items()):
+        pts.sort()
+        if len(pts) < 3:
+            continue
+        ln = [(D, math.log(m + 1.0), se / (m + 1.0), n) for D, m, se, n in pts]
+        cells = ", ".join(f"{D:g} ({n}): {fmt(v)} +- {fmt(e, 2)}" for D, v, e, n in ln)
+        (d0, v0, e0, _), (d1, v1, e1, _) = ln[0], ln[-1]
+        dev = []
+        for D, v, e, _ in ln[1:-1]:
+            w = (D * D - d0 * d0) / (d1 * d1 - d0 * d0)
+            err = math.sqrt(e * e + ((1 - w) * e0) ** 2 + (w * e1) ** 2)
+            dev.append(f"D = {D:g}: {fmt(v - ((1 - w) * v0 + w * v1))} +- {fmt(err, 2)}")
+        print(f"| {sweep} | {shape} | {restart} | {cells} | {'; '.join(dev)} |")
 
 
 if __name__ == "__main__":
