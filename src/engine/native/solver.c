@@ -377,11 +377,29 @@ static void fill_chunk(nv_world *w, int ch)
     }
 }
 
+/* The chunks [lo, hi) that thread t colours and fills: runs of whole chunks holding about as many
+ * contacts each (chunks differ in size: bands, the leftover chunk). */
+static void chunk_range(const nv_world *w, int t, int *lo, int *hi)
+{
+    const int *first = w->sb.chunk_first, nch = chunk_count(w);
+    const long long total = first[nch];
+    int r[2];
+    for (int k = 0; k < 2; ++k) {
+        const long long want = total * (t + k) / w->threads;
+        int ch = 0;
+        while (ch < nch && first[ch] < want)
+            ++ch;
+        r[k] = t + k == w->threads ? nch : ch;
+    }
+    *lo = r[0];
+    *hi = r[1];
+}
+
 static void color_job(void *arg, int t)
 {
     nv_world *w = arg;
     int lo, hi;
-    nv_split(chunk_count(w), t, w->threads, &lo, &hi);
+    chunk_range(w, t, &lo, &hi);
     for (int ch = lo; ch < hi; ++ch)
         color_chunk(w, ch, w->sb.used[t]);
 }
@@ -390,7 +408,7 @@ static void fill_job(void *arg, int t)
 {
     nv_world *w = arg;
     int lo, hi;
-    nv_split(chunk_count(w), t, w->threads, &lo, &hi);
+    chunk_range(w, t, &lo, &hi);
     for (int ch = lo; ch < hi; ++ch)
         fill_chunk(w, ch);
 }
