@@ -23,8 +23,10 @@ static inline void cpu_relax(void) { _mm_pause(); }
 static inline void cpu_relax(void) {}
 #endif
 
-/* Spins before sleeping: about ten microseconds. */
-enum { SPIN = 100 };
+/* Spins before sleeping: a few tens of microseconds. Waking a thread that sleeps takes about as
+ * long on a loaded virtual machine, so a shorter spin made two threads slower than one on small
+ * worlds (docs/engine.md, "Threads"). */
+enum { SPIN = 2000 };
 
 #ifdef SILOFLOW_PHASE_TIMES
 static double now(void)
