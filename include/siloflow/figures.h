@@ -106,7 +106,8 @@ typedef struct sf_plot_series {
                                curve, so no filled marker hides it */
     int clogged_n;        /**< x values where the condition has no y (every run clogged): */
     const double *clogged_x; /**< drawn as crosses (×) in the series' colour standing on the x
-                                  axis, side by side when several series share an x; never left
+                                  axis, side by side when several series share an x (closer and
+                                  smaller where neighbouring groups would meet); never left
                                   out, never mistaken for an open marker */
     int line;             /**< PLplot line style of the fit line (1-8); 0: solid */
 } sf_plot_series;

@@ -189,6 +189,41 @@ static void panel_limits(const sf_plot_panel *p, double *xmin, double *xmax, dou
         *ymax = *ymin + 1;
 }
 
+/* How many crosses stand at x (within a relative 1e-9), over every series of the panel. */
+static int clogged_at(const sf_plot_panel *p, double x)
+{
+    int all = 0;
+    for (int t = 0; t < p->series_count; t++)
+        for (int q = 0; q < p->series[t].clogged_n; q++)
+            all += fabs(p->series[t].clogged_x[q] - x) <= 1e-9 * fmax(1.0, fabs(x));
+    return all;
+}
+
+/* The largest spacing of the crosses (in x units) at which each group of crosses at one x,
+ * side by side, stays clear of the next group: over every pair of distinct x values a and b,
+ * half of each group's width (its count times the spacing) fits in 0.75 of |a - b|, which leaves a gap of at least a quarter of |a - b| between the groups. HUGE_VAL
+ * when no two x values carry crosses. */
+static double clogged_spread_limit(const sf_plot_panel *p)
+{
+    double limit = HUGE_VAL;
+    for (int s = 0; s < p->series_count; s++)
+        for (int i = 0; i < p->series[s].clogged_n; i++) {
+            const double a = p->series[s].clogged_x[i];
+            if (!isfinite(a))
+                continue;
+            const int na = clogged_at(p, a);
+            for (int t = 0; t < p->series_count; t++)
+                for (int q = 0; q < p->series[t].clogged_n; q++) {
+                    const double b = p->series[t].clogged_x[q];
+                    const double gap = fabs(b - a);
+                    if (!isfinite(b) || gap <= 1e-9 * fmax(1.0, fabs(a)))
+                        continue;
+                    limit = fmin(limit, 1.5 * gap / (na + clogged_at(p, b)));
+                }
+        }
+    return limit;
+}
+
 /* Over every curve, so no filled marker hides them: the single-run points (the open marker
  * of their curve, at their place) and the conditions where every run clogged (a cross in their
  * curve's colour on the x axis, side by side when several curves clogged at the same x). */
@@ -197,16 +232,23 @@ static void draw_marks(const sf_plot_panel *p, double xmin, double xmax, double 
 {
     /* The crosses stand on the axis, their centre 0.36 of their glyph's height above it (the
      * cross is about as tall as a lower-case letter), larger than the markers to be seen; those
-     * at one x are a glyph height apart, or the range's MARK_SPREAD where that is wider. */
+     * at one x are a glyph height apart, or the range's MARK_SPREAD where that is wider. Where
+     * the groups of neighbouring x values would then run into each other, every cross of the
+     * panel shrinks (to no less than half) and moves closer, so that each group stays nearer to
+     * its own x than to any other. */
     plschr(0.0, CLOGGED_SIZE * ts);
     PLFLT def, ht, mx0, mx1, my0, my1, px0, px1, py0, py1;
     plgchr(&def, &ht);
     plgspa(&mx0, &mx1, &my0, &my1);
     plgvpd(&px0, &px1, &py0, &py1);
     const double vp_h = (py1 - py0) * (my1 - my0), vp_w = (px1 - px0) * (mx1 - mx0);
-    const double stand = vp_h > 0 ? 0.36 * ht / vp_h * (ymax - ymin) : 0.02 * (ymax - ymin);
-    const double spread =
-        fmax(MARK_SPREAD, vp_w > 0 ? ht / vp_w : 0.0) * (xmax - xmin);
+    const double glyph = vp_w > 0 ? ht / vp_w * (xmax - xmin) : 0.0;
+    double spread = fmin(fmax(MARK_SPREAD * (xmax - xmin), glyph), clogged_spread_limit(p));
+    const double shrink = glyph > 0 ? fmin(1.0, fmax(0.5, spread / glyph)) : 1.0;
+    spread = fmax(spread, shrink * glyph);
+    const double size = CLOGGED_SIZE * shrink;
+    const double stand =
+        vp_h > 0 ? 0.36 * shrink * ht / vp_h * (ymax - ymin) : 0.02 * (ymax - ymin);
     for (int s = 0; s < p->series_count; s++) {
         const sf_plot_series *se = &p->series[s];
         plcol0(style_color(se->style));
@@ -216,7 +258,7 @@ static void draw_marks(const sf_plot_panel *p, double xmin, double xmax, double 
             if (se->open[i] && isfinite(px) && isfinite(py))
                 plstring(1, &px, &py, series_open_glyph(se));
         }
-        plschr(0.0, CLOGGED_SIZE * ts);
+        plschr(0.0, size * ts);
         for (int i = 0; i < se->clogged_n; i++) {
             double px = se->clogged_x[i];
             if (!isfinite(px))

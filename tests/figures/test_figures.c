@@ -248,6 +248,72 @@ static void curves_draw_png_pdf_svg(void **state)
     assert_figure_png(tmp("g.png"), 900, 500);
 }
 
+/* The x positions (SVG units) of the crosses (×) of an SVG written by PLplot, in the order
+ * drawn. */
+static int svg_cross_x(const char *path, double *x, int cap)
+{
+    FILE *f = fopen(path, "rb");
+    assert_non_null(f);
+    static char text[1 << 21];
+    const size_t n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    int k = 0;
+    for (char *p = text; k < cap && (p = strstr(p, "<text")) != NULL; p++) {
+        char *end = strstr(p, "</text>");
+        assert_non_null(end);
+        const char *m = strstr(p, "matrix(");
+        /* PLplot writes characters as entities: U+00D7 is the cross */
+        const char *cross = strstr(p, "&#xd7;") ? strstr(p, "&#xd7;") : strstr(p, "&#xD7;");
+        double a, b, c, d, e, g;
+        if (m && m < end && cross && cross < end &&
+            sscanf(m + 7, "%lf %lf %lf %lf %lf %lf", &a, &b, &c, &d, &e, &g) == 6)
+            x[k++] = e;
+        p = end;
+    }
+    return k;
+}
+
+/* Four curves that all clogged at D = 5 and at D = 6: the two groups of crosses stay apart,
+ * each group nearer to itself than to the other, and no two crosses of a group coincide. */
+static void clogged_groups_stay_apart(void **state)
+{
+    (void)state;
+    static const double px[2] = {8, 10}, py[2] = {0.3, 0.5}, cx[2] = {5, 6};
+    sf_plot_series s[4];
+    for (int j = 0; j < 4; j++) {
+        memset(&s[j], 0, sizeof s[j]);
+        s[j].label = (const char *[]){"a", "b", "c", "d"}[j];
+        s[j].n = 2;
+        s[j].x = px;
+        s[j].y = py;
+        s[j].style = j + 1;
+        s[j].clogged_n = 2;
+        s[j].clogged_x = cx;
+    }
+    sf_plot_panel p = {"panel", "D/d", "Q (kg/s)", 4, s, 4, 13, NAN, NAN, true, NULL, NULL, NULL,
+                       false};
+    char msg[256];
+    sf_page page = {SF_PLOT_SVG, 1000, 750, 1, 1, NULL, 0};
+    assert_int_equal(sf_plot_curves(tmp("groups.svg"), &page, &p, 1, msg, sizeof msg), SF_OK);
+    double x[64];
+    /* The plot's 8 crosses, then the legend's. */
+    assert_true(svg_cross_x(tmp("groups.svg"), x, 64) >= 8);
+    double max5 = -HUGE_VAL, min6 = HUGE_VAL, min5 = HUGE_VAL, max6 = -HUGE_VAL;
+    for (int j = 0; j < 4; j++) { /* each series draws its cross at 5, then at 6 */
+        max5 = fmax(max5, x[2 * j]);
+        min5 = fmin(min5, x[2 * j]);
+        min6 = fmin(min6, x[2 * j + 1]);
+        max6 = fmax(max6, x[2 * j + 1]);
+    }
+    const double step = (max5 - min5) / 3; /* the spacing inside a group */
+    if (!(min6 - max5 > 1.5 * step))
+        fail_msg("the groups at D = 5 (%.1f to %.1f) and D = 6 (%.1f to %.1f) run together "
+                 "(spacing %.1f)", min5, max5, min6, max6, step);
+    assert_true(step > 1.0);
+    assert_true(fabs((max6 - min6) / 3 - step) < 0.01 * step);
+}
+
 static void curves_reject_bad_pages(void **state)
 {
     (void)state;
@@ -884,6 +950,7 @@ int main(void)
         cmocka_unit_test(table_append_matches_columns_by_name),
         cmocka_unit_test(png_inspect_tells_blank_from_drawn),
         cmocka_unit_test(curves_draw_png_pdf_svg),
+        cmocka_unit_test(clogged_groups_stay_apart),
         cmocka_unit_test(size_distributions_semilog),
         cmocka_unit_test(box_plots),
         cmocka_unit_test(curves_reject_bad_pages),
