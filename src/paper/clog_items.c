@@ -27,13 +27,7 @@ const char *sf_clog_study_name(int i)
 
 const char *sf_clog_study_ini(const char *name, bool quick)
 {
-    if (!name)
-        return NULL;
-    for (int i = 0; i < sf_clog_study_text_count; i++)
-        if (strcmp(sf_clog_study_texts[i].name, name) == 0 &&
-            (sf_clog_study_texts[i].quick != 0) == quick)
-            return sf_clog_study_texts[i].text;
-    return NULL;
+    return paper_study_text(sf_clog_study_texts, sf_clog_study_text_count, name, quick);
 }
 
 /* ---- what each item selects ----------------------------------------------------------------- */

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include "paper/item.h"
+#include "paper/paper_studies.h"
 #include "siloflow/status.h"
 
 const char *const paper_shapes[PAPER_SHAPE_COUNT] = {"disk", "triangle", "square", "pentagon",
@@ -357,4 +358,15 @@ int paper_record_parse(const paper_item_table *t, const char *name, int *id)
         }
     }
     return SF_ERR_INVALID;
+}
+
+const char *paper_study_text(const sf_paper_study_text *texts, int count, const char *name,
+                             bool quick)
+{
+    if (!name)
+        return NULL;
+    for (int i = 0; i < count; i++)
+        if (strcmp(texts[i].name, name) == 0 && (texts[i].quick != 0) == quick)
+            return texts[i].text;
+    return NULL;
 }

@@ -176,6 +176,12 @@ const char *paper_record_caption(const paper_item_table *t, int id);
 /* The id of the item called name: SF_OK, or SF_ERR_INVALID when none is. */
 int paper_record_parse(const paper_item_table *t, const char *name, int *id);
 
+/* The INI text of study `name` among a paper's count embedded study files (paper_studies.h),
+ * in its quick or full variant; NULL when there is none. */
+struct sf_paper_study_text;
+const char *paper_study_text(const struct sf_paper_study_text *texts, int count, const char *name,
+                             bool quick);
+
 typedef struct paper_item paper_item;
 typedef int (*paper_draw_fn)(const paper_item *it, const paper_data *d, const char *out,
                              const sf_paper_draw_options *o, sf_paper_item_info *info,
