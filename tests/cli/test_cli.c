@@ -415,11 +415,11 @@ static int check_log_lines(const char *text, const char *command)
 static void test_progress_without_terminal(void **state)
 {
     (void)state;
-    assert_int_equal(run((const char *[]){"run", SMALL, "--progress-every", "0.05", "--out",
+    assert_int_equal(run((const char *[]){"run", SMALL, "--progress-every", "0.01", "--out",
                                           path_in("log"), NULL}),
                      0);
     int n = check_log_lines(err_text, "run");
-    assert_true(n >= 3); /* the first, at least one in between (the run takes > 0.1 s), the end */
+    assert_true(n >= 3); /* the first, at least one in between (the run takes > 0.05 s), the end */
     assert_contains(err_text, "run: settling, 0/108 out");
     const char *last = strstr(err_text, "run: done, 108/108 out");
     assert_non_null(last);
@@ -442,14 +442,27 @@ static void test_progress_without_terminal(void **state)
           f);
     fclose(f);
     assert_int_equal(run((const char *[]){"sweep", path_in("study.ini"), "-j", "1",
-                                          "--progress-every", "0.05", "--out", path_in("sw"),
+                                          "--progress-every", "0.001", "--out", path_in("sw"),
                                           NULL}),
                      0);
     n = check_log_lines(err_text, "sweep");
-    assert_true(n >= 2);
+    assert_true(n >= 3);
     assert_contains(err_text, "sweep: 0/3 runs done, 0 clogged, 0 failed, ");
-    assert_contains(err_text, "sweep: 1/3 runs done, 0 clogged, 0 failed, 1 running, ");
-    assert_contains(err_text, "sweep: 2/3 runs done, 0 clogged, 0 failed, 1 running, ");
+    /* the worker reports each run as it ends; at this pace the parent prints on every report it
+     * reads, so at least one line counts a run while the group's worker is still running (two
+     * reports may be read together on a busy machine, hence "1 or 2") */
+    assert_true(strstr(err_text, "sweep: 1/3 runs done, 0 clogged, 0 failed, 1 running, ") ||
+                strstr(err_text, "sweep: 2/3 runs done, 0 clogged, 0 failed, 1 running, "));
+    /* done never goes down */
+    {
+        int prev = -1;
+        for (const char *q = strstr(err_text, "sweep: "); q; q = strstr(q + 1, "sweep: ")) {
+            int d = -1;
+            assert_int_equal(sscanf(q, "sweep: %d/", &d), 1);
+            assert_true(d >= prev);
+            prev = d;
+        }
+    }
     /* the last line, once the worker has ended */
     last = strstr(err_text, "sweep: 3/3 runs done, 0 clogged, 0 failed, 0 running, ");
     assert_non_null(last);
