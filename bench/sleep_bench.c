@@ -37,9 +37,13 @@ typedef struct flow_result {
     int sleeping_at_open;
 } flow_result;
 
+static double sleep_speed; /* 0: the engine's default */
+
 static sf_silo_def scene(int sides, double aperture, uint64_t seed, bool sleep)
 {
     sf_silo_def def = sf_default_silo_def();
+    if (sleep_speed > 0.0)
+        def.world.sleep_speed = sleep_speed;
     def.sides = sides;
     def.aperture = aperture;
     def.seed = seed;
@@ -180,15 +184,25 @@ int main(int argc, char **argv)
                             sides[k]);
                     return 2;
                 }
+        } else if (strcmp(argv[i], "--sleep-speed") == 0 && i + 1 < argc) {
+            char *end = NULL;
+            sleep_speed = strtod(argv[++i], &end);
+            if (end == argv[i] || *end || !(sleep_speed > 0.0) || !isfinite(sleep_speed)) {
+                fprintf(stderr, "siloflow-sleep-bench: --sleep-speed \"%s\"; allowed: a speed "
+                                "> 0 in m/s\n",
+                        argv[i]);
+                return 2;
+            }
         } else if (strcmp(argv[i], "--flow-only") == 0) {
             rest = false;
         } else if (strcmp(argv[i], "--rest-only") == 0) {
             flow = false;
         } else {
             fprintf(stderr,
-                    "usage: siloflow-sleep-bench [--seeds LIST] [--sides LIST] [--flow-only | "
-                    "--rest-only]\n  --seeds: placement seeds (default 1,2,3); --sides: 0 = disk, "
-                    "3..64 (default 0,3)\n");
+                    "usage: siloflow-sleep-bench [--seeds LIST] [--sides LIST] [--sleep-speed V] "
+                    "[--flow-only | --rest-only]\n  --seeds: placement seeds (default 1,2,3); "
+                    "--sides: 0 = disk, 3..64 (default 0,3); --sleep-speed: engine.sleep_speed "
+                    "in m/s (default the engine's)\n");
             return 2;
         }
     }

@@ -215,6 +215,12 @@ int sf_world_wake_body(sf_world *world, sf_body_id id);
 void sf_world_wake_all(sf_world *world);
 /** Number of sleeping bodies. */
 int sf_world_sleeping_count(const sf_world *world);
+/**
+ * Turns sleeping on or off from the next step on (sf_world_def.sleep at creation). Turning it
+ * off wakes every body; turning it on starts every grain's rest time from zero. Until a world's
+ * sleeping is first turned on its steps are those of a world without sleeping, bit for bit.
+ */
+void sf_world_set_sleep(sf_world *world, bool on);
 
 /** Contacts found by the last step (touching or within the speculative distance). */
 int sf_world_contact_count(const sf_world *world);

@@ -87,7 +87,7 @@ const sf_key_entry sf_config_keys[] = {
     NUM("engine", "cell_size", "m", 0, INF, false, false, silo.world.cell_size,
         "[native] broad-phase cell; 0 = from the grain size"),
     BOOL("engine", "sleep", silo.world.sleep,
-         "[native] grains at rest sleep until something touching them moves"),
+         "[native] from the outlet's opening on, grains at rest sleep until disturbed"),
     INT("engine", "threads", 1, SF_MAX_THREADS, silo.world.threads,
         "[native] threads each step runs on; results are identical for any count"),
 

@@ -44,6 +44,8 @@ typedef struct sf_backend {
      * unknown id. */
     int (*wake)(void *impl, sf_body_id id);
     int (*sleeping_count)(const void *impl);
+    /* Optional (NULL: sleeping stays off). Turning sleeping off wakes every body. */
+    void (*set_sleep)(void *impl, bool on);
 } sf_backend;
 
 extern const sf_backend sf_native_backend;

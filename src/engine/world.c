@@ -251,6 +251,12 @@ void sf_world_wake_all(sf_world *w)
         w->ops->wake(w->impl, -1);
 }
 
+void sf_world_set_sleep(sf_world *w, bool on)
+{
+    if (w->ops->set_sleep)
+        w->ops->set_sleep(w->impl, on);
+}
+
 int sf_world_sleeping_count(const sf_world *w)
 {
     return w->ops->sleeping_count ? w->ops->sleeping_count(w->impl) : 0;

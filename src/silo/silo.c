@@ -76,7 +76,13 @@ static int build(sf_silo *s, uint64_t seed, char *msg, size_t len)
                  top = (def->height + SF_SILO_WALL_MARGIN) * d;
     const double tb = SF_SILO_BASE_THICKNESS * d, tw = SF_SILO_WALL_THICKNESS * d;
     char buf[400];
-    int rc = sf_world_create(def->engine, &def->world, &s->world, buf, sizeof buf);
+    /* The fill settles awake, whatever engine.sleep says: grains that fall asleep while the fill
+     * settles stop compacting it, which changed the packing and the flow rate of triangles
+     * (docs/engine.md, "Sleeping"). Sleeping starts when the outlet opens (sf_silo_open), so
+     * the packing at the opening is the one without sleeping, bit for bit. */
+    sf_world_def wd = def->world;
+    wd.sleep = false;
+    int rc = sf_world_create(def->engine, &wd, &s->world, buf, sizeof buf);
     if (rc != SF_OK) {
         snprintf(s->error, sizeof s->error, "engine.%s: %s", sf_engine_name(def->engine), buf);
         put_msg(msg, len, s->error);
@@ -243,6 +249,8 @@ int sf_silo_open(sf_silo *s)
                          sf_world_error(s->world));
     s->held = false;
     s->phase = SF_PHASE_DISCHARGE;
+    if (s->def.world.sleep)
+        sf_world_set_sleep(s->world, true);
     if (s->open_time < 0.0)
         s->open_time = s->time;
     s->opened_at = s->time;

@@ -139,6 +139,43 @@ static void test_off_changes_nothing(void **state)
     assert_true(h[0] == h[1]);
 }
 
+/* Sleeping turned on later: nothing changes until it is on (the toggle before that, and its
+ * turning off again, leave the steps bit-identical), then the pile falls asleep; turning it off
+ * wakes every grain, and the pile, at rest, stays where it was. */
+static void test_turned_on_and_off(void **state)
+{
+    (void)state;
+    sf_world *ref = sleepy_world(false), *w = sleepy_world(false);
+    pile(ref);
+    pile(w);
+    step(ref, 300);
+    step(w, 300);
+    sf_world_set_sleep(w, true);
+    sf_world_set_sleep(w, false);
+    step(ref, 100);
+    step(w, 100);
+    assert_true(sf_world_state_hash(w) == sf_world_state_hash(ref));
+    assert_int_equal(sf_world_sleeping_count(w), 0);
+
+    sf_world_set_sleep(w, true);
+    step(w, 1500);
+    step(ref, 1500);
+    assert_int_equal(sf_world_sleeping_count(w), GRAINS);
+    assert_int_equal(sf_world_sleeping_count(ref), 0);
+    const uint64_t held = sf_world_state_hash(w);
+    step(w, 50);
+    assert_true(sf_world_state_hash(w) == held);
+    sf_world_set_sleep(w, false);
+    assert_int_equal(sf_world_sleeping_count(w), 0);
+    step(w, 200);
+    assert_int_equal(sf_world_sleeping_count(w), 0);
+    assert_true(sf_world_state_hash(w) != held); /* simulated again */
+    assert_true(scene_kinetic(w) < 1e-6 * GRAINS);
+    assert_true(scene_max_overlap(w) < 0.02);
+    sf_world_destroy(w);
+    sf_world_destroy(ref);
+}
+
 /* The highest grain left of x (or anywhere, x = INFINITY). */
 static sf_body_id top_grain(const sf_world *w, double x)
 {
@@ -568,6 +605,7 @@ int main(void)
         cmocka_unit_test(test_pile_falls_asleep),
         cmocka_unit_test(test_sleeping_pile_is_balanced),
         cmocka_unit_test(test_off_changes_nothing),
+        cmocka_unit_test(test_turned_on_and_off),
         cmocka_unit_test(test_drop_wakes_what_it_touches),
         cmocka_unit_test(test_removal_wakes_what_rested_on_it),
         cmocka_unit_test(test_laid_grain_wakes_what_carries_it),

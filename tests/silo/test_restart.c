@@ -461,6 +461,62 @@ static void test_local_fast_flow_keeps_every_grain(void **state)
     sf_silo_destroy(s);
 }
 
+/* engine.sleep: the fill settles awake, so the silo at its opening is the one without sleeping,
+ * bit for bit; from the opening on, the clogged silo falls asleep. Under global restarts every
+ * refill settles awake again. */
+static void test_sleeping_starts_at_the_opening(void **state)
+{
+    (void)state;
+    sf_silo_def def = small_restart(0, SF_RESTART_NONE);
+    def.clog_timeout = 3.0;
+    sf_silo *off = make(&def);
+    def.world.sleep = true;
+    sf_silo *on = make(&def);
+    while (sf_silo_phase(on) == SF_PHASE_SETTLE) {
+        step_ok(on);
+        step_ok(off);
+        assert_int_equal(sf_world_sleeping_count(sf_silo_world(on)), 0);
+    }
+    assert_int_equal(sf_silo_phase(off), sf_silo_phase(on));
+    assert_true(sf_world_state_hash(sf_silo_world(on)) ==
+                sf_world_state_hash(sf_silo_world(off)));
+    int most = 0;
+    while (sf_silo_phase(on) != SF_PHASE_DONE) {
+        step_ok(on);
+        const int n = sf_world_sleeping_count(sf_silo_world(on));
+        most = n > most ? n : most;
+    }
+    assert_int_equal(sf_silo_end_reason(on), SF_END_CLOGGED);
+    print_message("no restart: %d of %d grains asleep at most, after %d exits\n", most,
+                  def.grain_count, sf_silo_exit_count(on));
+    assert_true(most > def.grain_count / 2);
+    sf_silo_destroy(on);
+    sf_silo_destroy(off);
+
+    def = small_restart(0, SF_RESTART_GLOBAL);
+    def.world.sleep = true;
+    def.clogs = 3;
+    sf_silo *g = make(&def);
+    int settles = 0, asleep_in_discharge = 0;
+    sf_phase was = SF_PHASE_DONE;
+    while (sf_silo_phase(g) != SF_PHASE_DONE) {
+        step_ok(g);
+        const int n = sf_world_sleeping_count(sf_silo_world(g));
+        if (sf_silo_phase(g) == SF_PHASE_SETTLE) {
+            assert_int_equal(n, 0);
+            settles += was != SF_PHASE_SETTLE;
+        } else if (n > 0) {
+            asleep_in_discharge++;
+        }
+        was = sf_silo_phase(g);
+    }
+    print_message("global: %d refills settled awake, %d discharge steps with grains asleep\n",
+                  settles, asleep_in_discharge);
+    assert_true(settles >= 2);
+    assert_true(asleep_in_discharge > 0);
+    sf_silo_destroy(g);
+}
+
 /* Reinjection puts no grain above the top of the walls: a silo with no room left below them
  * refuses with a message naming the walls and silo.height. */
 static void test_reinjection_stays_below_the_wall_tops(void **state)
@@ -498,6 +554,7 @@ int main(void)
         cmocka_unit_test(test_released_exits_are_bounded),
         cmocka_unit_test(test_free_surface_ignores_grains_in_flight),
         cmocka_unit_test(test_local_fast_flow_keeps_every_grain),
+        cmocka_unit_test(test_sleeping_starts_at_the_opening),
         cmocka_unit_test(test_reinjection_stays_below_the_wall_tops),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -256,6 +256,7 @@ void nv_wake_connected(nv_world *w, int i);
 void nv_wake_removed(nv_world *w);
 int nv_backend_wake(void *impl, sf_body_id id);
 int nv_backend_sleeping_count(const void *impl);
+void nv_backend_set_sleep(void *impl, bool on);
 /* The awake dynamic bodies into w->active. */
 void nv_list_active(nv_world *w);
 /* After a step: rest timers, waking by moving neighbours, falling asleep. */

@@ -113,6 +113,18 @@ int nv_backend_wake(void *impl, sf_body_id id)
     return SF_OK;
 }
 
+void nv_backend_set_sleep(void *impl, bool on)
+{
+    nv_world *w = impl;
+    if (on == w->def.sleep)
+        return;
+    /* off: everything awake and nothing held; on: every rest time from zero (none was counted
+     * while sleeping was off) */
+    for (int i = 0; i < w->n; ++i)
+        nv_wake(w, i);
+    w->def.sleep = on;
+}
+
 int nv_backend_sleeping_count(const void *impl)
 {
     /* Removals wake what rested on the removed bodies when they are applied: apply them first

@@ -206,4 +206,5 @@ const sf_backend sf_native_backend = {
     .profile = native_profile,
     .wake = nv_backend_wake,
     .sleeping_count = nv_backend_sleeping_count,
+    .set_sleep = nv_backend_set_sleep,
 };
