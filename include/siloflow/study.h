@@ -175,6 +175,13 @@ int sf_sweep(const sf_study *study, const char *dir, const sf_sweep_options *opt
  */
 int sf_study_table(const char *dir, int *rows, char *msg, size_t msg_len);
 
+/**
+ * How far the sweeps of `study` into DIR have got: *complete receives the runs with a valid
+ * summary.json, *failed those with an error.txt and no summary; the other runs have not been
+ * run (or were stopped part-way). Returns SF_OK, or SF_ERR_INVALID for bad arguments.
+ */
+int sf_study_count_runs(const sf_study *study, const char *dir, int *complete, int *failed);
+
 /** What sf_study_table_report found besides the rows. */
 typedef struct sf_table_report {
     int rows;          /**< conditions written */

@@ -144,6 +144,57 @@ static int write_study(const char *dir, const char *name, const char *text, char
     return sf_atomic_write(path, text, strlen(text), msg, msg_len);
 }
 
+/*
+ * --draw-only on a study a sweep has not finished (stopped, or still running elsewhere): its
+ * table.csv is missing or older than its runs, so the table is rebuilt from the runs that are
+ * complete (as `siloflow table` does) and `note` says how many of the study's runs they are.
+ * A finished study without a table gets one too. The study is the one the paper wrote into
+ * DIR/studies/ when it ran (the built-in text when that file is missing).
+ */
+static void draw_only_table(const paper_kind *K, const char *out, const char *name,
+                            const char *sdir, bool quick, char *note, size_t note_len)
+{
+    char path[PATH_MAX], spath[PATH_MAX], msg[1024];
+    note[0] = '\0';
+    sf_study *st = NULL;
+    struct stat sb;
+    if (sf_path_join(spath, sizeof spath, out, "studies") == SF_OK &&
+        snprintf(path, sizeof path, "%s/%s.ini", spath, name) < (int)sizeof path &&
+        stat(path, &sb) == 0) {
+        if (sf_study_load(path, &st, msg, sizeof msg) != SF_OK)
+            st = NULL;
+    } else {
+        const char *text = K->study_ini(name, quick);
+        if (!text || sf_study_load_string(text, name, &st, msg, sizeof msg) != SF_OK)
+            st = NULL;
+    }
+    if (!st)
+        return;
+    int complete = 0, failed = 0;
+    const int total = sf_study_run_count(st);
+    sf_study_count_runs(st, sdir, &complete, &failed);
+    sf_study_free(st);
+    const bool unfinished = complete + failed < total;
+    char table[PATH_MAX];
+    const bool has_table = sf_path_join(table, sizeof table, sdir, "table.csv") == SF_OK &&
+                           stat(table, &sb) == 0;
+    if (!unfinished && has_table)
+        return;
+    int rows = 0;
+    if (sf_study_table(sdir, &rows, msg, sizeof msg) != SF_OK) {
+        snprintf(note, note_len, "study %s: its table could not be rebuilt (%.300s). ", name, msg);
+        return;
+    }
+    char failures[48] = "";
+    if (failed)
+        snprintf(failures, sizeof failures, " and %d failed", failed);
+    if (unfinished)
+        snprintf(note, note_len,
+                 "study %s unfinished: %d of its %d runs complete%s, drawn from those "
+                 "(the same command without --draw-only runs the rest). ",
+                 name, complete, total, failures);
+}
+
 int sf_cmd_paper(int argc, char **argv)
 {
     const char *out = NULL;
@@ -298,7 +349,7 @@ int sf_cmd_paper(int argc, char **argv)
         char bufs[8][PATH_MAX];
         const char *dirs[8];
         int nd = 0;
-        char missing[256] = "";
+        char missing[256] = "", unfinished[1536] = "";
         for (int s = 0; studies[s] && nd < 8; s++) {
             struct stat st;
             if (sf_path_join(bufs[nd], sizeof bufs[nd], out, studies[s]) != SF_OK)
@@ -308,6 +359,12 @@ int sf_cmd_paper(int argc, char **argv)
                 size_t n = strlen(missing);
                 snprintf(missing + n, sizeof missing - n, "%s%s", n ? ", " : "", studies[s]);
                 continue;
+            }
+            if (draw_only) {
+                char note[512];
+                draw_only_table(K, out, studies[s], bufs[nd], quick != 0, note, sizeof note);
+                size_t n = strlen(unfinished);
+                snprintf(unfinished + n, sizeof unfinished - n, "%s", note);
             }
             dirs[nd] = bufs[nd];
             nd++;
@@ -328,6 +385,10 @@ int sf_cmd_paper(int argc, char **argv)
             size_t n = strlen(infos[oi].notes);
             snprintf(infos[oi].notes + n, sizeof infos[oi].notes - n,
                      "not run yet: study %s, so its conditions are missing. ", missing);
+        }
+        if (unfinished[0]) {
+            size_t n = strlen(infos[oi].notes);
+            snprintf(infos[oi].notes + n, sizeof infos[oi].notes - n, "%s", unfinished);
         }
         if (rc != SF_OK) {
             /* Messages about one item already start with its name. */

@@ -88,6 +88,10 @@ const sf_key_entry sf_config_keys[] = {
         "[native] broad-phase cell; 0 = from the grain size"),
     BOOL("engine", "sleep", silo.world.sleep,
          "[native] from the outlet's opening on, grains at rest sleep until disturbed"),
+    NUM("engine", "sleep_speed", "m/s", 0, INF, true, false, silo.world.sleep_speed,
+        "[native] with engine.sleep: a grain slower than this (|v| + |w| R) is at rest"),
+    NUM("engine", "sleep_time", "s", 0, INF, true, false, silo.world.sleep_time,
+        "[native] with engine.sleep: at rest this long, a grain falls asleep"),
     INT("engine", "threads", 1, SF_MAX_THREADS, silo.world.threads,
         "[native] threads each step runs on; results are identical for any count"),
 

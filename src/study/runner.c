@@ -73,6 +73,32 @@ static void summary_status(const char *run_dir, char *status, size_t len)
     sf_run_record_free(&rec);
 }
 
+int sf_study_count_runs(const sf_study *study, const char *dir, int *complete, int *failed)
+{
+    if (!study || !dir || !complete || !failed)
+        return SF_ERR_INVALID;
+    *complete = *failed = 0;
+    const int n = sf_study_run_count(study);
+    for (int i = 0; i < n; i++) {
+        sf_study_run run;
+        char runs[4096], run_dir[4096], path[4096], status[32];
+        if (sf_study_run_at(study, i, &run) != SF_OK ||
+            sf_path_join(runs, sizeof runs, dir, "runs") != SF_OK ||
+            sf_path_join(run_dir, sizeof run_dir, runs, run.name) != SF_OK)
+            continue;
+        summary_status(run_dir, status, sizeof status);
+        if (status[0]) {
+            (*complete)++;
+            continue;
+        }
+        struct stat st;
+        if (sf_path_join(path, sizeof path, run_dir, "error.txt") == SF_OK &&
+            stat(path, &st) == 0)
+            (*failed)++;
+    }
+    return SF_OK;
+}
+
 /* The first key=value line where two configurations differ, for the refusal message. */
 static void first_difference(const char *a, const char *b, char *out, size_t len)
 {

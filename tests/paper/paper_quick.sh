@@ -52,3 +52,22 @@ if ! echo "$again" | grep -q "they are not the paper's numbers"; then
 fi
 grep -q "they are not the paper's numbers" "$dir/paper/report.md" ||
   { echo "FAIL: report.md does not say that the quick Table I is not the paper's"; exit 1; }
+# --draw-only on a study a sweep has not finished (a run not complete, no table.csv): the table
+# is rebuilt from the complete runs and the figure's note says how many of the study's runs
+# they are.
+runs_in_table() {
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "runs") c = i; next }
+           { s += $c } END { print s + 0 }' "$1"
+}
+before=$(runs_in_table "$dir/paper/fig3/table.csv")
+total=$(ls "$dir/paper/fig3/runs" | wc -l)
+one=$(ls "$dir/paper/fig3/runs" | sed -n 1p)
+rm "$dir/paper/fig3/table.csv" "$dir/paper/fig3/runs/$one/summary.json"
+drawn=$("$siloflow" paper --quick --out "$dir/paper" --draw-only)
+echo "$drawn" | grep -A1 '^fig3 '
+echo "$drawn" | grep -q "study fig3 unfinished: $((total - 1)) of its $total runs complete" ||
+  { echo "FAIL: --draw-only does not say that study fig3 is unfinished"; exit 1; }
+[ -f "$dir/paper/fig3/table.csv" ] || { echo "FAIL: fig3/table.csv was not rebuilt"; exit 1; }
+after=$(runs_in_table "$dir/paper/fig3/table.csv")
+[ "$after" -eq $((before - 1)) ] ||
+  { echo "FAIL: the rebuilt fig3 table counts $after runs, expected $((before - 1))"; exit 1; }
