@@ -146,7 +146,7 @@ static int write_study(const char *dir, const char *name, const char *text, char
 
 /*
  * --draw-only on a study a sweep has not finished (stopped, or still running elsewhere): its
- * table.csv is missing or older than its runs, so the table is rebuilt from the runs that are
+ * table.csv is missing, or from an earlier sweep, so the table is rebuilt from the runs that are
  * complete (as `siloflow table` does) and `note` says how many of the study's runs they are.
  * A finished study without a table gets one too. The study is the one the paper wrote into
  * DIR/studies/ when it ran (the built-in text when that file is missing).
