@@ -174,6 +174,28 @@ static void test_failure_skip_and_table(void **state)
     snprintf(path, sizeof path, "%s/runs/disk_area_mu0.5_D5_r001/summary.json", dir);
     assert_int_not_equal(access(path, F_OK), 0);
 
+    /* How far the sweep got, as `paper --draw-only` reads it: 11 complete, 1 failed; a run
+     * whose summary.json is gone is neither; an empty folder has none. */
+    int complete = -1, failed = -1;
+    assert_int_equal(sf_study_count_runs(st, dir, &complete, &failed), SF_OK);
+    assert_int_equal(complete, 11);
+    assert_int_equal(failed, 1);
+    {
+        char moved[4400], gone[4400];
+        snprintf(gone, sizeof gone, "%s/runs/disk_area_mu0.5_D4_r002/summary.json", dir);
+        snprintf(moved, sizeof moved, "%s/summary.json.away", dir);
+        assert_int_equal(rename(gone, moved), 0);
+        assert_int_equal(sf_study_count_runs(st, dir, &complete, &failed), SF_OK);
+        assert_int_equal(complete, 10);
+        assert_int_equal(failed, 1);
+        assert_int_equal(rename(moved, gone), 0);
+        char *empty = make_dir();
+        assert_int_equal(sf_study_count_runs(st, empty, &complete, &failed), SF_OK);
+        assert_int_equal(complete + failed, 0);
+        remove_dir(empty);
+        assert_int_equal(sf_study_count_runs(NULL, dir, &complete, &failed), SF_ERR_INVALID);
+    }
+
     /* Expected clogs: realisations of D = 3 with an even seed. */
     int clog3 = 0;
     for (int r = 0; r < 4; r++)
