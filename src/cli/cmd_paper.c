@@ -109,14 +109,6 @@ static const paper_kind clog_paper = {sf_clog_study_count,
 #define MAX_ITEMS                                                                                  \
     (SF_PAPER_ITEM_COUNT > SF_CLOG_ITEM_COUNT ? SF_PAPER_ITEM_COUNT : SF_CLOG_ITEM_COUNT)
 
-static volatile sig_atomic_t stop_flag = 0;
-
-/* The stop flag holds the signal, for the exit status. */
-static void on_signal(int sig)
-{
-    stop_flag = sig;
-}
-
 /* Writes DIR/studies/NAME.ini unless it already holds the same text. */
 static int write_study(const char *dir, const char *name, const char *text, char *path,
                        size_t path_len, char *msg, size_t msg_len)
@@ -275,12 +267,7 @@ int sf_cmd_paper(int argc, char **argv)
     int run_failures = 0;
 
     if (!draw_only) {
-        struct sigaction sa;
-        memset(&sa, 0, sizeof sa);
-        sa.sa_handler = on_signal;
-        sigemptyset(&sa.sa_mask);
-        sigaction(SIGINT, &sa, NULL);
-        sigaction(SIGTERM, &sa, NULL);
+        sf_cli_catch_stop(NULL);
         for (int s = 0; s < K->study_count(); s++) {
             const char *name = K->study_name(s);
             const char *text = K->study_ini(name, quick != 0);
@@ -302,7 +289,7 @@ int sf_cmd_paper(int argc, char **argv)
             sf_sweep_options o = sf_default_sweep_options();
             if (jobs > 0)
                 o.jobs = jobs;
-            o.stop = &stop_flag;
+            o.stop = &sf_cli_stop_signal;
             char what[64];
             snprintf(what, sizeof what, "paper: study %s", name);
             sf_sweep_meter meter = {.what = what};
@@ -321,16 +308,16 @@ int sf_cmd_paper(int argc, char **argv)
             printf("study %-5s %4d runs (%d run now, %d already done, %d failed, %d clogged) in "
                    "%.1f s%s\n",
                    name, res.total, res.ran, res.skipped, res.failed, res.clogged,
-                   sf_progress_now() - ts, stop_flag ? ", stopped" : "");
-            if (rc == SF_ERR_INTERRUPTED || stop_flag) {
-                const int sig = stop_flag ? (int)stop_flag : SIGINT;
+                   sf_progress_now() - ts, sf_cli_stop_signal ? ", stopped" : "");
+            if (rc == SF_ERR_INTERRUPTED || sf_cli_stop_signal) {
+                const int sig = sf_cli_stopped_by();
                 if (rc == SF_ERR_INTERRUPTED)
                     fprintf(stderr, "siloflow paper: %s: study %s %s; nothing drawn\n",
-                            sig == SIGTERM ? "SIGTERM" : "SIGINT", name, msg);
+                            sf_cli_signal_name(sig), name, msg);
                 else
                     fprintf(stderr, "siloflow paper: %s after study %s; nothing drawn: the same "
                                     "command goes on from there\n",
-                            sig == SIGTERM ? "SIGTERM" : "SIGINT", name);
+                            sf_cli_signal_name(sig), name);
                 return 128 + sig;
             }
             if (rc != SF_OK) {
@@ -338,6 +325,20 @@ int sf_cmd_paper(int argc, char **argv)
                 run_failures += res.failed > 0 ? res.failed : 1;
             }
         }
+    }
+
+    /* --draw-only: each study's table checked (and rebuilt if unfinished) once, before the items
+     * that share it are drawn. */
+    enum { MAX_STUDIES = 8 };
+    char study_notes[MAX_STUDIES][512];
+    for (int s = 0; s < K->study_count() && s < MAX_STUDIES; s++) {
+        char sdir[PATH_MAX];
+        struct stat st;
+        study_notes[s][0] = '\0';
+        if (draw_only && sf_path_join(sdir, sizeof sdir, out, K->study_name(s)) == SF_OK &&
+            stat(sdir, &st) == 0 && S_ISDIR(st.st_mode))
+            draw_only_table(K, out, K->study_name(s), sdir, quick != 0, study_notes[s],
+                            sizeof study_notes[s]);
     }
 
     /* Draw: Table I first, because the report reads it back. */
@@ -360,12 +361,11 @@ int sf_cmd_paper(int argc, char **argv)
                 snprintf(missing + n, sizeof missing - n, "%s%s", n ? ", " : "", studies[s]);
                 continue;
             }
-            if (draw_only) {
-                char note[512];
-                draw_only_table(K, out, studies[s], bufs[nd], quick != 0, note, sizeof note);
-                size_t n = strlen(unfinished);
-                snprintf(unfinished + n, sizeof unfinished - n, "%s", note);
-            }
+            for (int t = 0; t < K->study_count() && t < MAX_STUDIES; t++)
+                if (strcmp(K->study_name(t), studies[s]) == 0) {
+                    size_t n = strlen(unfinished);
+                    snprintf(unfinished + n, sizeof unfinished - n, "%.511s", study_notes[t]);
+                }
             dirs[nd] = bufs[nd];
             nd++;
         }

@@ -372,7 +372,7 @@ int sf_cmd_run(int argc, char **argv)
     case SF_ERR_INTERRUPTED: {
         int sig = atomic_load(&stop.signal_number);
         fprintf(stderr, "siloflow run: %s by %s after %d grains out; %s holds no summary.json\n",
-                "stopped", sig == SIGTERM ? "SIGTERM" : "SIGINT", res.grains_exited, out_dir);
+                "stopped", sf_cli_signal_name(sig), res.grains_exited, out_dir);
         status = sig == SIGTERM ? 128 + SIGTERM : SF_EXIT_INTERRUPTED;
         break;
     }

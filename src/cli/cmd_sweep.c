@@ -63,14 +63,6 @@ void sf_cmd_sweep_help(FILE *out)
             "130 stopped by SIGINT, 143 by SIGTERM.\n");
 }
 
-static volatile sig_atomic_t stop_flag = 0;
-
-/* The stop flag holds the signal, for the exit status. */
-static void on_signal(int sig)
-{
-    stop_flag = sig;
-}
-
 static int parse_int(const char *opt, const char *s, int min, int *out)
 {
     char *end;
@@ -319,7 +311,7 @@ int sf_cmd_sweep(int argc, char **argv)
         o.task = task;
         o.tasks = tasks;
     }
-    o.stop = &stop_flag;
+    o.stop = &sf_cli_stop_signal;
     sf_sweep_meter meter = {.what = "sweep"};
     sf_progress_init(&meter.pr, quiet, progress_every);
     if (meter.pr.on) {
@@ -327,19 +319,13 @@ int sf_cmd_sweep(int argc, char **argv)
         o.progress_user = &meter;
     }
 
-    struct sigaction sa;
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    struct sigaction old_int, old_term;
-    sigaction(SIGINT, &sa, &old_int);
-    sigaction(SIGTERM, &sa, &old_term);
+    sf_cli_saved_signals old;
+    sf_cli_catch_stop(&old);
 
     sf_sweep_progress p;
     memset(&p, 0, sizeof p);
     rc = sf_sweep(st, out, &o, &p, msg, sizeof msg);
-    sigaction(SIGINT, &old_int, NULL);
-    sigaction(SIGTERM, &old_term, NULL);
+    sf_cli_release_stop(&old);
     if (meter.pr.shown)
         fprintf(stderr, "\n"); /* the last state of the bar stays on the screen */
 
@@ -373,8 +359,8 @@ int sf_cmd_sweep(int argc, char **argv)
     if (rc == 0)
         return SF_EXIT_OK;
     if (rc == SF_ERR_INTERRUPTED) {
-        const int sig = stop_flag ? (int)stop_flag : SIGINT;
-        fprintf(stderr, "siloflow sweep: %s: %s\n", sig == SIGTERM ? "SIGTERM" : "SIGINT", msg);
+        const int sig = sf_cli_stopped_by();
+        fprintf(stderr, "siloflow sweep: %s: %s\n", sf_cli_signal_name(sig), msg);
         return 128 + sig;
     }
     fprintf(stderr, "siloflow sweep: %s\n", msg);
