@@ -221,6 +221,16 @@ int sf_world_sleeping_count(const sf_world *world);
  * sleeping is first turned on its steps are those of a world without sleeping, bit for bit.
  */
 void sf_world_set_sleep(sf_world *world, bool on);
+/**
+ * The bodies that may have moved in the last step: their indices (as for sf_world_get_body), in
+ * increasing order, are put in *indices and their number returned. Every other body kept its
+ * position and velocity through that step (it is static, or was held asleep; a sleeper woken at
+ * the step's end is still at rest). Returns -1 when any body may have moved: on back ends that
+ * do not tell (Box2D), before the first step, and once the world has changed since the step
+ * (a body added, removed, set or woken, sleeping turned on or off). The array is valid until the
+ * world next changes.
+ */
+int sf_world_moved_bodies(const sf_world *world, const int **indices);
 
 /** Contacts found by the last step (touching or within the speculative distance). */
 int sf_world_contact_count(const sf_world *world);

@@ -46,6 +46,8 @@ typedef struct sf_backend {
     int (*sleeping_count)(const void *impl);
     /* Optional (NULL: sleeping stays off). Turning sleeping off wakes every body. */
     void (*set_sleep)(void *impl, bool on);
+    /* Optional (NULL: -1, any body may have moved). See sf_world_moved_bodies. */
+    int (*moved_bodies)(const void *impl, const int **indices);
 } sf_backend;
 
 extern const sf_backend sf_native_backend;

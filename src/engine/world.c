@@ -257,6 +257,12 @@ void sf_world_set_sleep(sf_world *w, bool on)
         w->ops->set_sleep(w->impl, on);
 }
 
+int sf_world_moved_bodies(const sf_world *w, const int **indices)
+{
+    *indices = NULL;
+    return w->ops->moved_bodies ? w->ops->moved_bodies(w->impl, indices) : -1;
+}
+
 int sf_world_sleeping_count(const sf_world *w)
 {
     return w->ops->sleeping_count ? w->ops->sleeping_count(w->impl) : 0;

@@ -274,16 +274,23 @@ static int cmp_exit(const void *a, const void *b)
     return (x->grain > y->grain) - (x->grain < y->grain);
 }
 
-/* Follows every grain over the last step: crossings of the base line, escapes, removal. */
+/*
+ * Follows every grain over the last step: crossings of the base line, escapes, removal. Only the
+ * bodies the engine says may have moved are read: the others (grains held asleep) kept their
+ * position and a zero velocity, as they had when last read, and add nothing to the energy.
+ */
 static int observe(sf_silo *s, double t_prev)
 {
     const sf_silo_def *def = &s->def;
-    const int nb = sf_world_body_count(s->world);
+    const int *moved = NULL;
+    const int nmoved = sf_world_moved_bodies(s->world, &moved);
+    const int nb = nmoved >= 0 ? nmoved : sf_world_body_count(s->world);
     const double depth = -def->removal_depth * def->d;
     const bool open = s->phase == SF_PHASE_DISCHARGE;
     int npending = 0, ndoomed = 0;
     double ke = 0.0;
-    for (int k = 0; k < nb; ++k) {
+    for (int j = 0; j < nb; ++j) {
+        const int k = nmoved >= 0 ? moved[j] : j;
         sf_body_view b;
         if (sf_world_get_body(s->world, k, &b) != SF_OK || b.is_static ||
             b.user_data >= (uint64_t)def->grain_count)

@@ -557,6 +557,114 @@ static void test_set_state_and_wake(void **state)
     sf_world_destroy(w);
 }
 
+/* Positions, angles and velocities of every body, by id (ids below `cap`). */
+static void snapshot(const sf_world *w, sf_body_view *by_id, bool *present, int cap)
+{
+    for (int id = 0; id < cap; ++id)
+        present[id] = false;
+    for (int k = 0; k < sf_world_body_count(w); ++k) {
+        sf_body_view b;
+        assert_int_equal(sf_world_get_body(w, k, &b), SF_OK);
+        assert_true(b.id < cap);
+        by_id[b.id] = b;
+        present[b.id] = true;
+    }
+}
+
+/*
+ * One step, then the contract of sf_world_moved_bodies: indices in increasing order, and every
+ * body left out kept its position, angle and velocity through the step, with a zero velocity
+ * if it is dynamic. Returns the count.
+ */
+static int step_and_check_moved(sf_world *w)
+{
+    enum { CAP = 64 };
+    sf_body_view before[CAP];
+    bool present[CAP];
+    snapshot(w, before, present, CAP);
+    step(w, 1);
+    const int *moved = NULL;
+    const int n = sf_world_moved_bodies(w, &moved);
+    const int nb = sf_world_body_count(w);
+    assert_true(n >= 0 && n <= nb);
+    int j = 0;
+    for (int k = 0; k < nb; ++k) {
+        if (j < n && moved[j] == k) {
+            assert_true(j == 0 || moved[j - 1] < k);
+            j++;
+            continue;
+        }
+        sf_body_view b;
+        assert_int_equal(sf_world_get_body(w, k, &b), SF_OK);
+        assert_true(present[b.id]);
+        const sf_body_view *o = &before[b.id];
+        assert_true(b.position.x == o->position.x && b.position.y == o->position.y);
+        assert_true(b.angle == o->angle);
+        assert_true(b.velocity.x == o->velocity.x && b.velocity.y == o->velocity.y);
+        assert_true(b.angular_velocity == o->angular_velocity);
+        if (!b.is_static)
+            assert_true(b.velocity.x == 0.0 && b.velocity.y == 0.0 && b.angular_velocity == 0.0);
+    }
+    assert_int_equal(j, n);
+    return n;
+}
+
+/*
+ * sf_world_moved_bodies names every body that moved in the last step, through a pile falling
+ * asleep, a disk dropped on it, a removal and a state set; it says "any" (-1) before the first
+ * step and after each change, and names every dynamic body while sleeping is off.
+ */
+static void test_moved_bodies(void **state)
+{
+    (void)state;
+    const int *moved = NULL;
+    sf_world *w = sleepy_world(false);
+    pile(w);
+    assert_int_equal(sf_world_moved_bodies(w, &moved), -1);
+    for (int s = 0; s < 20; ++s)
+        assert_int_equal(step_and_check_moved(w), GRAINS);
+    sf_world_destroy(w);
+
+    w = sleepy_world(true);
+    pile(w);
+    int fewest = GRAINS, steps = 0;
+    while (steps < 1500 && fewest > 0) {
+        const int n = step_and_check_moved(w);
+        fewest = n < fewest ? n : fewest;
+        steps++;
+    }
+    assert_int_equal(fewest, 0);
+    assert_int_equal(sf_world_sleeping_count(w), GRAINS);
+    /* a disk dropped on the sleeping pile: the world changed, so any body may have moved */
+    const sf_body_id top = top_grain(w, INFINITY);
+    sf_body_view t;
+    assert_int_equal(sf_world_find_body(w, top, &t), SF_OK);
+    sf_body_def d = sf_default_body_def();
+    d.density = 0.01;
+    d.position = (sf_vec2){t.position.x, t.position.y + 1.1};
+    d.velocity = (sf_vec2){0.0, -1.0};
+    assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+    assert_int_equal(sf_world_moved_bodies(w, &moved), -1);
+    int most = 0;
+    for (int s = 0; s < 300; ++s) {
+        const int n = step_and_check_moved(w);
+        most = n > most ? n : most;
+    }
+    assert_true(most > 1); /* the disk woke what it landed on */
+    assert_int_equal(sf_world_remove_body(w, WALLS + 17), SF_OK);
+    assert_int_equal(sf_world_moved_bodies(w, &moved), -1);
+    for (int s = 0; s < 100; ++s)
+        step_and_check_moved(w);
+    assert_int_equal(sf_world_find_body(w, top, &t), SF_OK);
+    assert_int_equal(sf_world_set_body_state(w, top, t.position, t.angle, (sf_vec2){0, 0}, 0.0),
+                     SF_OK);
+    assert_int_equal(sf_world_moved_bodies(w, &moved), -1);
+    assert_true(step_and_check_moved(w) >= 1);
+    sf_world_wake_all(w);
+    assert_int_equal(sf_world_moved_bodies(w, &moved), -1);
+    sf_world_destroy(w);
+}
+
 /* Mean height of the grains, m. */
 static double mean_height(const sf_world *w)
 {
@@ -611,6 +719,7 @@ int main(void)
         cmocka_unit_test(test_laid_grain_wakes_what_carries_it),
         cmocka_unit_test(test_batched_removals_wake_the_same),
         cmocka_unit_test(test_set_state_and_wake),
+        cmocka_unit_test(test_moved_bodies),
         cmocka_unit_test(test_floor_removed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

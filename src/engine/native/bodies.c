@@ -126,6 +126,7 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
 {
     nv_world *w = impl;
     const sf_body_def *d = &vb->def;
+    w->moved_valid = 0;
     if (w->n > 0 && id <= w->id[w->n - 1]) {
         snprintf(msg, msg_len, "body id %d is not above the last one", (int)id);
         return SF_ERR_INVALID;
@@ -198,6 +199,7 @@ int nv_backend_add_body(void *impl, const sf_valid_body *vb, sf_body_id id, char
 int nv_backend_remove_body(void *impl, sf_body_id id)
 {
     nv_world *w = impl;
+    w->moved_valid = 0;
     const int k = nv_find_index(w, id);
     if (k < 0)
         return SF_ERR_NOT_FOUND;
@@ -385,6 +387,7 @@ int nv_backend_set_body_state(void *impl, sf_body_id id, sf_vec2 p, double angle
         return SF_ERR_NOT_FOUND;
     if (w->is_static[i])
         return SF_ERR_INVALID;
+    w->moved_valid = 0;
     w->px[i] = p.x;
     w->py[i] = p.y;
     w->angle[i] = angle;

@@ -23,27 +23,20 @@ int nv_grow_clist(nv_clist *l, int need)
     return SF_OK;
 }
 
-static int grow_contacts(nv_world *w)
+/* Whether a contact of the last step is kept as it is in this one: between two bodies that do
+ * not move (sleep.c). */
+static int kept(const nv_world *w, const nv_contact *c)
 {
-    nv_clist l = {w->contacts, w->ncontacts, w->cap_contacts};
-    const int rc = nv_grow_clist(&l, w->ncontacts + 1);
-    w->contacts = l.c;
-    w->cap_contacts = l.cap;
-    return rc;
+    return c->a >= 0 && nv_still(w, c->a) && nv_still(w, c->b);
 }
 
-int nv_begin_contacts(nv_world *w)
+/*
+ * The previous contacts, indexed by their first body for the warm-start matching
+ * (nv_collide_pair). Only contacts that are not kept are ever looked up: a pair is collided only
+ * when one of its bodies moves.
+ */
+static int index_prev(nv_world *w)
 {
-    nv_flush_removals(w);
-    /* Last step's contacts become the previous ones; their buffer is reused for the new list. */
-    nv_contact *tmp = w->prev;
-    const int tcap = w->cap_prev;
-    w->prev = w->contacts;
-    w->cap_prev = w->cap_contacts;
-    w->nprev = w->ncontacts;
-    w->contacts = tmp;
-    w->cap_contacts = tcap;
-    w->ncontacts = 0;
     if (nv_grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
         nv_grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
         return SF_ERR_NOMEM;
@@ -57,20 +50,71 @@ int nv_begin_contacts(nv_world *w)
         w->prev_next[c] = w->prev_head[a];
         w->prev_head[a] = c;
     }
-    w->contact_holes = 0;
-    /* Contacts between bodies that do not move stay as they are (sleep.c). */
-    if (w->nsleeping > 0) {
-        for (int c = 0; c < w->nprev; ++c) {
-            const nv_contact *p = &w->prev[c];
-            if (p->a < 0 || !nv_still(w, p->a) || !nv_still(w, p->b))
-                continue;
-            if (grow_contacts(w) != SF_OK)
-                return SF_ERR_NOMEM;
-            w->contacts[w->ncontacts] = *p;
-            w->contacts[w->ncontacts++].frozen = 1;
-        }
-    }
     return SF_OK;
+}
+
+int nv_begin_contacts(nv_world *w)
+{
+    nv_flush_removals(w);
+    w->contact_holes = 0;
+    /*
+     * The new list starts with the kept contacts, in their order, and the collided ones follow
+     * (nv_find_pairs). Two ways give the same lists: swap the buffers and copy the kept contacts
+     * into the new one, or leave the kept contacts where they are, moving the others out to the
+     * previous list. The second copies the contacts that are not kept, so it is the cheaper one
+     * when most are kept, as in a silo at rest, whose kept contacts are already at the head of
+     * the list and are not moved at all.
+     */
+    int nkept = 0;
+    if (w->nsleeping > 0)
+        for (int c = 0; c < w->ncontacts; ++c)
+            nkept += kept(w, &w->contacts[c]);
+    if (2 * nkept <= w->ncontacts) {
+        nv_contact *tmp = w->prev;
+        const int tcap = w->cap_prev;
+        w->prev = w->contacts;
+        w->cap_prev = w->cap_contacts;
+        w->nprev = w->ncontacts;
+        w->contacts = tmp;
+        w->cap_contacts = tcap;
+        w->ncontacts = 0;
+        if (nkept > 0) {
+            nv_clist l = {w->contacts, 0, w->cap_contacts};
+            if (nv_grow_clist(&l, nkept) != SF_OK)
+                return SF_ERR_NOMEM;
+            w->contacts = l.c;
+            w->cap_contacts = l.cap;
+            for (int c = 0; c < w->nprev; ++c) {
+                const nv_contact *p = &w->prev[c];
+                if (!kept(w, p))
+                    continue;
+                w->contacts[w->ncontacts] = *p;
+                w->contacts[w->ncontacts++].frozen = 1;
+            }
+        }
+        return index_prev(w);
+    }
+    nv_clist l = {w->prev, 0, w->cap_prev};
+    if (nv_grow_clist(&l, w->ncontacts - nkept) != SF_OK)
+        return SF_ERR_NOMEM;
+    w->prev = l.c;
+    w->cap_prev = l.cap;
+    int m = 0, np = 0;
+    for (int c = 0; c < w->ncontacts; ++c) {
+        nv_contact *p = &w->contacts[c];
+        if (!kept(w, p)) {
+            w->prev[np++] = *p;
+            continue;
+        }
+        if (m != c)
+            w->contacts[m] = *p;
+        if (!w->contacts[m].frozen)
+            w->contacts[m].frozen = 1;
+        m++;
+    }
+    w->ncontacts = m;
+    w->nprev = np;
+    return index_prev(w);
 }
 
 static const nv_contact *find_prev(const nv_world *w, int a, int b)

@@ -151,6 +151,7 @@ typedef struct nv_world {
     double *imbalance;  /* 3 per body, sleep.c scratch: a sleeper's net impulse (x, y) and angular impulse in the step */
     int *active;        /* the dynamic bodies awake this step, in index order */
     int nactive, nsleeping;
+    int moved_valid;    /* active still lists the bodies that moved in the last step */
     int *adj_start, *adj, *queue; /* contacts by body, for waking what touches a body */
     int cap_adj_start, cap_adj, cap_queue;
 
@@ -256,6 +257,7 @@ void nv_wake_connected(nv_world *w, int i);
 void nv_wake_removed(nv_world *w);
 int nv_backend_wake(void *impl, sf_body_id id);
 int nv_backend_sleeping_count(const void *impl);
+int nv_backend_moved_bodies(const void *impl, const int **indices);
 void nv_backend_set_sleep(void *impl, bool on);
 /* The awake dynamic bodies into w->active. */
 void nv_list_active(nv_world *w);

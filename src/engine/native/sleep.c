@@ -101,6 +101,7 @@ void nv_wake_removed(nv_world *w) { wake_from(w, -1); }
 int nv_backend_wake(void *impl, sf_body_id id)
 {
     nv_world *w = impl;
+    w->moved_valid = 0;
     if (id < 0) {
         for (int i = 0; i < w->n; ++i)
             nv_wake(w, i);
@@ -118,11 +119,21 @@ void nv_backend_set_sleep(void *impl, bool on)
     nv_world *w = impl;
     if (on == w->def.sleep)
         return;
+    w->moved_valid = 0;
     /* off: everything awake and nothing held; on: every rest time from zero (none was counted
      * while sleeping was off) */
     for (int i = 0; i < w->n; ++i)
         nv_wake(w, i);
     w->def.sleep = on;
+}
+
+int nv_backend_moved_bodies(const void *impl, const int **indices)
+{
+    const nv_world *w = impl;
+    if (!w->moved_valid)
+        return -1;
+    *indices = w->active;
+    return w->nactive;
 }
 
 int nv_backend_sleeping_count(const void *impl)

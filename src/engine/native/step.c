@@ -155,6 +155,7 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     w->dt = dt;
     w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
+    w->moved_valid = 0;
     int rc = nv_begin_contacts(w);
     nv_tick(w, NV_PH_CONTACTS);
     nv_list_active(w);
@@ -185,6 +186,7 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     w->profile.solve = t2 - t1;
     w->profile.total = t2 - t0;
     w->profile.barriers = w->pool ? (int)(nv_pool_barriers(w->pool) - bar0) : 0;
+    w->moved_valid = rc == SF_OK;
     return rc;
 }
 
@@ -207,4 +209,5 @@ const sf_backend sf_native_backend = {
     .wake = nv_backend_wake,
     .sleeping_count = nv_backend_sleeping_count,
     .set_sleep = nv_backend_set_sleep,
+    .moved_bodies = nv_backend_moved_bodies,
 };
