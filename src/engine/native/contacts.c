@@ -53,6 +53,14 @@ static int index_prev(nv_world *w)
     return SF_OK;
 }
 
+int nv_keep_contacts(nv_world *w)
+{
+    /* (No removal is pending in a quiet world: a removal changes the world.) */
+    w->contact_holes = 0;
+    w->nprev = 0;
+    return SF_OK;
+}
+
 int nv_begin_contacts(nv_world *w)
 {
     nv_flush_removals(w);

@@ -152,6 +152,7 @@ typedef struct nv_world {
     int *active;        /* the dynamic bodies awake this step, in index order */
     int nactive, nsleeping;
     int moved_valid;    /* active still lists the bodies that moved in the last step */
+    int quiet;          /* nothing was awake in the last step and nothing woke at its end */
     int *adj_start, *adj, *queue; /* contacts by body, for waking what touches a body */
     int cap_adj_start, cap_adj, cap_queue;
 
@@ -272,6 +273,8 @@ int nv_find_pairs(nv_world *w);
 
 /* contacts.c */
 int nv_begin_contacts(nv_world *w);
+/* The start of a quiet step (step.c): the list is the last step's, every contact kept. */
+int nv_keep_contacts(nv_world *w);
 /* The manifold of bodies a < b, appended to `out` when they are close enough. Reads the world
  * only, so threads may call it at once with their own lists. */
 int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b);

@@ -152,11 +152,19 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
     /* Below a few hundred bodies a step is too short to share: the barriers would cost more
      * than they save. The result is the same either way. */
     w->threads = w->n >= NV_PARALLEL_BODIES ? nv_pool_threads(w->pool) : 1;
+    /*
+     * A quiet world: nothing was awake in the last step, nothing woke at its end and nothing
+     * changed since. This step then repeats the last one exactly: the same kept contacts with
+     * the same impulses, nothing to collide or solve, the same balance of every sleeper. Only
+     * the steps' checks run.
+     */
+    const int quiet = w->quiet && w->moved_valid && dt == w->dt;
+    w->quiet = 0;
     w->dt = dt;
     w->gravity_norm = hypot(w->def.gravity.x, w->def.gravity.y);
     w->h = dt / w->def.substeps;
     w->moved_valid = 0;
-    int rc = nv_begin_contacts(w);
+    int rc = quiet ? nv_keep_contacts(w) : nv_begin_contacts(w);
     nv_tick(w, NV_PH_CONTACTS);
     nv_list_active(w);
     nv_run(w, prepare_bodies, w); /* per body: split among the threads */
@@ -169,15 +177,20 @@ static int native_step(void *impl, double dt, char *msg, size_t msg_len)
         return rc;
     }
     const double t1 = now();
-    rc = nv_solve(w, dt);
-    if (rc != SF_OK) {
-        snprintf(msg, msg_len, "native step: out of memory growing the constraint buffers");
-        return rc;
+    /* With nothing awake every contact is kept: nothing to solve. */
+    if (w->nactive > 0) {
+        rc = nv_solve(w, dt);
+        if (rc != SF_OK) {
+            snprintf(msg, msg_len, "native step: out of memory growing the constraint buffers");
+            return rc;
+        }
+        nv_finish_contacts(w);
     }
-    nv_finish_contacts(w);
     nv_tick(w, NV_PH_FINISH);
-    if (w->def.sleep)
+    const int asleep = w->nsleeping;
+    if (w->def.sleep && !quiet)
         nv_update_sleep(w);
+    w->quiet = w->def.sleep && w->nactive == 0 && w->nsleeping == asleep;
     const double t2 = now();
     w->last_h = w->h;
     rc = check_finite(w, msg, msg_len);
