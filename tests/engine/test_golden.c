@@ -27,7 +27,7 @@ static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
  */
 static const uint64_t GOLDEN_DISKS = UINT64_C(0xb175af15dbe9afa0);
 static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x1ef1c81eae640787);
-static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x85718dcc47853ed0);
+static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x6bf507366fdfc8a2);
 
 /*
  * 80 grains of the silo scene's material (disks of diameter 1, or triangles of the same area) on

@@ -12,7 +12,9 @@
  * balancing (a neighbour leans on it harder, a grain comes to rest on it, a support goes), when
  * a body it touches is removed (nv_flush_removals), when its state is set or on request
  * (nv_backend_wake); waking spreads through a pile one contact per step, as far as the motion
- * and the change of forces go.
+ * and the change of forces go. A sleeper released by a change of forces keeps its rest time (it
+ * has not moved): it falls asleep again as soon as it is slow and balanced, while waking by
+ * motion, by a change of the world or on request starts its rest anew.
  */
 #define _GNU_SOURCE /* sincos */
 #include <math.h>
@@ -176,8 +178,9 @@ static void disturb(nv_world *w, int i)
  * |dv| + |dw| R of sleep_speed or more within the step: what the speed test would see if it
  * moved. So a sleeper wakes when a neighbour leans on it harder, when a grain comes to rest on it
  * (however slowly it arrived) and when a support goes away (its contact ends or stops pushing),
- * as a free grain would start moving. Leaves in imbalance[3 i] whether body i may sleep (1) or
- * not (0).
+ * as a free grain would start moving. A sleeper released so keeps its rest time, so that it
+ * sleeps again at the first step that finds it slow and balanced. Leaves in imbalance[3 i]
+ * whether body i may sleep (1) or not (0).
  */
 static void check_balance(nv_world *w)
 {
@@ -221,8 +224,10 @@ static void check_balance(nv_world *w)
         const double dv = sqrt(f[3 * i] * f[3 * i] + f[3 * i + 1] * f[3 * i + 1]) * s->inv_mass +
                           fabs(f[3 * i + 2]) * s->inv_inertia * w->radius[i];
         f[3 * i] = dv < dv_max;
-        if (!f[3 * i] && w->asleep[i])
-            nv_wake(w, i);
+        if (!f[3 * i] && w->asleep[i]) {
+            w->asleep[i] = 0; /* released, its rest time kept */
+            w->nsleeping--;
+        }
     }
 }
 
