@@ -753,7 +753,7 @@ static void print_table(const combo *c, int n)
         printf("* opened at settle_max_time without meeting the settling criterion\n");
 
     /* Ratios need both engines for the same shape and aperture. */
-    bool header = false;
+    bool header = false, mixed = false;
     for (int i = 0; i < n; ++i) {
         if (c[i].engine != SF_ENGINE_NATIVE || c[i].first.status != SF_OK)
             continue;
@@ -775,9 +775,21 @@ static void print_table(const combo *c, int n)
             print_fixed(c[i].settle_cpu_ms_median / c[k].settle_cpu_ms_median, 9, 3);
             print_fixed(c[i].discharge_cpu_ms_median / c[k].discharge_cpu_ms_median, 9, 3);
             print_fixed(c[i].first.grains_per_second / c[k].first.grains_per_second, 9, 3);
+            /* A clogged discharge steps a dense, touching pile: its cost per step is not that
+             * of a flowing one, so such a discharge ratio compares unlike work. */
+            const bool ci = c[i].first.end_reason == SF_END_CLOGGED,
+                       ck = c[k].first.end_reason == SF_END_CLOGGED;
+            if (ci != ck) {
+                printf("  + %s clogged", ci ? "native" : "box2d");
+                mixed = true;
+            }
             printf("\n");
         }
     }
+    if (mixed)
+        printf("+ one engine's discharge clogged and the other's did not: those discharge ratios\n"
+               "  compare a clogged silo with a flowing one (compare their settling ratios, or\n"
+               "  another seed)\n");
 }
 
 int main(int argc, char **argv)
