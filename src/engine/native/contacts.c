@@ -31,6 +31,55 @@ static int kept(const nv_world *w, const nv_contact *c)
 }
 
 /*
+ * The chains of index_prev on all threads: thread t chains the contacts of its t-th of the list
+ * by body (its own heads, and the tail of each chain), then, after a barrier, each thread joins
+ * the chains of its share of the bodies in thread order. Contacts of a part precede those of the
+ * next, so every chain lists its contacts in increasing order, as on one thread.
+ */
+typedef struct index_job {
+    nv_world *w;
+    int *head[SF_MAX_THREADS], *tail[SF_MAX_THREADS];
+} index_job;
+
+static void index_part(void *arg, int t)
+{
+    index_job *J = arg;
+    nv_world *w = J->w;
+    const int T = w->threads, n = w->n;
+    int *head = J->head[t], *tail = J->tail[t], *next = w->prev_next;
+    for (int i = 0; i < n; ++i)
+        head[i] = -1;
+    int c0, c1;
+    nv_split(w->nprev, t, T, &c0, &c1);
+    for (int c = c1 - 1; c >= c0; --c) {
+        const int a = w->prev[c].a;
+        if (a < 0)
+            continue;
+        if (head[a] < 0)
+            tail[a] = c;
+        next[c] = head[a];
+        head[a] = c;
+    }
+    nv_sync(w);
+    int i0, i1;
+    nv_split(n, t, T, &i0, &i1);
+    for (int i = i0; i < i1; ++i) {
+        int first = -1, last = -1;
+        for (int s = 0; s < T; ++s) {
+            const int h = J->head[s][i];
+            if (h < 0)
+                continue;
+            if (last < 0)
+                first = h;
+            else
+                next[last] = h;
+            last = J->tail[s][i];
+        }
+        w->prev_head[i] = first;
+    }
+}
+
+/*
  * The previous contacts, indexed by their first body for the warm-start matching
  * (nv_collide_pair). Only contacts that are not kept are ever looked up: a pair is collided only
  * when one of its bodies moves.
@@ -40,6 +89,19 @@ static int index_prev(nv_world *w)
     if (nv_grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
         nv_grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
         return SF_ERR_NOMEM;
+    const int T = w->threads;
+    if (T > 1) {
+        if (nv_grow_ints(&w->index_scratch, &w->cap_index_scratch, (2 * T - 1) * w->n) != SF_OK)
+            return SF_ERR_NOMEM;
+        index_job J = {.w = w};
+        J.head[0] = w->prev_head;
+        for (int t = 1; t < T; ++t)
+            J.head[t] = w->index_scratch + (size_t)(t - 1) * w->n;
+        for (int t = 0; t < T; ++t)
+            J.tail[t] = w->index_scratch + (size_t)(T - 1 + t) * w->n;
+        nv_run(w, index_part, &J);
+        return SF_OK;
+    }
     for (int i = 0; i < w->n; ++i)
         w->prev_head[i] = -1;
     /* (Contacts that lost a body to a removal have a = -1 and are left out.) */

@@ -168,6 +168,8 @@ typedef struct nv_world {
     nv_contact *prev;
     int *prev_head, *prev_next; /* previous contacts chained by body a */
     int cap_prev_head, cap_prev_next;
+    int *index_scratch; /* per-thread chain heads and tails for indexing them on all threads */
+    int cap_index_scratch;
 
     int nwide, cap_wide;
     nv_wide *wide;
