@@ -209,6 +209,85 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
 
 static int big_pairs(const grid_view *v, nv_clist *out);
 
+/*
+ * Binning the grains that fit a cell, on the world's threads: each thread takes its share of
+ * the grains (in index order), finds their cells and counts them per cell; the cell starts and
+ * every thread's first place in each cell follow on thread 0 (thread t's grains after those of
+ * threads before it), with the bands of rows; then each thread places its grains, with their
+ * boxes, centres and reach radii in cell order. A cell lists its grains in index order, as a
+ * counting sort on one thread does.
+ */
+typedef struct bin_job {
+    nv_world *w;
+    int nx, ny, nsmall;
+    double lox, loy, inv_c, skin_spec;
+} bin_job;
+
+static void bin_job_run(void *arg, int t)
+{
+    const bin_job *J = arg;
+    nv_world *w = J->w;
+    nv_grid *g = &w->grid;
+    const int T = w->threads, nx = J->nx, ny = J->ny, ncell = nx * ny;
+    int *count = g->fill + (size_t)t * ncell, *awk = g->tawake + (size_t)t * ncell;
+    int *home = g->cell_of_small;
+    for (int k = 0; k < ncell; ++k)
+        count[k] = awk[k] = 0;
+    int s0, s1;
+    nv_split(J->nsmall, t, T, &s0, &s1);
+    for (int s = s0; s < s1; ++s) {
+        const int i = g->small[s];
+        home[s] = cell_of(w->py[i], J->loy, J->inv_c, ny) * nx + cell_of(w->px[i], J->lox, J->inv_c, nx);
+        count[home[s]]++;
+        awk[home[s]] += !w->asleep[i];
+    }
+    nv_sync(w);
+    if (t == 0) {
+        int *start = g->cell_start;
+        start[0] = 0;
+        for (int k = 0; k < ncell; ++k) {
+            int at = start[k], up = 0;
+            for (int u = 0; u < T; ++u) {
+                int *cu = g->fill + (size_t)u * ncell + k;
+                const int m = *cu;
+                *cu = at;
+                at += m;
+                up += g->tawake[(size_t)u * ncell + k];
+            }
+            start[k + 1] = at;
+            g->awake[k] = up;
+        }
+        /* Bands of whole rows, about NV_BAND_GRAINS binned grains each. */
+        int nbands = 0;
+        for (int y = 0, band_start = 0; y < ny; ++y) {
+            if (start[y * nx] - band_start >= NV_BAND_GRAINS) {
+                ++nbands;
+                band_start = start[y * nx];
+            }
+            g->row_band[y] = nbands;
+        }
+        g->nbands = nbands + 1;
+    }
+    nv_sync(w);
+    const double *box = w->box;
+    double *sb = g->sbox;
+    int *e = g->entries;
+    for (int s = s0; s < s1; ++s) {
+        const int p = count[home[s]]++, i = g->small[s];
+        e[p] = i;
+        g->band[i] = g->row_band[home[s] / nx];
+        double *o = sb + SB * p;
+        for (int k = 0; k < 4; ++k)
+            o[k] = box[4 * i + k];
+        const nv_state *st = &w->state[i];
+        o[4] = w->px[i];
+        o[5] = w->py[i];
+        o[6] = w->radius[i] + J->skin_spec +
+               w->dt * (fabs(st->vx) + fabs(st->vy) + fabs(st->w) * w->radius[i]);
+        o[7] = 0.0;
+    }
+}
+
 int nv_find_pairs(nv_world *w)
 {
     const int n = w->n;
@@ -267,64 +346,24 @@ int nv_find_pairs(nv_world *w)
         ny = (int)floor(sy * inv_c) + 1;
     }
     /* (Coordinates beyond double range leave one cell: slow, but only on the way to an error.) */
-    const int ncell = nx * ny;
+    const int ncell = nx * ny, T = w->threads;
     if (nv_grow_ints(&g->cell_start, &g->cap_cells, ncell + 1) != SF_OK ||
-        nv_grow_ints(&g->fill, &g->cap_fill, ncell + 1) != SF_OK ||
+        nv_grow_ints(&g->fill, &g->cap_fill, T * ncell) != SF_OK ||
+        nv_grow_ints(&g->tawake, &g->cap_tawake, T * ncell) != SF_OK ||
         nv_grow_ints(&g->entries, &g->cap_entries, nsmall) != SF_OK ||
         nv_grow_ints(&g->cell_of_small, &g->cap_cell_of_small, nsmall) != SF_OK ||
-        nv_grow_ints(&g->awake, &g->cap_awake, ncell) != SF_OK)
+        nv_grow_ints(&g->awake, &g->cap_awake, ncell) != SF_OK ||
+        nv_grow_ints(&g->row_band, &g->cap_row_band, ny) != SF_OK ||
+        nv_grow_ints(&g->band, &g->cap_band, n) != SF_OK ||
+        nv_grow_doubles(&g->sbox, &g->cap_sbox, SB * nsmall) != SF_OK)
         return SF_ERR_NOMEM;
-    int *start = g->cell_start, *fill = g->fill, *e = g->entries, *home = g->cell_of_small;
-    int *awake = g->awake;
-    for (int k = 0; k <= ncell; ++k)
-        start[k] = 0;
-    for (int k = 0; k < ncell; ++k)
-        awake[k] = 0;
-    for (int s = 0; s < nsmall; ++s) {
-        const int i = g->small[s];
-        home[s] = cell_of(w->py[i], loy, inv_c, ny) * nx + cell_of(w->px[i], lox, inv_c, nx);
-        start[home[s] + 1]++;
-        awake[home[s]] += !w->asleep[i];
-    }
-    for (int k = 0; k < ncell; ++k) {
-        start[k + 1] += start[k];
-        fill[k] = start[k];
-    }
-    /* Bands of whole rows, about NV_BAND_GRAINS binned grains each, and each body's band. */
-    if (nv_grow_ints(&g->row_band, &g->cap_row_band, ny) != SF_OK ||
-        nv_grow_ints(&g->band, &g->cap_band, n) != SF_OK)
-        return SF_ERR_NOMEM;
-    int nbands = 0;
-    for (int y = 0, band_start = 0; y < ny; ++y) {
-        if (start[y * nx] - band_start >= NV_BAND_GRAINS) {
-            ++nbands;
-            band_start = start[y * nx];
-        }
-        g->row_band[y] = nbands;
-    }
-    g->nbands = nbands + 1;
-    for (int s = 0; s < nsmall; ++s)
-        g->band[g->small[s]] = g->row_band[home[s] / nx];
+    bin_job J = {w, nx, ny, nsmall, lox, loy, inv_c,
+                 w->def.polygon_radius + 0.5 * w->def.speculative_distance};
+    nv_run(w, bin_job_run, &J);
+    int *start = g->cell_start, *e = g->entries, *awake = g->awake;
+    double *sb = g->sbox;
     for (int s = 0; s < nbig; ++s)
         g->band[g->big[s]] = g->row_band[cell_of(w->py[g->big[s]], loy, inv_c, ny)];
-    /* Boxes copied in cell order, so that the pair loops below read memory in sequence. */
-    if (nv_grow_doubles(&g->sbox, &g->cap_sbox, SB * nsmall) != SF_OK)
-        return SF_ERR_NOMEM;
-    double *sb = g->sbox;
-    const double skin_spec = w->def.polygon_radius + 0.5 * w->def.speculative_distance;
-    for (int s = 0; s < nsmall; ++s) {
-        const int p = fill[home[s]]++, i = g->small[s];
-        e[p] = i;
-        double *o = sb + SB * p;
-        for (int k = 0; k < 4; ++k)
-            o[k] = box[4 * i + k];
-        const nv_state *st = &w->state[i];
-        o[4] = w->px[i];
-        o[5] = w->py[i];
-        o[6] = w->radius[i] + skin_spec +
-               w->dt * (fabs(st->vx) + fabs(st->vy) + fabs(st->w) * w->radius[i]);
-        o[7] = 0.0;
-    }
 
     const grid_view view = {w, nx, ny, nbig, nsmall, start, e, awake, g->big, sb, box,
                             lox, loy, c, inv_c, half};

@@ -108,7 +108,9 @@ typedef struct nv_grid {
     int cap_cells, cap_entries, cap_fill, cap_big, cap_small, cap_cell_of_small;
     int *cell_start; /* cap_cells + 1 */
     int *entries;    /* indices of the grains binned by cell, cell by cell */
-    int *fill;       /* per-cell fill cursor */
+    int *fill;       /* per thread and cell: grains counted, then the fill cursor */
+    int *tawake;     /* per thread and cell: awake grains counted */
+    int cap_tawake;
     int *big, *small; /* bodies too large for a cell, and the others */
     int *cell_of_small;
     double *sbox; /* boxes, centres and reach radii of the binned grains in cell order */
