@@ -109,10 +109,12 @@ static const paper_kind clog_paper = {sf_clog_study_count,
 #define MAX_ITEMS                                                                                  \
     (SF_PAPER_ITEM_COUNT > SF_CLOG_ITEM_COUNT ? SF_PAPER_ITEM_COUNT : SF_CLOG_ITEM_COUNT)
 
-/* Writes DIR/studies/NAME.ini unless it already holds the same text. */
+/* Writes DIR/studies/NAME.ini unless it already holds the same text; *prev gets the text it
+ * replaced (NULL if none; the caller frees it). */
 static int write_study(const char *dir, const char *name, const char *text, char *path,
-                       size_t path_len, char *msg, size_t msg_len)
+                       size_t path_len, char **prev, char *msg, size_t msg_len)
 {
+    *prev = NULL;
     char sdir[PATH_MAX];
     if (sf_path_join(sdir, sizeof sdir, dir, "studies") != SF_OK ||
         snprintf(path, path_len, "%s/%s.ini", sdir, name) >= (int)path_len) {
@@ -129,9 +131,28 @@ static int write_study(const char *dir, const char *name, const char *text, char
         size_t got = buf ? fread(buf, 1, n + 1, f) : 0;
         fclose(f);
         bool same = buf && got == n && memcmp(buf, text, n) == 0;
-        free(buf);
-        if (same)
+        if (same) {
+            free(buf);
             return SF_OK;
+        }
+        if (buf && got <= n) {
+            buf[got] = '\0';
+            *prev = buf;
+        } else if (buf) {
+            /* longer than the new text: read the rest */
+            free(buf);
+            *prev = NULL;
+            FILE *g = fopen(path, "rb");
+            if (g) {
+                struct stat sb;
+                if (fstat(fileno(g), &sb) == 0 && sb.st_size >= 0 &&
+                    (*prev = malloc((size_t)sb.st_size + 1))) {
+                    const size_t m = fread(*prev, 1, (size_t)sb.st_size, g);
+                    (*prev)[m] = '\0';
+                }
+                fclose(g);
+            }
+        }
     }
     return sf_atomic_write(path, text, strlen(text), msg, msg_len);
 }
@@ -276,14 +297,17 @@ int sf_cmd_paper(int argc, char **argv)
                 return SF_EXIT_FAILURE;
             }
             char path[PATH_MAX], sdir[PATH_MAX];
-            if (write_study(out, name, text, path, sizeof path, msg, sizeof msg) != SF_OK ||
+            char *prev = NULL;
+            if (write_study(out, name, text, path, sizeof path, &prev, msg, sizeof msg) != SF_OK ||
                 sf_path_join(sdir, sizeof sdir, out, name) != SF_OK) {
                 fprintf(stderr, "siloflow paper: %s\n", msg);
+                free(prev);
                 return SF_EXIT_USAGE;
             }
             sf_study *st = NULL;
             if (sf_study_load(path, &st, msg, sizeof msg) != SF_OK) {
                 fprintf(stderr, "siloflow paper: %s\n", msg);
+                free(prev);
                 return SF_EXIT_FAILURE;
             }
             sf_sweep_options o = sf_default_sweep_options();
@@ -320,6 +344,19 @@ int sf_cmd_paper(int argc, char **argv)
                             sf_cli_signal_name(sig), name);
                 return 128 + sig;
             }
+            if (rc != SF_OK && rc != SF_ERR_RUNS_FAILED) {
+                /* Refused (the folder holds runs of another configuration, say) or its table
+                 * could not be written: figures drawn now would show runs this study did not
+                 * ask for, so nothing is, and the folder keeps the study file it had. */
+                char rmsg[256] = "";
+                if (prev && sf_atomic_write(path, prev, strlen(prev), rmsg, sizeof rmsg) != SF_OK)
+                    fprintf(stderr, "siloflow paper: %s\n", rmsg);
+                free(prev);
+                fprintf(stderr, "siloflow paper: study %s: %s\nsiloflow paper: nothing drawn\n",
+                        name, msg);
+                return res.ran + res.failed > 0 ? SF_EXIT_FAILURE : SF_EXIT_USAGE;
+            }
+            free(prev);
             if (rc != SF_OK) {
                 fprintf(stderr, "siloflow paper: study %s: %s\n", name, msg);
                 run_failures += res.failed > 0 ? res.failed : 1;

@@ -40,6 +40,27 @@ for where in stdout report; do
   echo "$text" | grep -q "their numbers are not the paper's" ||
     { echo "FAIL: $where does not say that the quick numbers are not the paper's"; exit 1; }
 done
+# A folder holding a run of another configuration (here: one run's config.ini edited) is
+# refused: nothing drawn, exit 2, the report untouched, and the study file the folder had
+# (edited too) kept, not replaced by the built-in text.
+run_cfg=$(ls -d "$dir"/paper/local/runs/*/ | head -n 1)config.ini
+sed -i 's/^clogs = .*/clogs = 7/' "$run_cfg"
+printf '; edited\n' >> "$dir/paper/studies/local.ini"
+study_before=$(md5sum < "$dir/paper/studies/local.ini")
+report_before=$(md5sum < "$dir/paper/report.md")
+set +e
+refused=$("$siloflow" paper clogging --quick --out "$dir/paper" -j 2 --quiet 2>&1)
+rc=$?
+set -e
+[ $rc -eq 2 ] || { echo "$refused"; echo "FAIL: a conflicting folder gave exit $rc, not 2"; exit 1; }
+grep -q 'holds a complete run of another configuration' <<< "$refused" &&
+  grep -q 'nothing drawn' <<< "$refused" ||
+  { echo "$refused"; echo "FAIL: the refusal does not say what and that nothing was drawn"; exit 1; }
+[ "$(md5sum < "$dir/paper/report.md")" = "$report_before" ] ||
+  { echo "FAIL: the report was redrawn after a refusal"; exit 1; }
+[ "$(md5sum < "$dir/paper/studies/local.ini")" = "$study_before" ] ||
+  { echo "FAIL: the folder's study file was replaced although the sweep refused"; exit 1; }
+
 # The flow-rate paper's options still apply: a bad one is a usage error.
 set +e
 "$siloflow" paper clogging --out "$dir/x" --frobnicate 2>/dev/null
