@@ -198,6 +198,25 @@ int sf_world_get_body(const sf_world *world, int index, sf_body_view *out);
 /** Access by id. */
 int sf_world_find_body(const sf_world *world, sf_body_id id, sf_body_view *out);
 
+/** The part of a body's view that changes as it moves, with what identifies it. */
+typedef struct sf_body_motion {
+    sf_body_id id;
+    bool is_static;
+    bool asleep;
+    sf_vec2 position;        /**< centroid, m */
+    double angle;            /**< rad */
+    sf_vec2 velocity;        /**< of the centroid, m/s */
+    double angular_velocity; /**< rad/s */
+    double mass;             /**< kg (0 for static) */
+    double inertia;          /**< kg m^2 about the centroid (0 for static) */
+    uint64_t user_data;
+} sf_body_motion;
+/**
+ * The motion of the body at a dense index (as sf_world_get_body, the same values): a cheaper
+ * read for callers that follow every body after every step.
+ */
+int sf_world_get_motion(const sf_world *world, int index, sf_body_motion *out);
+
 /** Sets a dynamic body's state (position of the centroid, angle, velocities). */
 int sf_world_set_body_state(sf_world *world, sf_body_id id, sf_vec2 position, double angle,
                             sf_vec2 velocity, double angular_velocity);

@@ -46,6 +46,8 @@ typedef struct sf_backend {
     int (*sleeping_count)(const void *impl);
     /* Optional (NULL: sleeping stays off). Turning sleeping off wakes every body. */
     void (*set_sleep)(void *impl, bool on);
+    /* Optional (NULL: read through get_body). */
+    int (*get_motion)(const void *impl, int index, sf_body_motion *out);
     /* Optional (NULL: -1, any body may have moved). See sf_world_moved_bodies. */
     int (*moved_bodies)(const void *impl, const int **indices);
 } sf_backend;

@@ -216,6 +216,27 @@ int sf_world_get_body(const sf_world *w, int index, sf_body_view *out)
     return w->ops->get_body(w->impl, index, out);
 }
 
+int sf_world_get_motion(const sf_world *w, int index, sf_body_motion *out)
+{
+    if (w->ops->get_motion)
+        return w->ops->get_motion(w->impl, index, out);
+    sf_body_view b;
+    const int rc = w->ops->get_body(w->impl, index, &b);
+    if (rc != SF_OK)
+        return rc;
+    *out = (sf_body_motion){.id = b.id,
+                            .is_static = b.is_static,
+                            .asleep = b.asleep,
+                            .position = b.position,
+                            .angle = b.angle,
+                            .velocity = b.velocity,
+                            .angular_velocity = b.angular_velocity,
+                            .mass = b.mass,
+                            .inertia = b.inertia,
+                            .user_data = b.user_data};
+    return SF_OK;
+}
+
 int sf_world_find_body(const sf_world *w, sf_body_id id, sf_body_view *out)
 {
     return w->ops->find_body(w->impl, id, out);

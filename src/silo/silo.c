@@ -291,8 +291,8 @@ static int observe(sf_silo *s, double t_prev)
     double ke = 0.0;
     for (int j = 0; j < nb; ++j) {
         const int k = nmoved >= 0 ? moved[j] : j;
-        sf_body_view b;
-        if (sf_world_get_body(s->world, k, &b) != SF_OK || b.is_static ||
+        sf_body_motion b;
+        if (sf_world_get_motion(s->world, k, &b) != SF_OK || b.is_static ||
             b.user_data >= (uint64_t)def->grain_count)
             continue;
         const int i = (int)b.user_data;

@@ -109,6 +109,61 @@ static void test_views(void **state)
     }
 }
 
+/* sf_world_get_motion gives, field for field, what sf_world_get_body gives, on both engines:
+ * after steps of a settling pile and with a removal pending (the motion view applies it, as the
+ * full view does); an index out of range is refused as the full view refuses it. */
+static void check_motion_matches_view(const sf_world *w)
+{
+    for (int i = 0; i < sf_world_body_count(w); ++i) {
+        sf_body_motion m;
+        assert_int_equal(sf_world_get_motion(w, i, &m), SF_OK);
+        sf_body_view v;
+        assert_int_equal(sf_world_get_body(w, i, &v), SF_OK);
+        assert_true(m.id == v.id && m.is_static == v.is_static && m.asleep == v.asleep);
+        assert_true(m.position.x == v.position.x && m.position.y == v.position.y);
+        assert_true(m.angle == v.angle && m.angular_velocity == v.angular_velocity);
+        assert_true(m.velocity.x == v.velocity.x && m.velocity.y == v.velocity.y);
+        assert_true(m.mass == v.mass && m.inertia == v.inertia && m.user_data == v.user_data);
+    }
+}
+
+static void test_motion_view(void **state)
+{
+    (void)state;
+    sf_engine_kind k[2];
+    for (int e = 0, n = engines(k); e < n; ++e) {
+        sf_world_def def = sf_default_world_def();
+        def.sleep = k[e] == SF_ENGINE_NATIVE;
+        sf_world *w = NULL;
+        assert_int_equal(sf_world_create(k[e], &def, &w, NULL, 0), SF_OK);
+        scene_container(w, 6.0);
+        for (int i = 0; i < 30; ++i) {
+            sf_body_def d = sf_default_body_def();
+            d.density = 0.01;
+            d.position = (sf_vec2){-2.4 + 1.2 * (i % 5), 0.8 + 1.2 * (i / 5)};
+            d.user_data = (uint64_t)(1000 + i);
+            assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+        }
+        for (int s = 0; s < 400; ++s) {
+            assert_int_equal(sf_world_step(w, DT), SF_OK);
+            if (s % 50 == 0)
+                check_motion_matches_view(w);
+        }
+        if (k[e] == SF_ENGINE_NATIVE)
+            assert_true(sf_world_sleeping_count(w) > 0); /* asleep is compared too */
+        sf_body_motion m;
+        assert_int_equal(sf_world_get_motion(w, 10, &m), SF_OK);
+        assert_int_equal(sf_world_remove_body(w, m.id), SF_OK);
+        check_motion_matches_view(w); /* the removal applied: the indices moved up */
+        sf_body_view v;
+        const int past = sf_world_body_count(w);
+        assert_true(sf_world_get_motion(w, past, &m) != SF_OK);
+        assert_int_equal(sf_world_get_motion(w, past, &m), sf_world_get_body(w, past, &v));
+        assert_int_equal(sf_world_get_motion(w, -1, &m), sf_world_get_body(w, -1, &v));
+        sf_world_destroy(w);
+    }
+}
+
 /* Removing grains from a pile between steps leaves no contact that names them. */
 static void test_remove_leaves_no_contact(void **state)
 {
@@ -383,6 +438,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_views),
+        cmocka_unit_test(test_motion_view),
         cmocka_unit_test(test_remove_leaves_no_contact),
         cmocka_unit_test(test_same_scene_same_hash),
         cmocka_unit_test(test_removals_batched_or_not),

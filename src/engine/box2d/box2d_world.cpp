@@ -468,5 +468,5 @@ extern "C" const sf_backend sf_box2d_backend = {
     "box2d",        create,         destroy,       add_body,      remove_body,
     step,           body_count,     get_body,      find_body,     set_body_state,
     contact_count,  get_contact,    profile,       nullptr,       nullptr,
-    nullptr,        nullptr,
+    nullptr,        nullptr,        nullptr,
 };

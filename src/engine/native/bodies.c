@@ -347,6 +347,28 @@ static void fill_view(const nv_world *w, int i, sf_body_view *out)
     out->asleep = w->asleep[i] != 0;
 }
 
+int nv_backend_get_motion(const void *impl, int index, sf_body_motion *out)
+{
+    /* (Pending removals applied first, as for nv_backend_get_body.) */
+    if (((const nv_world *)impl)->ndead > 0)
+        nv_flush_removals((nv_world *)impl);
+    const nv_world *w = impl;
+    if (index < 0 || index >= w->n || !out)
+        return SF_ERR_INVALID;
+    const nv_state *s = &w->state[index];
+    *out = (sf_body_motion){.id = w->id[index],
+                            .is_static = w->is_static[index] != 0,
+                            .asleep = w->asleep[index] != 0,
+                            .position = {w->px[index], w->py[index]},
+                            .angle = w->angle[index],
+                            .velocity = {s->vx, s->vy},
+                            .angular_velocity = s->w,
+                            .mass = w->mass[index],
+                            .inertia = w->inertia[index],
+                            .user_data = w->user[index]};
+    return SF_OK;
+}
+
 int nv_backend_get_body(const void *impl, int index, sf_body_view *out)
 {
     /* Index views see the bodies compacted; applying pending removals changes only how the

@@ -263,6 +263,7 @@ void nv_wake_removed(nv_world *w);
 int nv_backend_wake(void *impl, sf_body_id id);
 int nv_backend_sleeping_count(const void *impl);
 int nv_backend_moved_bodies(const void *impl, const int **indices);
+int nv_backend_get_motion(const void *impl, int index, sf_body_motion *out);
 void nv_backend_set_sleep(void *impl, bool on);
 /* The awake dynamic bodies into w->active. */
 void nv_list_active(nv_world *w);

@@ -222,5 +222,6 @@ const sf_backend sf_native_backend = {
     .wake = nv_backend_wake,
     .sleeping_count = nv_backend_sleeping_count,
     .set_sleep = nv_backend_set_sleep,
+    .get_motion = nv_backend_get_motion,
     .moved_bodies = nv_backend_moved_bodies,
 };
