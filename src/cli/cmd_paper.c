@@ -126,33 +126,20 @@ static int write_study(const char *dir, const char *name, const char *text, char
         return rc;
     FILE *f = fopen(path, "rb");
     if (f) {
-        size_t n = strlen(text);
-        char *buf = malloc(n + 2);
-        size_t got = buf ? fread(buf, 1, n + 1, f) : 0;
+        struct stat sb;
+        char *old = fstat(fileno(f), &sb) == 0 && sb.st_size >= 0
+                        ? malloc((size_t)sb.st_size + 1)
+                        : NULL;
+        const size_t got = old ? fread(old, 1, (size_t)sb.st_size, f) : 0;
         fclose(f);
-        bool same = buf && got == n && memcmp(buf, text, n) == 0;
-        if (same) {
-            free(buf);
-            return SF_OK;
-        }
-        if (buf && got <= n) {
-            buf[got] = '\0';
-            *prev = buf;
-        } else if (buf) {
-            /* longer than the new text: read the rest */
-            free(buf);
-            *prev = NULL;
-            FILE *g = fopen(path, "rb");
-            if (g) {
-                struct stat sb;
-                if (fstat(fileno(g), &sb) == 0 && sb.st_size >= 0 &&
-                    (*prev = malloc((size_t)sb.st_size + 1))) {
-                    const size_t m = fread(*prev, 1, (size_t)sb.st_size, g);
-                    (*prev)[m] = '\0';
-                }
-                fclose(g);
+        if (old) {
+            old[got] = '\0';
+            if (strcmp(old, text) == 0) {
+                free(old);
+                return SF_OK;
             }
         }
+        *prev = old;
     }
     return sf_atomic_write(path, text, strlen(text), msg, msg_len);
 }

@@ -347,13 +347,23 @@ static void fill_view(const nv_world *w, int i, sf_body_view *out)
     out->asleep = w->asleep[i] != 0;
 }
 
-int nv_backend_get_motion(const void *impl, int index, sf_body_motion *out)
+/*
+ * The world for a view of the body at a dense index, or NULL for an index out of range or no
+ * output. Index views see the bodies compacted: pending removals are applied first, which
+ * changes only how the world stores them, so the const interface holds.
+ */
+static const nv_world *indexed(const void *impl, int index, const void *out)
 {
-    /* (Pending removals applied first, as for nv_backend_get_body.) */
     if (((const nv_world *)impl)->ndead > 0)
         nv_flush_removals((nv_world *)impl);
     const nv_world *w = impl;
-    if (index < 0 || index >= w->n || !out)
+    return index < 0 || index >= w->n || !out ? NULL : w;
+}
+
+int nv_backend_get_motion(const void *impl, int index, sf_body_motion *out)
+{
+    const nv_world *w = indexed(impl, index, out);
+    if (!w)
         return SF_ERR_INVALID;
     const nv_state *s = &w->state[index];
     *out = (sf_body_motion){.id = w->id[index],
@@ -371,12 +381,8 @@ int nv_backend_get_motion(const void *impl, int index, sf_body_motion *out)
 
 int nv_backend_get_body(const void *impl, int index, sf_body_view *out)
 {
-    /* Index views see the bodies compacted; applying pending removals changes only how the
-     * world stores them, so the const interface holds. */
-    if (((const nv_world *)impl)->ndead > 0)
-        nv_flush_removals((nv_world *)impl);
-    const nv_world *w = impl;
-    if (index < 0 || index >= w->n || !out)
+    const nv_world *w = indexed(impl, index, out);
+    if (!w)
         return SF_ERR_INVALID;
     fill_view(w, index, out);
     return SF_OK;
