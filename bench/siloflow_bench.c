@@ -60,6 +60,7 @@ typedef struct options {
     int grains;
     int repeats;
     const char *json_path;
+    double reuse_distance; /* engine.reuse_distance for native worlds; < 0: the default */
 } options;
 
 /* What one child reports; plain data so it can cross the pipe as bytes. */
@@ -133,6 +134,8 @@ static void usage(FILE *f)
             "  --seed N          placement seed, unsigned integer (default: 1)\n"
             "  --grains N        grains in the silo, 1..1000000 (default: 2000)\n"
             "  --repeats R       runs per combination, the median time is kept, 1..100 (default: 1)\n"
+            "  --reuse-distance X  engine.reuse_distance of the native worlds, m (default: the\n"
+            "                    engine's)\n"
             "  --json FILE       write the results as a JSON array (atomically)\n"
             "  --scaling LIST    instead: cost per grain and step of packed piles of these grain\n"
             "                    counts (docs/benchmark.md); with --json FILE, --threads N,\n"
@@ -193,6 +196,7 @@ static int parse_args(int argc, char **argv, options *o, bool *help)
     o->apertures[0] = 6.0, o->apertures[1] = 10.0;
     o->aperture_count = 2;
     o->seed = 1;
+    o->reuse_distance = -1.0;
     o->grains = 2000;
     o->repeats = 1;
     *help = false;
@@ -252,6 +256,13 @@ static int parse_args(int argc, char **argv, options *o, bool *help)
             if (errno != 0 || end == val || *end != '\0' || val[0] == '-')
                 return bad_arg("--seed: '%s' is not an unsigned integer", val);
             o->seed = (uint64_t)v;
+        } else if (strcmp(a, "--reuse-distance") == 0) {
+            char *end = NULL;
+            errno = 0;
+            const double v = strtod(val, &end);
+            if (errno != 0 || end == val || *end != '\0' || !isfinite(v) || v < 0.0)
+                return bad_arg("--reuse-distance: '%s' is not a distance >= 0 (m)", val);
+            o->reuse_distance = v;
         } else if (strcmp(a, "--grains") == 0) {
             long v;
             if (!parse_long(val, 1, 1000000, &v))
@@ -287,6 +298,8 @@ static sf_silo_def bench_def(const options *o, sf_engine_kind engine, int sides,
     def.grain_count = o->grains;
     def.stop_fraction = BENCH_STOP_FRACTION;
     def.clog_timeout = BENCH_CLOG_TIMEOUT;
+    if (o->reuse_distance >= 0.0)
+        def.world.reuse_distance = o->reuse_distance;
     return def;
 }
 
@@ -576,6 +589,9 @@ static cJSON *world_json(const sf_world_def *w)
     add_num(o, "velocity_iterations", w->velocity_iterations);
     add_num(o, "position_iterations", w->position_iterations);
     add_num(o, "cell_size", w->cell_size);
+    cJSON_AddBoolToObject(o, "sleep", w->sleep);
+    add_num(o, "reuse_distance", w->reuse_distance);
+    add_num(o, "threads", w->threads);
     return o;
 }
 

@@ -65,6 +65,9 @@ typedef struct sf_world_def {
     bool sleep;                   /**< [native] let grains at rest sleep (docs/engine.md); default off */
     double sleep_speed;           /**< [native] a grain slower than this (|v| + |w| R) is at rest, m/s, > 0 */
     double sleep_time;            /**< [native] at rest this long, a grain falls asleep, s, > 0 */
+    double reuse_distance;        /**< [native] a contact's manifold is reused from step to step
+                                       while its points slip less than this relative to each
+                                       other since it was computed, m; 0 = recompute every step */
     int threads;                  /**< [native] threads a step runs on, 1..SF_MAX_THREADS; results are
                                        bit-identical whatever the count; default 1 */
 } sf_world_def;

@@ -92,6 +92,9 @@ const sf_key_entry sf_config_keys[] = {
         "[native] with engine.sleep: a grain slower than this (|v| + |w| R) is at rest"),
     NUM("engine", "sleep_time", "s", 0, INF, true, false, silo.world.sleep_time,
         "[native] with engine.sleep: at rest this long, a grain falls asleep"),
+    NUM("engine", "reuse_distance", "m", 0, INF, false, false, silo.world.reuse_distance,
+        "[native] a contact's manifold is moved with its grains instead of recomputed while its "
+        "points slip less than this; 0 = recompute every step"),
     INT("engine", "threads", 1, SF_MAX_THREADS, silo.world.threads,
         "[native] threads each step runs on; results are identical for any count"),
 

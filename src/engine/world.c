@@ -92,7 +92,7 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
         !isfinite(d->contact_damping) || !isfinite(d->max_push_speed) ||
         !isfinite(d->restitution_threshold) || !isfinite(d->speculative_distance) ||
         !isfinite(d->polygon_radius) || !isfinite(d->cell_size) ||
-        !isfinite(d->sleep_speed) || !isfinite(d->sleep_time)) {
+        !isfinite(d->sleep_speed) || !isfinite(d->sleep_time) || !isfinite(d->reuse_distance)) {
         put_msg(msg, len, "world parameters must be finite");
         return SF_ERR_NONFINITE;
     }
@@ -114,6 +114,9 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
     REQUIRE(d->cell_size >= 0.0, "cell_size %g; allowed >= 0 (0 = automatic)", d->cell_size);
     REQUIRE(d->sleep_speed > 0.0, "sleep_speed %g; allowed > 0", d->sleep_speed);
     REQUIRE(d->sleep_time > 0.0, "sleep_time %g; allowed > 0", d->sleep_time);
+    REQUIRE(d->reuse_distance >= 0.0 && d->reuse_distance <= d->speculative_distance,
+            "reuse_distance %g; allowed 0 (off) up to speculative_distance (%g)",
+            d->reuse_distance, d->speculative_distance);
     REQUIRE(d->threads >= 1 && d->threads <= SF_MAX_THREADS, "threads %d; allowed 1..%d",
             d->threads, SF_MAX_THREADS);
 #undef REQUIRE
@@ -364,6 +367,7 @@ sf_world_def sf_default_world_def(void)
     d.sleep = false;
     d.sleep_speed = 0.01;
     d.sleep_time = 0.5;
+    d.reuse_distance = 0.0;
     d.threads = 1;
     return d;
 }

@@ -284,6 +284,157 @@ static void test_many_sided(void **state)
     assert_near(m.sep[1], -0.004, 1e-12);
 }
 
+/* A regular n-gon of circumradius r (n = 0: a disk of radius r) at pose q. */
+static void ngon_at(poly *p, int sides, double r, const nv_pose *q, double skin)
+{
+    if (sides == 0) {
+        p->s = disk(q->x, q->y, r);
+        return;
+    }
+    sf_vec2 l[SF_MAX_POLYGON_VERTICES];
+    for (int k = 0; k < sides; ++k)
+        l[k] = (sf_vec2){r * cos(2 * M_PI * k / sides), r * sin(2 * M_PI * k / sides)};
+    place(p, l, sides, q->x, q->y, q->angle, skin);
+}
+
+static nv_pose pose_of(double x, double y, double angle, int sides)
+{
+    if (sides == 0)
+        return (nv_pose){x, y, 1.0, 0.0, 0.0};
+    return (nv_pose){x, y, cos(angle), sin(angle), angle};
+}
+
+static double min_sep(const nv_manifold *m)
+{
+    double s = INFINITY;
+    for (int k = 0; k < m->count; ++k)
+        s = fmin(s, m->sep[k]);
+    return s;
+}
+
+static unsigned lcg_state = 12345u;
+static double uniform(void)
+{
+    lcg_state = lcg_state * 1664525u + 1013904223u;
+    return (lcg_state >> 8) / 16777216.0;
+}
+
+/* A kept manifold, not moved, is the manifold it was (to single precision); only face manifolds
+ * are kept. */
+static void test_memo_unmoved(void **state)
+{
+    (void)state;
+    /* a triangle standing on a corner on a square's top face, 0.003 into it */
+    poly a, b;
+    const nv_pose pa = pose_of(0.0, 0.0, 0.0, 4), pb = pose_of(0.2, 0.5 + 0.6 + 0.02 - 0.003, -M_PI / 2, 3);
+    box(&a, 0.5, 0.5, 0.0, 0.0, 0.0, 0.01);
+    ngon_at(&b, 3, 0.6, &pb, 0.01);
+    nv_manifold m, r;
+    nv_collide(&a.s, &b.s, 0.02, &m);
+    assert_int_equal(m.count, 1);
+    assert_near(m.sep[0], -0.003, 1e-12);
+    assert_true(m.face);
+    nv_memo memo;
+    nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
+    double slip = -1.0;
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &pb, 1.2, 0.02, 0.005, &r, &slip), 1);
+    assert_true(slip < 1e-6);
+    assert_int_equal(r.count, m.count);
+    for (int k = 0; k < m.count; ++k) {
+        assert_int_equal(r.id[k], m.id[k]);
+        assert_near(r.sep[k], m.sep[k], 1e-6);
+        assert_near(r.point[k].x, m.point[k].x, 1e-6);
+        assert_near(r.point[k].y, m.point[k].y, 1e-6);
+    }
+    assert_near(r.normal.x, m.normal.x, 1e-6);
+    assert_near(r.normal.y, m.normal.y, 1e-6);
+    /* moved past the budget, or out of reach, it is refused */
+    const nv_pose far = pose_of(0.2 + 0.01, pb.y, pb.angle, 3);
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &far, 1.2, 0.02, 0.005, &r, &slip), 0);
+    assert_true(slip > 0.005);
+    const nv_pose up = pose_of(0.2, pb.y + 0.05, pb.angle, 3);
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &up, 1.2, 0.02, 0.005, &r, NULL), 0);
+    /* disks against each other, and a disk on a corner, are not kept */
+    nv_shape d1 = disk(0.0, 0.0, 0.5), d2 = disk(0.99, 0.0, 0.5);
+    nv_collide(&d1, &d2, 0.02, &m);
+    nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
+    assert_int_equal(memo.count, 0);
+    poly sq;
+    box(&sq, 0.5, 0.5, 0.0, 0.0, 0.0, 0.0);
+    nv_shape dc = disk(0.85, 0.85, 0.5);
+    nv_collide(&sq.s, &dc, 0.02, &m);
+    assert_int_equal(m.count, 1);
+    nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
+    assert_int_equal(memo.count, 0);
+    /* nor two squares corner to corner: which features are nearest changes as they slide */
+    poly s1, s2;
+    box(&s1, 0.5, 0.5, 0.0, 0.0, 0.0, 0.01);
+    box(&s2, 0.5, 0.5, 1.01, 1.01, 0.0, 0.01);
+    nv_collide(&s1.s, &s2.s, 0.02, &m);
+    assert_int_equal(m.count, 1);
+    nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
+    assert_int_equal(memo.count, 0);
+}
+
+/*
+ * Kept manifolds against exact ones: random touching pairs of polygons (and polygons with disks),
+ * moved by up to `amp` in position and angle. Wherever the kept one is accepted, its least
+ * separation is never more hopeful than the exact one by more than the slip it reports (that
+ * would let grains into each other unseen), and it is within the slip of the exact one on both
+ * sides but for a rare switch of the exact one's axis in a deep overlap.
+ */
+static void test_memo_against_exact(void **state)
+{
+    (void)state;
+    static const int sides[4] = {0, 3, 4, 6};
+    long accepted = 0, outside = 0, tried = 0;
+    const double amp = 0.006, budget = 0.005;
+    for (int it = 0; it < 200000; ++it) {
+        const int sa = sides[1 + it % 3], sb = sides[(it / 3) % 4];
+        const double ra = 0.6, rb = sb ? 0.6 : 0.5, skin = 0.01;
+        const double aa = 2 * M_PI * uniform(), ab = 2 * M_PI * uniform();
+        const double dir = 2 * M_PI * uniform(), dist = 0.5 + 0.8 * uniform();
+        const nv_pose pa = pose_of(0.0, 0.0, aa, sa), pb = pose_of(dist * cos(dir), dist * sin(dir), ab, sb);
+        poly a, b;
+        ngon_at(&a, sa, ra, &pa, skin);
+        ngon_at(&b, sb, rb, &pb, skin);
+        nv_manifold m;
+        nv_collide(&a.s, &b.s, 0.02, &m);
+        if (m.count == 0 || !m.face || min_sep(&m) < -0.02)
+            continue;
+        nv_memo memo;
+        nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
+        assert_int_equal(memo.count, m.count);
+        const nv_pose qa = pose_of(amp * (uniform() - 0.5), amp * (uniform() - 0.5),
+                                   aa + amp * (uniform() - 0.5), sa);
+        const nv_pose qb = pose_of(pb.x + amp * (uniform() - 0.5), pb.y + amp * (uniform() - 0.5),
+                                   ab + amp * (uniform() - 0.5), sb);
+        ngon_at(&a, sa, ra, &qa, skin);
+        ngon_at(&b, sb, rb, &qb, skin);
+        nv_manifold exact, kept;
+        nv_collide(&a.s, &b.s, 0.02, &exact);
+        double slip;
+        ++tried;
+        if (!nv_memo_reuse(&memo, &qa, &qb, 2.0 * fmin(ra, rb), 0.02, budget, &kept, &slip))
+            continue;
+        ++accepted;
+        assert_true(slip <= budget);
+        if (exact.count == 0)
+            continue; /* apart beyond reach: the kept points are speculative ones */
+        const double d = min_sep(&kept) - min_sep(&exact);
+        if (d > slip + 1e-7)
+            print_error("kept %.6f exact %.6f slip %.6f (shapes %d, %d)\n", min_sep(&kept),
+                        min_sep(&exact), slip, sa, sb);
+        assert_true(d <= slip + 1e-7);
+        outside += fabs(d) > slip + 1e-7;
+    }
+    /* most small moves keep the manifold, and the bound is exceeded (on the safe side) rarely */
+    assert_true(accepted > tried / 2 && accepted < tried);
+    if (outside * 1000 > accepted)
+        print_error("%ld of %ld kept manifolds outside their slip\n", outside, accepted);
+    assert_true(outside * 1000 <= accepted);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -296,6 +447,8 @@ int main(void)
         cmocka_unit_test(test_segment),
         cmocka_unit_test(test_feature_ids_stable),
         cmocka_unit_test(test_many_sided),
+        cmocka_unit_test(test_memo_unmoved),
+        cmocka_unit_test(test_memo_against_exact),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

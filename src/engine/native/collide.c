@@ -34,6 +34,8 @@ static void circles(const nv_shape *a, const nv_shape *b, double keep, nv_manifo
     const sf_vec2 n = dist > 0.0 ? (sf_vec2){d.x / dist, d.y / dist} : (sf_vec2){0.0, 1.0};
     m->count = 1;
     m->normal = n;
+    m->face = 0;
+    m->gain[0] = 0.0;
     m->sep[0] = sep;
     m->point[0] = madd(a->center, a->radius + 0.5 * sep, n);
     m->id[0] = 0;
@@ -80,6 +82,9 @@ static void polygon_circle(const nv_shape *p, const nv_shape *c, double keep, nv
     }
     m->count = 1;
     m->normal = n;
+    m->face = (id & ID_VERTEX) == 0;
+    m->ref = 0;
+    m->gain[0] = 0.0;
     m->sep[0] = sep;
     m->point[0] = madd(core, p->radius + 0.5 * sep, n);
     m->id[0] = id;
@@ -187,12 +192,17 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
     const uint32_t base = (flip ? ID_FLIP : 0u) | ((uint32_t)e << 16) | ((uint32_t)j << 8);
     m->normal = flip ? (sf_vec2){-n.x, -n.y} : n;
     m->count = 0;
+    m->face = 1;
+    m->ref = flip;
     if (lo > hi) {
         /* The edges do not overlap along the face (corner against corner): keep the deepest vertex. */
         const sf_vec2 w = dot(n, sub(w1, v1)) <= dot(n, sub(w2, v1)) ? w1 : w2;
         const double sc = dot(n, sub(w, v1));
         if (sc - rsum > keep)
             return;
+        /* Corners near each other: which features are closest changes as they slide. */
+        m->face = 0;
+        m->gain[0] = 0.0;
         m->count = 1;
         m->sep[0] = sc - rsum;
         m->point[0] = madd(w, 0.5 * (rref - sc - rinc), n);
@@ -201,8 +211,13 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
     }
     const double lam[2] = {lo, hi};
     const int np = hi > lo ? 2 : 1;
+    /* A point clipped at the reference face's end is no fixed point of the incident edge: it
+     * moves along that edge as the faces slide, its separation by `gain` times the slide. */
+    const sf_vec2 ei = sub(w2, w1);
+    const double along = fabs(dot(t, ei)), across = fabs(t.x * ei.y - t.y * ei.x);
+    const double slide_gain = along > 0.0 ? across / along : INFINITY;
     for (int k = 0; k < np; ++k) {
-        const sf_vec2 p = madd(w1, lam[k], sub(w2, w1));
+        const sf_vec2 p = madd(w1, lam[k], ei);
         const double sc = dot(n, sub(p, v1));
         const double s = sc - rsum;
         if (s > keep)
@@ -211,6 +226,7 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
         m->sep[c] = s;
         m->point[c] = madd(p, 0.5 * (rref - sc - rinc), n);
         m->id[c] = base | (uint32_t)k;
+        m->gain[c] = lam[k] == 0.0 || lam[k] == 1.0 ? 0.0 : slide_gain;
     }
 }
 
@@ -224,7 +240,77 @@ void nv_collide(const nv_shape *a, const nv_shape *b, double keep, nv_manifold *
     } else if (a->kind == NV_CIRCLE) {
         polygon_circle(b, a, keep, m);
         m->normal = (sf_vec2){-m->normal.x, -m->normal.y};
+        m->ref = 1;
     } else {
         polygons(a, b, keep, m);
     }
+}
+
+static inline sf_vec2 to_world(const nv_pose *f, const float *l)
+{
+    const double x = l[0], y = l[1];
+    return (sf_vec2){f->x + f->c * x - f->s * y, f->y + f->s * x + f->c * y};
+}
+
+static inline void to_local(const nv_pose *f, sf_vec2 p, float *l)
+{
+    const double dx = p.x - f->x, dy = p.y - f->y;
+    l[0] = (float)(f->c * dx + f->s * dy);
+    l[1] = (float)(-f->s * dx + f->c * dy);
+}
+
+void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, double keep,
+                  nv_memo *memo)
+{
+    memo->count = 0;
+    if (!m->face || m->count == 0)
+        return;
+    const nv_pose *f = m->ref ? b : a;
+    memo->ref = (uint8_t)m->ref;
+    memo->nx = (float)(f->c * m->normal.x + f->s * m->normal.y);
+    memo->ny = (float)(-f->s * m->normal.x + f->c * m->normal.y);
+    memo->rel_angle = b->angle - a->angle;
+    memo->keep = (float)keep;
+    for (int k = 0; k < m->count; ++k) {
+        const double h = 0.5 * m->sep[k];
+        to_local(a, madd(m->point[k], -h, m->normal), memo->qa[k]);
+        to_local(b, madd(m->point[k], h, m->normal), memo->qb[k]);
+        memo->id[k] = m->id[k];
+        memo->gain[k] = (float)m->gain[k];
+    }
+    memo->count = (uint8_t)m->count;
+}
+
+int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, double lever,
+                  double keep, double budget, nv_manifold *m, double *slip_out)
+{
+    if (memo->count == 0)
+        return 0;
+    const nv_pose *f = memo->ref ? b : a;
+    const double turn = fabs(b->angle - a->angle - memo->rel_angle) * lever;
+    const double lx = memo->nx, ly = memo->ny;
+    const sf_vec2 n = {f->c * lx - f->s * ly, f->s * lx + f->c * ly};
+    double worst = 0.0;
+    int ok = 1;
+    for (int k = 0; k < memo->count; ++k) {
+        const sf_vec2 qa = to_world(a, memo->qa[k]), qb = to_world(b, memo->qb[k]);
+        const sf_vec2 d = sub(qb, qa);
+        const double sep = dot(n, d);
+        const double slip = (fabs(n.x * d.y - n.y * d.x) + turn) * (1.0 + (double)memo->gain[k]);
+        worst = slip > worst ? slip : worst;
+        ok &= sep <= keep;
+        m->sep[k] = sep;
+        m->point[k] = (sf_vec2){0.5 * (qa.x + qb.x), 0.5 * (qa.y + qb.y)};
+        m->id[k] = memo->id[k];
+        m->gain[k] = memo->gain[k];
+    }
+    if (slip_out)
+        *slip_out = worst;
+    if (!ok || !(worst <= budget))
+        return 0;
+    m->count = memo->count;
+    m->normal = n;
+    m->face = 1;
+    m->ref = memo->ref;
+    return 1;
 }

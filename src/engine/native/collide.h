@@ -36,7 +36,57 @@ typedef struct nv_manifold {
     sf_vec2 point[2];   /**< midway between the surfaces, m */
     double sep[2];      /**< surface separation along the normal, negative when overlapping, m */
     uint32_t id[2];     /**< feature ids */
+    double gain[2];     /**< how fast a point's separation changes as the faces slide, per unit
+                             slide: 0 for a point fixed to a feature, |tan| of the angle between
+                             the faces for one clipped at a face's end */
+    int face;           /**< 1: the normal is a face normal of one shape, the other's points lie on
+                             it (polygon against polygon, a circle against a polygon's face); 0: it
+                             joins a circle's centre to a point (circle pairs, polygon corners) */
+    int ref;            /**< with face: 0 when the face is a's, 1 when it is b's */
 } nv_manifold;
+
+/** Where a shape is: its centroid and its frame's rotation (a circle's frame does not turn). */
+typedef struct nv_pose {
+    double x, y;  /**< m */
+    double c, s;  /**< cosine and sine of the frame's angle */
+    double angle; /**< rad; 0 for a circle */
+} nv_pose;
+
+/**
+ * A face manifold kept for reuse (nv_memo_reuse): per point the two shapes' surface points, each
+ * fixed in its own shape's frame, that lay on the normal at the manifold's point when it was
+ * computed; the normal fixed in the frame of the shape whose face it is; the shapes' relative
+ * angle and the reach of that computation. The local vectors are single precision (a few 1e-8 m
+ * on a grain): they only seed and judge the reuse.
+ */
+typedef struct nv_memo {
+    double rel_angle;         /**< angle of b less that of a, rad */
+    float qa[2][2], qb[2][2]; /**< surface points in a's and b's frames, m */
+    float nx, ny;             /**< normal in the frame of the face's shape */
+    float keep;               /**< the reach of the computation, m */
+    float gain[2];            /**< the points' gain (nv_manifold) */
+    uint32_t id[2];
+    uint8_t count;            /**< 0: nothing kept (not a face manifold) */
+    uint8_t ref;              /**< whose face: 0 a, 1 b */
+} nv_memo;
+
+/** Keeps face manifold m (computed with reach keep at poses a, b) in `memo`; memo->count is 0
+ *  for a manifold that is not a face one. */
+void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, double keep,
+                  nv_memo *memo);
+
+/**
+ * The kept manifold moved with its shapes to poses a, b, into `m` (same points, in the same
+ * order, with their ids), when it stands for the exact one: returns 1 then, and 0 when the
+ * manifold must be computed afresh. `slip` is, over the points, the largest distance the two
+ * surface points moved apart across the normal plus the shapes' turn relative to each other
+ * times `lever` (how far a feature within lever of the contact moved), times 1 + the point's
+ * gain; the manifold stands
+ * while slip <= budget and every point stays within reach `keep`. *slip_out gets the slip when
+ * not NULL.
+ */
+int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, double lever,
+                  double keep, double budget, nv_manifold *m, double *slip_out);
 
 /**
  * Manifold of a against b, keeping points whose separation is below `keep` (m). Points farther

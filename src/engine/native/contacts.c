@@ -53,6 +53,7 @@ static void index_part(void *arg, int t)
     nv_split(w->nprev, t, T, &c0, &c1);
     for (int c = c1 - 1; c >= c0; --c) {
         const int a = w->prev[c].a;
+        w->prev_b[c] = w->prev[c].b;
         if (a < 0)
             continue;
         if (head[a] < 0)
@@ -87,7 +88,8 @@ static void index_part(void *arg, int t)
 static int index_prev(nv_world *w)
 {
     if (nv_grow_ints(&w->prev_head, &w->cap_prev_head, w->n) != SF_OK ||
-        nv_grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK)
+        nv_grow_ints(&w->prev_next, &w->cap_prev_next, w->nprev) != SF_OK ||
+        nv_grow_ints(&w->prev_b, &w->cap_prev_b, w->nprev) != SF_OK)
         return SF_ERR_NOMEM;
     const int T = w->threads;
     if (T > 1) {
@@ -107,6 +109,7 @@ static int index_prev(nv_world *w)
     /* (Contacts that lost a body to a removal have a = -1 and are left out.) */
     for (int c = w->nprev - 1; c >= 0; --c) {
         const int a = w->prev[c].a;
+        w->prev_b[c] = w->prev[c].b;
         if (a < 0)
             continue;
         w->prev_next[c] = w->prev_head[a];
@@ -190,9 +193,37 @@ int nv_begin_contacts(nv_world *w)
 static const nv_contact *find_prev(const nv_world *w, int a, int b)
 {
     for (int c = w->prev_head[a]; c >= 0; c = w->prev_next[c])
-        if (w->prev[c].b == b)
+        if (w->prev_b[c] == b)
             return &w->prev[c];
     return NULL;
+}
+
+/* A body's pose for the manifold reuse: a polygon's (or a wall's) frame turns with it, a disk's
+ * does not (a disk is the same shape at every angle). */
+static inline nv_pose body_pose(const nv_world *w, int i)
+{
+    if (w->type[i] == SF_SHAPE_DISK)
+        return (nv_pose){w->px[i], w->py[i], 1.0, 0.0, 0.0};
+    return (nv_pose){w->px[i], w->py[i], w->cos_a[i], w->sin_a[i], w->angle[i]};
+}
+
+/*
+ * The last step's manifold of the pair, moved with its bodies, when that is as good as a new
+ * one (nv_memo_reuse): while its points slipped by at most reuse_distance, counting the bodies'
+ * relative turn times twice the smaller one's radius (how far any feature near the contact can
+ * have moved). And a feature left out when the manifold was computed (farther than that step's
+ * reach keep0) must not come within this step's reach less the speculative distance, so that
+ * nothing the exact manifold would hold can touch in this step: slip <= keep0 - keep +
+ * speculative_distance. Points keep their feature ids, so the warm start carries on.
+ */
+static int reuse(const nv_world *w, const nv_contact *old, int a, int b, double keep,
+                 nv_manifold *m)
+{
+    const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
+    const double lever = 2.0 * (w->radius[a] < w->radius[b] ? w->radius[a] : w->radius[b]);
+    const double budget = fmin(w->def.reuse_distance,
+                               (double)old->memo.keep - keep + w->def.speculative_distance);
+    return nv_memo_reuse(&old->memo, &pa, &pb, lever, keep, budget, m, NULL);
 }
 
 int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
@@ -217,13 +248,20 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     const double reach = w->radius[a] + w->radius[b] + 2.0 * w->def.polygon_radius + keep;
     if (dx * dx + dy * dy > reach * reach && !w->is_static[a] && !w->is_static[b])
         return SF_OK;
-    nv_shape sa, sb;
-    nv_body_shape(w, a, &sa);
-    nv_body_shape(w, b, &sb);
+    const nv_contact *old = w->nprev > 0 ? find_prev(w, a, b) : NULL;
     nv_manifold m;
-    nv_collide(&sa, &sb, keep, &m);
-    if (m.count == 0)
-        return SF_OK;
+    /* Manifolds are kept for reuse only with a polygon or a wall in the pair (a disk pair's is
+     * as cheap to compute as to move); other contacts leave their memo untouched, unread. */
+    const int memo = w->def.reuse_distance > 0.0 && (w->type[a] | w->type[b]) != SF_SHAPE_DISK;
+    const int reused = memo && old && old->memo.count > 0 && reuse(w, old, a, b, keep, &m);
+    if (!reused) {
+        nv_shape sa, sb;
+        nv_body_shape(w, a, &sa);
+        nv_body_shape(w, b, &sb);
+        nv_collide(&sa, &sb, keep, &m);
+        if (m.count == 0)
+            return SF_OK;
+    }
     if (nv_grow_clist(out, out->n + 1) != SF_OK)
         return SF_ERR_NOMEM;
     nv_contact *c = &out->c[out->n++];
@@ -235,7 +273,12 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     c->ny = m.normal.y;
     c->friction = sf_mix_friction(w->friction[a], w->friction[b]);
     c->restitution = sf_mix_restitution(w->restitution[a], w->restitution[b]);
-    const nv_contact *old = w->nprev > 0 ? find_prev(w, a, b) : NULL;
+    if (reused) {
+        c->memo = old->memo;
+    } else if (memo) {
+        const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
+        nv_memo_keep(&m, &pa, &pb, keep, &c->memo);
+    }
     /* Impulses are per substep: rescale them if the substep changed since the last step. */
     const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;
     for (int k = 0; k < m.count; ++k) {
@@ -246,7 +289,6 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
         p->ray = m.point[k].y - w->py[a];
         p->rbx = m.point[k].x - w->px[b];
         p->rby = m.point[k].y - w->py[b];
-        p->sep0 = m.sep[k];
         p->sep = m.sep[k];
         p->px = m.point[k].x;
         p->py = m.point[k].y;

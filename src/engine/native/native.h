@@ -27,8 +27,8 @@ typedef struct nv_state {
 /* A contact point as the views and the next step's warm start see it. */
 typedef struct nv_point {
     double rax, ray, rbx, rby; /* anchors from the centroids at the start of the step, m */
-    double sep0;               /* separation at the start of the step, m */
-    double sep;                /* separation at the end of the step, m */
+    double sep;                /* separation: at the start of the step until the solve (which
+                                * keeps it in its constraint), then at its end, m */
     double px, py;             /* point at the end of the step, m */
     double normal_impulse, tangent_impulse; /* of the last substep, for the warm start, N s */
     double total_normal, total_tangent;     /* summed over the step's substeps, N s */
@@ -43,6 +43,9 @@ typedef struct nv_contact {
     double nx, ny;      /* unit normal from a to b */
     double friction, restitution;
     nv_point p[2];
+    /* The manifold as it was last computed, for reusing it; set only where a polygon or a wall
+     * is in the pair and reuse is on (nv_collide_pair). */
+    nv_memo memo;
 } nv_contact;
 
 /* A contact list being filled: the narrow phase's output on one thread. */
@@ -169,7 +172,8 @@ typedef struct nv_world {
     int nprev, cap_prev;
     nv_contact *prev;
     int *prev_head, *prev_next; /* previous contacts chained by body a */
-    int cap_prev_head, cap_prev_next;
+    int *prev_b;        /* each previous contact's body b, beside the chain for the lookups */
+    int cap_prev_head, cap_prev_next, cap_prev_b;
     int *index_scratch; /* per-thread chain heads and tails for indexing them on all threads */
     int cap_index_scratch;
 

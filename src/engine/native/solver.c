@@ -257,7 +257,7 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink
     s->rnb[l] = rnb;
     s->rta[l] = rta;
     s->rtb[l] = rtb;
-    s->sep0[l] = p->sep0;
+    s->sep0[l] = p->sep;
     const double ma = A->inv_mass, mb = B->inv_mass, ia = A->inv_inertia, ib = B->inv_inertia;
     const double kn = ma + mb + ia * rna * rna + ib * rnb * rnb;
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
@@ -1233,7 +1233,7 @@ static void finish_job(void *arg, int t)
             p->tangent_impulse = s->lt[l];
             p->total_normal = x->total_normal;
             p->total_tangent = x->total_tangent;
-            p->sep = p->sep0 + ct->nx * ddx + ct->ny * ddy + B->dq * s->rnb[l] - A->dq * s->rna[l];
+            p->sep = s->sep0[l] + ct->nx * ddx + ct->ny * ddy + B->dq * s->rnb[l] - A->dq * s->rna[l];
             const double ax = w->px[ct->a] + p->rax - A->dq * p->ray;
             const double ay = w->py[ct->a] + p->ray + A->dq * p->rax;
             const double bx = w->px[ct->b] + p->rbx - B->dq * p->rby;
