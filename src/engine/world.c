@@ -114,9 +114,8 @@ static int check_world_def(const sf_world_def *d, char *msg, size_t len)
     REQUIRE(d->cell_size >= 0.0, "cell_size %g; allowed >= 0 (0 = automatic)", d->cell_size);
     REQUIRE(d->sleep_speed > 0.0, "sleep_speed %g; allowed > 0", d->sleep_speed);
     REQUIRE(d->sleep_time > 0.0, "sleep_time %g; allowed > 0", d->sleep_time);
-    REQUIRE(d->reuse_distance >= 0.0 && d->reuse_distance <= d->speculative_distance,
-            "reuse_distance %g; allowed 0 (off) up to speculative_distance (%g)",
-            d->reuse_distance, d->speculative_distance);
+    REQUIRE(d->reuse_distance >= 0.0, "reuse_distance %g; allowed >= 0 (0 = off)",
+            d->reuse_distance);
     REQUIRE(d->threads >= 1 && d->threads <= SF_MAX_THREADS, "threads %d; allowed 1..%d",
             d->threads, SF_MAX_THREADS);
 #undef REQUIRE
@@ -367,7 +366,7 @@ sf_world_def sf_default_world_def(void)
     d.sleep = false;
     d.sleep_speed = 0.01;
     d.sleep_time = 0.5;
-    d.reuse_distance = 0.0;
+    d.reuse_distance = 0.005;
     d.threads = 1;
     return d;
 }

@@ -25,9 +25,14 @@ static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
  * Expected hashes. Update only when the engine's results change on purpose, and say why in the
  * commit message.
  */
-static const uint64_t GOLDEN_DISKS = UINT64_C(0xb175af15dbe9afa0);
-static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x1ef1c81eae640787);
-static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x6bf507366fdfc8a2);
+static const uint64_t GOLDEN_DISKS = UINT64_C(0x14c8644f0d0bd054);
+static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x92cfd91a9dc9acec);
+static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x33ed76da05ee28eb);
+/* The same scenes with manifold reuse off (reuse_distance 0): the engine as it was before
+ * reuse, whose arithmetic reuse leaves untouched when off. */
+static const uint64_t GOLDEN_DISKS_NO_REUSE = UINT64_C(0xb175af15dbe9afa0);
+static const uint64_t GOLDEN_TRIANGLES_NO_REUSE = UINT64_C(0x1ef1c81eae640787);
+static const uint64_t GOLDEN_SLEEPING_DISKS_NO_REUSE = UINT64_C(0x6bf507366fdfc8a2);
 
 /*
  * 80 grains of the silo scene's material (disks of diameter 1, or triangles of the same area) on
@@ -35,10 +40,12 @@ static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x6bf507366fdfc8a2);
  * is removed at step 300 and one is thrown back in at step 400, so removal and state setting are
  * part of the scene.
  */
-static uint64_t golden_scene(int sides, bool sleep)
+static uint64_t golden_scene(int sides, bool sleep, bool reuse)
 {
     sf_world_def def = sf_default_world_def();
     def.sleep = sleep;
+    if (!reuse)
+        def.reuse_distance = 0.0;
     sf_world *w = NULL;
     assert_int_equal(sf_world_create(SF_ENGINE_NATIVE, &def, &w, NULL, 0), SF_OK);
     scene_container(w, 8.0);
@@ -91,20 +98,23 @@ static void check(const char *name, uint64_t got, uint64_t want)
 static void test_golden_disks(void **state)
 {
     (void)state;
-    check("disk", golden_scene(0, false), GOLDEN_DISKS);
+    check("disk", golden_scene(0, false, true), GOLDEN_DISKS);
+    check("disk (no reuse)", golden_scene(0, false, false), GOLDEN_DISKS_NO_REUSE);
 }
 
 static void test_golden_triangles(void **state)
 {
     (void)state;
-    check("triangle", golden_scene(3, false), GOLDEN_TRIANGLES);
+    check("triangle", golden_scene(3, false, true), GOLDEN_TRIANGLES);
+    check("triangle (no reuse)", golden_scene(3, false, false), GOLDEN_TRIANGLES_NO_REUSE);
 }
 
 /* The disk scene with sleeping on: grains fall asleep, and the removal and the throw wake them. */
 static void test_golden_sleeping_disks(void **state)
 {
     (void)state;
-    check("sleeping disk", golden_scene(0, true), GOLDEN_SLEEPING_DISKS);
+    check("sleeping disk", golden_scene(0, true, true), GOLDEN_SLEEPING_DISKS);
+    check("sleeping disk (no reuse)", golden_scene(0, true, false), GOLDEN_SLEEPING_DISKS_NO_REUSE);
 }
 
 int main(void)
