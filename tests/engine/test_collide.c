@@ -337,7 +337,7 @@ static void test_memo_unmoved(void **state)
     nv_memo memo;
     nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
     double slip = -1.0;
-    assert_int_equal(nv_memo_reuse(&memo, &pa, &pb, 1.2, 0.02, 0.005, &r, &slip), 1);
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &pb, 1.2, 0.02, 0.005, 0.02, &r, &slip), 1);
     assert_true(slip < 1e-6);
     assert_int_equal(r.count, m.count);
     for (int k = 0; k < m.count; ++k) {
@@ -350,10 +350,56 @@ static void test_memo_unmoved(void **state)
     assert_near(r.normal.y, m.normal.y, 1e-6);
     /* moved past the budget, or out of reach, it is refused */
     const nv_pose far = pose_of(0.2 + 0.01, pb.y, pb.angle, 3);
-    assert_int_equal(nv_memo_reuse(&memo, &pa, &far, 1.2, 0.02, 0.005, &r, &slip), 0);
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &far, 1.2, 0.02, 0.005, 0.02, &r, &slip), 0);
     assert_true(slip > 0.005);
     const nv_pose up = pose_of(0.2, pb.y + 0.05, pb.angle, 3);
-    assert_int_equal(nv_memo_reuse(&memo, &pa, &up, 1.2, 0.02, 0.005, &r, NULL), 0);
+    assert_int_equal(nv_memo_reuse(&memo, &pa, &up, 1.2, 0.02, 0.005, 0.02, &r, NULL), 0);
+    /* a disk on a square's face: kept as the point that faces the face, so a turn of the square
+     * leaves the moved manifold exact */
+    {
+        const nv_pose ps = pose_of(0.0, 0.0, 0.0, 4), pd = pose_of(0.1, 0.5 + 0.5 + 0.01 - 0.004, 0.0, 0);
+        poly sq0;
+        box(&sq0, 0.5, 0.5, 0.0, 0.0, 0.0, 0.01);
+        nv_shape dk = disk(pd.x, pd.y, 0.5);
+        nv_collide(&sq0.s, &dk, 0.02, &m);
+        assert_int_equal(m.count, 1);
+        nv_memo_keep(&m, &ps, &pd, 0.02, &memo);
+        assert_int_equal(memo.count, 1);
+        const nv_pose turned = pose_of(0.0, 0.0, 0.004, 4);
+        box(&sq0, 0.5, 0.5, 0.0, 0.0, 0.004, 0.01);
+        nv_manifold e;
+        nv_collide(&sq0.s, &dk, 0.02, &e);
+        assert_int_equal(nv_memo_reuse(&memo, &turned, &pd, 1.0, 0.02, 0.005, 0.02, &r, NULL), 1);
+        assert_near(r.sep[0], e.sep[0], 1e-6);
+        assert_near(r.normal.x, e.normal.x, 1e-6);
+    }
+    /* a triangle on a corner of its edge, tilted so that the edge's far end is out of reach, then
+     * turned about that corner until the far end dips into the face: the corner alone has not
+     * slipped, but the kept manifold lacks the far end, so it is refused */
+    {
+        const double L = 0.6 * sqrt(3.0);
+        const sf_vec2 tri[3] = {{0.0, 0.0}, {L, 0.0}, {0.5 * L, 0.5 * sqrt(3.0) * L}};
+        const double a0 = asin(0.031 / L);
+        const nv_pose ps = pose_of(0.0, 0.0, 0.0, 4);
+        const nv_pose pt = pose_of(-0.3, 0.5 + 0.02 - 0.003, a0, 3);
+        poly sq0, tr;
+        box(&sq0, 0.5, 0.5, 0.0, 0.0, 0.0, 0.01);
+        place(&tr, tri, 3, pt.x, pt.y, pt.angle, 0.01);
+        nv_collide(&sq0.s, &tr.s, 0.02, &m);
+        assert_int_equal(m.count, 1);
+        assert_near(m.sep[0], -0.003, 1e-9);
+        nv_memo_keep(&m, &ps, &pt, 0.02, &memo);
+        assert_int_equal(memo.count, 1);
+        const nv_pose dipped = pose_of(pt.x, pt.y, -0.01, 3);
+        place(&tr, tri, 3, dipped.x, dipped.y, dipped.angle, 0.01);
+        nv_manifold e;
+        nv_collide(&sq0.s, &tr.s, 0.02, &e);
+        assert_int_equal(e.count, 2);
+        assert_true(min_sep(&e) < -0.008);
+        double slip = -1.0;
+        assert_int_equal(nv_memo_reuse(&memo, &ps, &dipped, 1.2, 0.02, 0.005, 0.02, &r, &slip), 0);
+        assert_true(slip <= 0.005); /* refused for the far end, not for a slip */
+    }
     /* disks against each other, and a disk on a corner, are not kept */
     nv_shape d1 = disk(0.0, 0.0, 0.5), d2 = disk(0.99, 0.0, 0.5);
     nv_collide(&d1, &d2, 0.02, &m);
@@ -378,10 +424,11 @@ static void test_memo_unmoved(void **state)
 
 /*
  * Kept manifolds against exact ones: random touching pairs of polygons (and polygons with disks),
- * moved by up to `amp` in position and angle. Wherever the kept one is accepted, its least
- * separation is never more hopeful than the exact one by more than the slip it reports (that
- * would let grains into each other unseen), and it is within the slip of the exact one on both
- * sides but for a rare switch of the exact one's axis in a deep overlap.
+ * moved by up to `amp` / 2 in position and `turn` / 2 in angle. Wherever the kept one is
+ * accepted, its least separation, counted where the shapes touch (below 0), is never more
+ * hopeful than the exact one's by more than the slip it reports (that would let grains into
+ * each other unseen), and it is within the slip of the exact one on both sides but for a rare
+ * switch of the exact one's axis in a deep overlap.
  */
 static void test_memo_against_exact(void **state)
 {
@@ -391,6 +438,7 @@ static void test_memo_against_exact(void **state)
     const double amp = 0.006, budget = 0.005;
     for (int it = 0; it < 200000; ++it) {
         const int sa = sides[1 + it % 3], sb = sides[(it / 3) % 4];
+        const double turn = (it / 12) % 2 ? 0.04 : 0.006; /* small turns, and some past the reach */
         const double ra = 0.6, rb = sb ? 0.6 : 0.5, skin = 0.01;
         const double aa = 2 * M_PI * uniform(), ab = 2 * M_PI * uniform();
         const double dir = 2 * M_PI * uniform(), dist = 0.5 + 0.8 * uniform();
@@ -406,22 +454,23 @@ static void test_memo_against_exact(void **state)
         nv_memo_keep(&m, &pa, &pb, 0.02, &memo);
         assert_int_equal(memo.count, m.count);
         const nv_pose qa = pose_of(amp * (uniform() - 0.5), amp * (uniform() - 0.5),
-                                   aa + amp * (uniform() - 0.5), sa);
+                                   aa + turn * (uniform() - 0.5), sa);
         const nv_pose qb = pose_of(pb.x + amp * (uniform() - 0.5), pb.y + amp * (uniform() - 0.5),
-                                   ab + amp * (uniform() - 0.5), sb);
+                                   ab + turn * (uniform() - 0.5), sb);
         ngon_at(&a, sa, ra, &qa, skin);
         ngon_at(&b, sb, rb, &qb, skin);
         nv_manifold exact, kept;
         nv_collide(&a.s, &b.s, 0.02, &exact);
         double slip;
         ++tried;
-        if (!nv_memo_reuse(&memo, &qa, &qb, 2.0 * fmin(ra, rb), 0.02, budget, &kept, &slip))
+        if (!nv_memo_reuse(&memo, &qa, &qb, 2.0 * fmin(ra, rb), 0.02, budget, 0.02, &kept, &slip))
             continue;
         ++accepted;
         assert_true(slip <= budget);
         if (exact.count == 0)
             continue; /* apart beyond reach: the kept points are speculative ones */
-        const double d = min_sep(&kept) - min_sep(&exact);
+        /* compared where the bodies touch: apart, a point only has to stay within reach */
+        const double d = fmin(min_sep(&kept), 0.0) - fmin(min_sep(&exact), 0.0);
         if (d > slip + 1e-7)
             print_error("kept %.6f exact %.6f slip %.6f (shapes %d, %d)\n", min_sep(&kept),
                         min_sep(&exact), slip, sa, sb);
@@ -429,7 +478,8 @@ static void test_memo_against_exact(void **state)
         outside += fabs(d) > slip + 1e-7;
     }
     /* most small moves keep the manifold, and the bound is exceeded (on the safe side) rarely */
-    assert_true(accepted > tried / 2 && accepted < tried);
+    print_message("%ld of %ld moved manifolds kept, %ld outside their slip\n", accepted, tried, outside);
+    assert_true(accepted > tried / 4 && accepted < tried * 3 / 4);
     if (outside * 1000 > accepted)
         print_error("%ld of %ld kept manifolds outside their slip\n", outside, accepted);
     assert_true(outside * 1000 <= accepted);

@@ -233,14 +233,17 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
 void nv_collide(const nv_shape *a, const nv_shape *b, double keep, nv_manifold *m)
 {
     m->count = 0;
+    m->circle = 0;
     if (a->kind == NV_CIRCLE && b->kind == NV_CIRCLE) {
         circles(a, b, keep, m);
     } else if (a->kind == NV_POLY && b->kind == NV_CIRCLE) {
         polygon_circle(a, b, keep, m);
+        m->circle = 2;
     } else if (a->kind == NV_CIRCLE) {
         polygon_circle(b, a, keep, m);
         m->normal = (sf_vec2){-m->normal.x, -m->normal.y};
         m->ref = 1;
+        m->circle = 1;
     } else {
         polygons(a, b, keep, m);
     }
@@ -271,10 +274,18 @@ void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, doub
     memo->ny = (float)(-f->s * m->normal.x + f->c * m->normal.y);
     memo->rel_angle = b->angle - a->angle;
     memo->keep = (float)keep;
+    memo->circle = (uint8_t)m->circle;
     for (int k = 0; k < m->count; ++k) {
         const double h = 0.5 * m->sep[k];
         to_local(a, madd(m->point[k], -h, m->normal), memo->qa[k]);
         to_local(b, madd(m->point[k], h, m->normal), memo->qb[k]);
+        /* A circle's surface point is the one facing the face, wherever the face has turned:
+         * kept as its distance from the centre. */
+        float *q = m->circle == 1 ? memo->qa[k] : m->circle == 2 ? memo->qb[k] : NULL;
+        if (q) {
+            q[0] = (float)sqrt((double)q[0] * q[0] + (double)q[1] * q[1]);
+            q[1] = 0.0f;
+        }
         memo->id[k] = m->id[k];
         memo->gain[k] = (float)m->gain[k];
     }
@@ -282,7 +293,7 @@ void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, doub
 }
 
 int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, double lever,
-                  double keep, double budget, nv_manifold *m, double *slip_out)
+                  double keep, double tol, double spec, nv_manifold *m, double *slip_out)
 {
     if (memo->count == 0)
         return 0;
@@ -290,23 +301,32 @@ int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, doubl
     const double turn = fabs(b->angle - a->angle - memo->rel_angle) * lever;
     const double lx = memo->nx, ly = memo->ny;
     const sf_vec2 n = {f->c * lx - f->s * ly, f->s * lx + f->c * ly};
-    double worst = 0.0;
+    double worst = 0.0, moved = 0.0;
     int ok = 1;
     for (int k = 0; k < memo->count; ++k) {
-        const sf_vec2 qa = to_world(a, memo->qa[k]), qb = to_world(b, memo->qb[k]);
+        const sf_vec2 qa = memo->circle == 1 ? madd((sf_vec2){a->x, a->y}, memo->qa[k][0], n)
+                                             : to_world(a, memo->qa[k]);
+        const sf_vec2 qb = memo->circle == 2 ? madd((sf_vec2){b->x, b->y}, -memo->qb[k][0], n)
+                                             : to_world(b, memo->qb[k]);
         const sf_vec2 d = sub(qb, qa);
-        const double sep = dot(n, d);
-        const double slip = (fabs(n.x * d.y - n.y * d.x) + turn) * (1.0 + (double)memo->gain[k]);
+        const double sep = dot(n, d), across = fabs(n.x * d.y - n.y * d.x);
+        const double gain = memo->gain[k];
+        /* A point fixed to a vertex (or a disk's face point) stays exact as the bodies turn; a
+         * clipped one moves along its edge with the slide and with the turn. */
+        const double slip = gain > 0.0 ? (across + turn) * (1.0 + gain) : across;
         worst = slip > worst ? slip : worst;
+        moved = across + turn > moved ? across + turn : moved;
         ok &= sep <= keep;
         m->sep[k] = sep;
         m->point[k] = (sf_vec2){0.5 * (qa.x + qb.x), 0.5 * (qa.y + qb.y)};
         m->id[k] = memo->id[k];
-        m->gain[k] = memo->gain[k];
+        m->gain[k] = gain;
     }
     if (slip_out)
         *slip_out = worst;
-    if (!ok || !(worst <= budget))
+    /* A feature left out (farther than the computation's reach) must stay farther than this
+     * step's reach less the speculative distance. */
+    if (!ok || !(worst <= tol) || !(moved <= (double)memo->keep - keep + spec))
         return 0;
     m->count = memo->count;
     m->normal = n;

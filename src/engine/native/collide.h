@@ -43,6 +43,7 @@ typedef struct nv_manifold {
                              it (polygon against polygon, a circle against a polygon's face); 0: it
                              joins a circle's centre to a point (circle pairs, polygon corners) */
     int ref;            /**< with face: 0 when the face is a's, 1 when it is b's */
+    int circle;         /**< 1 when a is a circle against b's polygon, 2 when b is, else 0 */
 } nv_manifold;
 
 /** Where a shape is: its centroid and its frame's rotation (a circle's frame does not turn). */
@@ -68,6 +69,8 @@ typedef struct nv_memo {
     uint32_t id[2];
     uint8_t count;            /**< 0: nothing kept (not a face manifold) */
     uint8_t ref;              /**< whose face: 0 a, 1 b */
+    uint8_t circle;           /**< which shape is a circle (nv_manifold); its "surface point"
+                                   is then its radius, the point facing the face */
 } nv_memo;
 
 /** Keeps face manifold m (computed with reach keep at poses a, b) in `memo`; memo->count is 0
@@ -78,15 +81,17 @@ void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, doub
 /**
  * The kept manifold moved with its shapes to poses a, b, into `m` (same points, in the same
  * order, with their ids), when it stands for the exact one: returns 1 then, and 0 when the
- * manifold must be computed afresh. `slip` is, over the points, the largest distance the two
- * surface points moved apart across the normal plus the shapes' turn relative to each other
- * times `lever` (how far a feature within lever of the contact moved), times 1 + the point's
- * gain; the manifold stands
- * while slip <= budget and every point stays within reach `keep`. *slip_out gets the slip when
- * not NULL.
+ * manifold must be computed afresh. A point's `slip` is how far its two surface points moved
+ * apart across the normal; for a point clipped at a face's end (gain > 0), plus the shapes' turn
+ * relative to each other times `lever`, all times 1 + gain. The manifold stands while every
+ * point stays within reach `keep`, every slip is at most `tol`, and no feature within `lever` of
+ * a point can have come closer by more than the reach computed with less this one's plus
+ * `spec` (the speculative distance): slide plus turn times lever at most keep0 - keep + spec,
+ * so that a feature left out then cannot touch within this step. *slip_out gets the largest
+ * slip when not NULL.
  */
 int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, double lever,
-                  double keep, double budget, nv_manifold *m, double *slip_out);
+                  double keep, double tol, double spec, nv_manifold *m, double *slip_out);
 
 /**
  * Manifold of a against b, keeping points whose separation is below `keep` (m). Points farther

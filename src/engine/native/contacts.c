@@ -209,21 +209,17 @@ static inline nv_pose body_pose(const nv_world *w, int i)
 
 /*
  * The last step's manifold of the pair, moved with its bodies, when that is as good as a new
- * one (nv_memo_reuse): while its points slipped by at most reuse_distance, counting the bodies'
- * relative turn times twice the smaller one's radius (how far any feature near the contact can
- * have moved). And a feature left out when the manifold was computed (farther than that step's
- * reach keep0) must not come within this step's reach less the speculative distance, so that
- * nothing the exact manifold would hold can touch in this step: slip <= keep0 - keep +
- * speculative_distance. Points keep their feature ids, so the warm start carries on.
+ * one (nv_memo_reuse): while its points slipped by at most reuse_distance and no feature within
+ * twice the smaller body's radius of them (the reach of a face) can have come within this step's
+ * reach. Points keep their feature ids, so the warm start carries on.
  */
 static int reuse(const nv_world *w, const nv_contact *old, int a, int b, double keep,
                  nv_manifold *m)
 {
     const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
     const double lever = 2.0 * (w->radius[a] < w->radius[b] ? w->radius[a] : w->radius[b]);
-    const double budget = fmin(w->def.reuse_distance,
-                               (double)old->memo.keep - keep + w->def.speculative_distance);
-    return nv_memo_reuse(&old->memo, &pa, &pb, lever, keep, budget, m, NULL);
+    return nv_memo_reuse(&old->memo, &pa, &pb, lever, keep, w->def.reuse_distance,
+                         w->def.speculative_distance, m, NULL);
 }
 
 int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
