@@ -70,6 +70,44 @@ typedef struct grid_view {
     double lox, loy, c, inv_c, half; /* half: half the cell before any coarsening */
 } grid_view;
 
+/*
+ * Candidates that pass `near` are gathered without a branch (whether a candidate passes is close
+ * to random in a dense pile, so a branch on it is mispredicted half the time) and then handed to
+ * the narrow phase in the order they were found, which is the order of testing them one by one.
+ */
+enum { NV_PENDING = 256 };
+
+typedef struct pending {
+    int n;
+    int a[NV_PENDING], b[NV_PENDING];
+} pending;
+
+/* Binned grains p < ... of slots q0..q1-1 against slot p's grain, gathered. */
+static inline void gather_near(const double *sb, const int *e, int p, int q0, int q1, pending *pd)
+{
+    const double *bp = sb + SB * p;
+    const int ep = e[p];
+    int n = pd->n;
+    for (int q = q0; q < q1; ++q) {
+        pd->a[n] = ep;
+        pd->b[n] = e[q];
+        n += near(bp, sb + SB * q);
+    }
+    pd->n = n;
+}
+
+/* Hands the gathered pairs to the narrow phase, lower index first in each. */
+static inline int flush(const nv_world *w, nv_clist *out, pending *pd)
+{
+    for (int k = 0; k < pd->n; ++k) {
+        const int rc = pair(w, out, pd->a[k], pd->b[k]);
+        if (rc != SF_OK)
+            return rc;
+    }
+    pd->n = 0;
+    return SF_OK;
+}
+
 /* Grains against grains in the cell rows cy0..cy1-1: own cell, then the forward half of the
  * neighbours (which may be in the next row), appended to `out` in cell order. */
 static int grain_pairs(const grid_view *v, int cy0, int cy1, nv_clist *out)
@@ -78,6 +116,16 @@ static int grain_pairs(const grid_view *v, int cy0, int cy1, nv_clist *out)
     const nv_world *w = v->w;
     const int nx = v->nx, ny = v->ny, *start = v->start, *e = v->e, *awake = v->awake;
     const double *sb = v->sb;
+    pending pd;
+    pd.n = 0;
+    int rc = SF_OK;
+    /* Room for one more row of candidates, or flush first (a cell fuller than the buffer is
+     * taken a part at a time). */
+#define ROOM(count)                                                                               \
+    do {                                                                                          \
+        if (pd.n + (count) > NV_PENDING && (rc = flush(w, out, &pd)) != SF_OK)                   \
+            return rc;                                                                            \
+    } while (0)
     for (int cy = cy0; cy < cy1; ++cy) {
         for (int cx = 0; cx < nx; ++cx) {
             const int k = cy * nx + cx, s0 = start[k], s1 = start[k + 1];
@@ -86,29 +134,30 @@ static int grain_pairs(const grid_view *v, int cy0, int cy1, nv_clist *out)
             /* Pairs of sleeping grains are kept contacts (sleep.c): cells of sleepers only are
              * tested against their neighbours only when those hold awake grains. */
             const int asleep_here = awake[k] == 0;
-            for (int p = s0; p < s1 && !asleep_here; ++p)
-                for (int q = p + 1; q < s1; ++q)
-                    if (near(sb + SB * p, sb + SB * q)) {
-                        const int rc = nv_collide_pair(w, out, e[p], e[q]);
-                        if (rc != SF_OK)
-                            return rc;
-                    }
+            for (int p = s0; p < s1 && !asleep_here; ++p) {
+                for (int q0 = p + 1; q0 < s1; q0 += NV_PENDING) {
+                    const int q1 = q0 + NV_PENDING < s1 ? q0 + NV_PENDING : s1;
+                    ROOM(q1 - q0);
+                    gather_near(sb, e, p, q0, q1, &pd);
+                }
+            }
             for (int d = 0; d < 4; ++d) {
                 const int x = cx + off[d][0], y = cy + off[d][1];
                 if (x < 0 || x >= nx || y >= ny || (asleep_here && awake[y * nx + x] == 0))
                     continue;
                 const int t0 = start[y * nx + x], t1 = start[y * nx + x + 1];
-                for (int p = s0; p < s1; ++p)
-                    for (int q = t0; q < t1; ++q)
-                        if (near(sb + SB * p, sb + SB * q)) {
-                            const int rc = pair(w, out, e[p], e[q]);
-                            if (rc != SF_OK)
-                                return rc;
-                        }
+                for (int p = s0; p < s1; ++p) {
+                    for (int q0 = t0; q0 < t1; q0 += NV_PENDING) {
+                        const int q1 = q0 + NV_PENDING < t1 ? q0 + NV_PENDING : t1;
+                        ROOM(q1 - q0);
+                        gather_near(sb, e, p, q0, q1, &pd);
+                    }
+                }
             }
         }
     }
-    return SF_OK;
+#undef ROOM
+    return flush(w, out, &pd);
 }
 
 /*
