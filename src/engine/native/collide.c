@@ -114,10 +114,11 @@ static inline double min_proj(sf_vec2 n, const sf_vec2 *v, int count)
 }
 
 /*
- * Largest separation of q from p over p's edge normals. Every face is tested: stopping once the
- * pair is known to be apart saved less than the mispredicted exits cost.
+ * Largest separation of q from p over p's edge normals. Polygons of up to 8 sides test every
+ * face: stopping once the pair is known to be apart (beyond `limit`) saved less than the
+ * mispredicted exits cost. Larger ones stop there.
  */
-static double max_separation(const nv_shape *p, const nv_shape *q, int *edge)
+static double max_separation(const nv_shape *p, const nv_shape *q, double limit, int *edge)
 {
     double best = -INFINITY;
     int best_i = 0;
@@ -128,6 +129,8 @@ static double max_separation(const nv_shape *p, const nv_shape *q, int *edge)
         const double s = min_proj(n, q->v, q->count) - (n.x * p->v[i].x + n.y * p->v[i].y);
         best_i = s > best ? i : best_i;
         best = s > best ? s : best;
+        if (p->count > 8 && best > limit)
+            break;
     }
     *edge = best_i;
     return best;
@@ -138,10 +141,10 @@ static void polygons(const nv_shape *a, const nv_shape *b, double keep, nv_manif
     const double rsum = a->radius + b->radius;
     const double limit = keep + rsum;
     int ea, eb;
-    const double sa = max_separation(a, b, &ea);
+    const double sa = max_separation(a, b, limit, &ea);
     if (sa > limit)
         return;
-    const double sb = max_separation(b, a, &eb);
+    const double sb = max_separation(b, a, limit, &eb);
     if (sb > limit)
         return;
     /*
