@@ -365,8 +365,8 @@ static void test_memo_unmoved(void **state)
         assert_int_equal(m.count, 1);
         nv_memo_keep(&m, &ps, &pd, 0.02, &memo);
         assert_int_equal(memo.count, 1);
-        const nv_pose turned = pose_of(0.0, 0.0, 0.004, 4);
-        box(&sq0, 0.5, 0.5, 0.0, 0.0, 0.004, 0.01);
+        const nv_pose turned = pose_of(0.0, 0.0, 0.002, 4);
+        box(&sq0, 0.5, 0.5, 0.0, 0.0, 0.002, 0.01);
         nv_manifold e;
         nv_collide(&sq0.s, &dk, 0.02, &e);
         assert_int_equal(nv_memo_reuse(&memo, &turned, &pd, 1.0, 0.02, 0.005, 0.02, &r, NULL), 1);
@@ -374,8 +374,8 @@ static void test_memo_unmoved(void **state)
         assert_near(r.normal.x, e.normal.x, 1e-6);
     }
     /* a triangle on a corner of its edge, tilted so that the edge's far end is out of reach, then
-     * turned about that corner until the far end dips into the face: the corner alone has not
-     * slipped, but the kept manifold lacks the far end, so it is refused */
+     * turned about that corner until the far end dips into the face: the kept manifold lacks the
+     * far end, so it is refused */
     {
         const double L = 0.6 * sqrt(3.0);
         const sf_vec2 tri[3] = {{0.0, 0.0}, {L, 0.0}, {0.5 * L, 0.5 * sqrt(3.0) * L}};
@@ -396,9 +396,12 @@ static void test_memo_unmoved(void **state)
         nv_collide(&sq0.s, &tr.s, 0.02, &e);
         assert_int_equal(e.count, 2);
         assert_true(min_sep(&e) < -0.008);
-        double slip = -1.0;
-        assert_int_equal(nv_memo_reuse(&memo, &ps, &dipped, 1.2, 0.02, 0.005, 0.02, &r, &slip), 0);
-        assert_true(slip <= 0.005); /* refused for the far end, not for a slip */
+        assert_int_equal(nv_memo_reuse(&memo, &ps, &dipped, 1.2, 0.02, 0.005, 0.02, &r, NULL), 0);
+        /* a small turn is kept, unless this step's reach has grown past what the left-out far
+         * end's distance allows (a feature out of reach then may touch within the step) */
+        const nv_pose tilted = pose_of(pt.x, pt.y, a0 - 0.002, 3);
+        assert_int_equal(nv_memo_reuse(&memo, &ps, &tilted, 1.2, 0.02, 0.005, 0.02, &r, NULL), 1);
+        assert_int_equal(nv_memo_reuse(&memo, &ps, &tilted, 1.2, 0.039, 0.005, 0.02, &r, NULL), 0);
     }
     /* disks against each other, and a disk on a corner, are not kept */
     nv_shape d1 = disk(0.0, 0.0, 0.5), d2 = disk(0.99, 0.0, 0.5);

@@ -26,7 +26,7 @@ static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
  * commit message.
  */
 static const uint64_t GOLDEN_DISKS = UINT64_C(0x14c8644f0d0bd054);
-static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x986c5cb19a0036ef);
+static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x92cfd91a9dc9acec);
 static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x33ed76da05ee28eb);
 /* The same scenes with manifold reuse off (reuse_distance 0): the engine as it was before
  * reuse, whose arithmetic reuse leaves untouched when off. */

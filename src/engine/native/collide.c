@@ -312,9 +312,7 @@ int nv_memo_reuse(const nv_memo *memo, const nv_pose *a, const nv_pose *b, doubl
         const sf_vec2 d = sub(qb, qa);
         const double sep = dot(n, d), across = fabs(n.x * d.y - n.y * d.x);
         const double gain = memo->gain[k];
-        /* A point fixed to a vertex (or a disk's face point) stays exact as the bodies turn; a
-         * clipped one moves along its edge with the slide and with the turn. */
-        const double slip = gain > 0.0 ? (across + turn) * (1.0 + gain) : across;
+        const double slip = (across + turn) * (1.0 + gain);
         worst = slip > worst ? slip : worst;
         moved = across + turn > moved ? across + turn : moved;
         ok &= sep <= keep;

@@ -82,8 +82,8 @@ void nv_memo_keep(const nv_manifold *m, const nv_pose *a, const nv_pose *b, doub
  * The kept manifold moved with its shapes to poses a, b, into `m` (same points, in the same
  * order, with their ids), when it stands for the exact one: returns 1 then, and 0 when the
  * manifold must be computed afresh. A point's `slip` is how far its two surface points moved
- * apart across the normal; for a point clipped at a face's end (gain > 0), plus the shapes' turn
- * relative to each other times `lever`, all times 1 + gain. The manifold stands while every
+ * apart across the normal plus the shapes' turn relative to each other times `lever`, times
+ * 1 + its gain. The manifold stands while every
  * point stays within reach `keep`, every slip is at most `tol`, and no feature within `lever` of
  * a point can have come closer by more than the reach computed with less this one's plus
  * `spec` (the speculative distance): slide plus turn times lever at most keep0 - keep + spec,
