@@ -58,7 +58,7 @@ typedef struct nv_pose {
  * fixed in its own shape's frame, that lay on the normal at the manifold's point when it was
  * computed; the normal fixed in the frame of the shape whose face it is; the shapes' relative
  * angle and the reach of that computation. The local vectors are single precision (a few 1e-8 m
- * on a grain): they only seed and judge the reuse.
+ * on a grain, about 1e-5 m at 100 m from a wall's centre).
  */
 typedef struct nv_memo {
     double rel_angle;         /**< angle of b less that of a, rad */
