@@ -73,6 +73,7 @@ typedef struct run_result {
     double settle_cpu_s, discharge_cpu_s; /* process CPU time, immune to waiting for a core */
     double settle_collide_s, settle_solve_s, settle_total_s; /* engine profile sums */
     double discharge_collide_s, discharge_solve_s, discharge_total_s;
+    double settle_computed, settle_reused, discharge_computed, discharge_reused; /* manifolds */
     double open_time_s, end_time_s;
     double overlap_gg, overlap_gw; /* m, >= 0 */
     int contacts_settled;
@@ -401,6 +402,8 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
             r->settle_cpu_s += c1 - c0;
             r->settle_collide_s += p.collide, r->settle_solve_s += p.solve;
             r->settle_total_s += p.total;
+            r->settle_computed += p.manifolds_computed;
+            r->settle_reused += p.manifolds_reused;
             /* The pile as it stands on the last step before the outlet opens; the opening
              * step itself may already have dropped the gate and its contacts. */
             if (sf_silo_phase(silo) == SF_PHASE_SETTLE)
@@ -412,6 +415,8 @@ static void run_scene(const options *o, sf_engine_kind engine, int sides, double
             r->discharge_cpu_s += c1 - c0;
             r->discharge_collide_s += p.collide, r->discharge_solve_s += p.solve;
             r->discharge_total_s += p.total;
+            r->discharge_computed += p.manifolds_computed;
+            r->discharge_reused += p.manifolds_reused;
         }
     }
     r->overlap_gg /= d;
@@ -666,6 +671,12 @@ static cJSON *combo_json(const options *o, const combo *c, const char *timestamp
             per_step_ms(r->discharge_solve_s, r->discharge_steps));
     add_num(j, "discharge_engine_total_ms_per_step",
             per_step_ms(r->discharge_total_s, r->discharge_steps));
+    add_num(j, "settle_manifolds_reused_fraction",
+            r->settle_computed + r->settle_reused > 0
+                ? r->settle_reused / (r->settle_computed + r->settle_reused) : NAN);
+    add_num(j, "discharge_manifolds_reused_fraction",
+            r->discharge_computed + r->discharge_reused > 0
+                ? r->discharge_reused / (r->discharge_computed + r->discharge_reused) : NAN);
     add_num(j, "settle_steps", (double)r->settle_steps);
     add_num(j, "discharge_steps", (double)r->discharge_steps);
     add_num(j, "open_time_s", r->open_time_s);

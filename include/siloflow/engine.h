@@ -274,6 +274,9 @@ typedef struct sf_step_profile {
     double wait[SF_PROFILE_PHASES];
     /** Barriers of all threads passed in the step (native engine with threads, else 0). */
     int barriers;
+    /** Contact manifolds of the step's pairs computed by the narrow phase, and moved from the
+     * last step instead (reuse_distance; native engine, else 0). */
+    int manifolds_computed, manifolds_reused;
 } sf_step_profile;
 sf_step_profile sf_world_profile(const sf_world *world);
 /** Short name of part k of sf_step_profile.phase ("?" outside 0 .. SF_PROFILE_PHASES - 1). */

@@ -434,6 +434,54 @@ static void test_pile_beyond_one_chunk(void **state)
     sf_world_destroy(w);
 }
 
+/*
+ * Manifold reuse in a resting pile: 60 triangles dropped into a box settle; over the next 100
+ * steps most of the pairs the narrow phase tests move their last manifold instead of computing
+ * it, and with reuse_distance 0 none does. Both piles rest with overlaps below 0.02 m.
+ */
+static void test_reused_manifolds(void **state)
+{
+    (void)state;
+    const double r = sqrt(2 * M_PI * 0.25 / (3 * sin(2 * M_PI / 3)));
+    sf_vec2 tri[3];
+    scene_ngon(3, r, tri);
+    long computed[2] = {0, 0}, reused[2] = {0, 0};
+    for (int on = 0; on < 2; ++on) {
+        sf_world_def def = sf_default_world_def();
+        if (!on)
+            def.reuse_distance = 0.0;
+        sf_world *w = NULL;
+        assert_int_equal(sf_world_create(SF_ENGINE_NATIVE, &def, &w, NULL, 0), SF_OK);
+        scene_container(w, 8.0);
+        for (int i = 0; i < 60; ++i) {
+            sf_body_def d = sf_default_body_def();
+            d.type = SF_SHAPE_POLYGON;
+            d.vertex_count = 3;
+            d.vertices = tri;
+            d.density = 0.01;
+            d.friction = 0.5;
+            d.restitution = 0.01;
+            d.position = (sf_vec2){-3.0 + 1.7 * (i % 4), 1.0 + 1.7 * (i / 4)};
+            d.angle = 0.37 * i;
+            assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+        }
+        for (int step = 0; step < 700; ++step) {
+            assert_int_equal(sf_world_step(w, 0.0079827), SF_OK);
+            const sf_step_profile p = sf_world_profile(w);
+            if (step >= 600) {
+                computed[on] += p.manifolds_computed;
+                reused[on] += p.manifolds_reused;
+            }
+        }
+        assert_true(scene_max_overlap(w) < 0.02);
+        sf_world_destroy(w);
+    }
+    print_message("resting triangles: %ld of %ld manifolds reused (reuse on), %ld of %ld (off)\n",
+                  reused[1], reused[1] + computed[1], reused[0], reused[0] + computed[0]);
+    assert_true(reused[0] == 0 && computed[0] > 0);
+    assert_true(reused[1] > computed[1]);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -447,6 +495,7 @@ int main(void)
         cmocka_unit_test(test_many_sided_polygons),
         cmocka_unit_test(test_fast_grain_stopped_by_wall),
         cmocka_unit_test(test_pile_beyond_one_chunk),
+        cmocka_unit_test(test_reused_manifolds),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

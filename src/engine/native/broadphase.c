@@ -201,9 +201,11 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
 {
     const int T = w->threads;
     if (T == 1) {
-        nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts};
+        nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
         const int rc = grain_pairs(v, 0, v->ny, &out);
         nv_tick(w, NV_PH_PAIRS);
+        w->profile.manifolds_computed += out.computed;
+        w->profile.manifolds_reused += out.reused;
         w->contacts = out.c;
         w->ncontacts = out.n;
         w->cap_contacts = out.cap;
@@ -222,10 +224,10 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         J.row[t] = cy;
     }
     J.row[T] = v->ny;
-    J.out[0] = (nv_clist){w->contacts, w->ncontacts, w->cap_contacts};
+    J.out[0] = (nv_clist){w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
     for (int t = 1; t < T; ++t) {
         J.out[t] = w->found[t];
-        J.out[t].n = 0;
+        J.out[t].n = J.out[t].computed = J.out[t].reused = 0;
     }
     nv_run(w, pairs_part, &J);
     nv_tick(w, NV_PH_PAIRS);
@@ -235,6 +237,10 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
     int rc = SF_OK;
     J.base[0] = 0;
     J.base[1] = w->ncontacts;
+    for (int t = 0; t < T; ++t) {
+        w->profile.manifolds_computed += J.out[t].computed;
+        w->profile.manifolds_reused += J.out[t].reused;
+    }
     for (int t = 1; t < T; ++t) {
         w->found[t] = J.out[t];
         J.base[t + 1] = J.base[t] + J.out[t].n;
@@ -245,7 +251,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         rc = J.rc[T - 1];
     if (rc != SF_OK)
         return rc;
-    nv_clist all = {w->contacts, w->ncontacts, w->cap_contacts};
+    nv_clist all = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
     if (nv_grow_clist(&all, J.base[T]) != SF_OK)
         return SF_ERR_NOMEM;
     w->contacts = all.c;
@@ -421,8 +427,10 @@ int nv_find_pairs(nv_world *w)
     if (rc != SF_OK)
         return rc;
     /* The large bodies' pairs follow, on one thread. */
-    nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts};
+    nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
     rc = big_pairs(&view, &out);
+    w->profile.manifolds_computed += out.computed;
+    w->profile.manifolds_reused += out.reused;
     w->contacts = out.c;
     w->ncontacts = out.n;
     w->cap_contacts = out.cap;

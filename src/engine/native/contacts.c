@@ -152,7 +152,7 @@ int nv_begin_contacts(nv_world *w)
         w->cap_contacts = tcap;
         w->ncontacts = 0;
         if (nkept > 0) {
-            nv_clist l = {w->contacts, 0, w->cap_contacts};
+            nv_clist l = {w->contacts, 0, w->cap_contacts, 0, 0};
             if (nv_grow_clist(&l, nkept) != SF_OK)
                 return SF_ERR_NOMEM;
             w->contacts = l.c;
@@ -167,7 +167,7 @@ int nv_begin_contacts(nv_world *w)
         }
         return index_prev(w);
     }
-    nv_clist l = {w->prev, 0, w->cap_prev};
+    nv_clist l = {w->prev, 0, w->cap_prev, 0, 0};
     if (nv_grow_clist(&l, w->ncontacts - nkept) != SF_OK)
         return SF_ERR_NOMEM;
     w->prev = l.c;
@@ -250,6 +250,8 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
      * as cheap to compute as to move); other contacts leave their memo untouched, unread. */
     const int memo = w->def.reuse_distance > 0.0 && (w->type[a] | w->type[b]) != SF_SHAPE_DISK;
     const int reused = memo && old && old->memo.count > 0 && reuse(w, old, a, b, keep, &m);
+    out->reused += reused;
+    out->computed += !reused;
     if (!reused) {
         nv_shape sa, sb;
         nv_body_shape(w, a, &sa);

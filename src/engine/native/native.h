@@ -52,6 +52,7 @@ typedef struct nv_contact {
 typedef struct nv_clist {
     nv_contact *c;
     int n, cap;
+    int computed, reused; /* manifolds computed and reused while filling it */
 } nv_clist;
 
 /*
