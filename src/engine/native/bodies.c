@@ -306,8 +306,10 @@ void nv_pack_contacts(nv_world *w)
     for (int c = 0; c < w->ncontacts; ++c) {
         if (w->contacts[c].a < 0)
             continue;
-        if (m != c)
+        if (m != c) {
             w->contacts[m] = w->contacts[c];
+            w->memos[m] = w->memos[c];
+        }
         m++;
     }
     w->ncontacts = m;

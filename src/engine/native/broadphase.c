@@ -192,8 +192,10 @@ static void pairs_copy(void *arg, int t)
     hi += first;
     for (int s = 1; s < T; ++s) {
         const int a = lo > J->base[s] ? lo : J->base[s], b = hi < J->base[s + 1] ? hi : J->base[s + 1];
-        if (a < b)
+        if (a < b) {
             memcpy(J->w->contacts + a, J->out[s].c + (a - J->base[s]), sizeof J->out[s].c[0] * (size_t)(b - a));
+            memcpy(J->w->memos + a, J->out[s].m + (a - J->base[s]), sizeof J->out[s].m[0] * (size_t)(b - a));
+        }
     }
 }
 
@@ -201,12 +203,13 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
 {
     const int T = w->threads;
     if (T == 1) {
-        nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
+        nv_clist out = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
         const int rc = grain_pairs(v, 0, v->ny, &out);
         nv_tick(w, NV_PH_PAIRS);
         w->profile.manifolds_computed += out.computed;
         w->profile.manifolds_reused += out.reused;
         w->contacts = out.c;
+        w->memos = out.m;
         w->ncontacts = out.n;
         w->cap_contacts = out.cap;
         return rc;
@@ -224,7 +227,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         J.row[t] = cy;
     }
     J.row[T] = v->ny;
-    J.out[0] = (nv_clist){w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
+    J.out[0] = (nv_clist){w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
     for (int t = 1; t < T; ++t) {
         J.out[t] = w->found[t];
         J.out[t].n = J.out[t].computed = J.out[t].reused = 0;
@@ -232,6 +235,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
     nv_run(w, pairs_part, &J);
     nv_tick(w, NV_PH_PAIRS);
     w->contacts = J.out[0].c;
+    w->memos = J.out[0].m;
     w->ncontacts = J.out[0].n;
     w->cap_contacts = J.out[0].cap;
     int rc = SF_OK;
@@ -251,11 +255,13 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         rc = J.rc[T - 1];
     if (rc != SF_OK)
         return rc;
-    nv_clist all = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
-    if (nv_grow_clist(&all, J.base[T]) != SF_OK)
-        return SF_ERR_NOMEM;
+    nv_clist all = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+    rc = nv_grow_clist(&all, J.base[T]);
     w->contacts = all.c;
+    w->memos = all.m;
     w->cap_contacts = all.cap;
+    if (rc != SF_OK)
+        return rc;
     nv_run(w, pairs_copy, &J);
     w->ncontacts = J.base[T];
     nv_tick(w, NV_PH_MERGE);
@@ -427,11 +433,12 @@ int nv_find_pairs(nv_world *w)
     if (rc != SF_OK)
         return rc;
     /* The large bodies' pairs follow, on one thread. */
-    nv_clist out = {w->contacts, w->ncontacts, w->cap_contacts, 0, 0};
+    nv_clist out = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
     rc = big_pairs(&view, &out);
     w->profile.manifolds_computed += out.computed;
     w->profile.manifolds_reused += out.reused;
     w->contacts = out.c;
+    w->memos = out.m;
     w->ncontacts = out.n;
     w->cap_contacts = out.cap;
     nv_tick(w, NV_PH_WALLS);

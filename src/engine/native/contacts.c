@@ -18,7 +18,11 @@ int nv_grow_clist(nv_clist *l, int need)
     nv_contact *q = realloc(l->c, sizeof *q * (size_t)cap);
     if (!q)
         return SF_ERR_NOMEM;
-    l->c = q;
+    l->c = q; /* (larger than cap until the memos have grown too) */
+    nv_memo *m = realloc(l->m, sizeof *m * (size_t)cap);
+    if (!m)
+        return SF_ERR_NOMEM;
+    l->m = m;
     l->cap = cap;
     return SF_OK;
 }
@@ -144,43 +148,54 @@ int nv_begin_contacts(nv_world *w)
             nkept += kept(w, &w->contacts[c]);
     if (2 * nkept <= w->ncontacts) {
         nv_contact *tmp = w->prev;
+        nv_memo *tmp_memos = w->prev_memos;
         const int tcap = w->cap_prev;
         w->prev = w->contacts;
+        w->prev_memos = w->memos;
         w->cap_prev = w->cap_contacts;
         w->nprev = w->ncontacts;
         w->contacts = tmp;
+        w->memos = tmp_memos;
         w->cap_contacts = tcap;
         w->ncontacts = 0;
         if (nkept > 0) {
-            nv_clist l = {w->contacts, 0, w->cap_contacts, 0, 0};
-            if (nv_grow_clist(&l, nkept) != SF_OK)
-                return SF_ERR_NOMEM;
+            nv_clist l = {w->contacts, w->memos, 0, w->cap_contacts, 0, 0};
+            const int rc = nv_grow_clist(&l, nkept);
             w->contacts = l.c;
+            w->memos = l.m;
             w->cap_contacts = l.cap;
+            if (rc != SF_OK)
+                return rc;
             for (int c = 0; c < w->nprev; ++c) {
                 const nv_contact *p = &w->prev[c];
                 if (!kept(w, p))
                     continue;
+                w->memos[w->ncontacts] = w->prev_memos[c];
                 w->contacts[w->ncontacts] = *p;
                 w->contacts[w->ncontacts++].frozen = 1;
             }
         }
         return index_prev(w);
     }
-    nv_clist l = {w->prev, 0, w->cap_prev, 0, 0};
-    if (nv_grow_clist(&l, w->ncontacts - nkept) != SF_OK)
-        return SF_ERR_NOMEM;
+    nv_clist l = {w->prev, w->prev_memos, 0, w->cap_prev, 0, 0};
+    const int rc = nv_grow_clist(&l, w->ncontacts - nkept);
     w->prev = l.c;
+    w->prev_memos = l.m;
     w->cap_prev = l.cap;
+    if (rc != SF_OK)
+        return rc;
     int m = 0, np = 0;
     for (int c = 0; c < w->ncontacts; ++c) {
         nv_contact *p = &w->contacts[c];
         if (!kept(w, p)) {
+            w->prev_memos[np] = w->memos[c];
             w->prev[np++] = *p;
             continue;
         }
-        if (m != c)
+        if (m != c) {
             w->contacts[m] = *p;
+            w->memos[m] = w->memos[c];
+        }
         if (!w->contacts[m].frozen)
             w->contacts[m].frozen = 1;
         m++;
@@ -190,12 +205,13 @@ int nv_begin_contacts(nv_world *w)
     return index_prev(w);
 }
 
-static const nv_contact *find_prev(const nv_world *w, int a, int b)
+/* The last step's contact of bodies a < b: its index in prev, or -1. */
+static int find_prev(const nv_world *w, int a, int b)
 {
     for (int c = w->prev_head[a]; c >= 0; c = w->prev_next[c])
         if (w->prev_b[c] == b)
-            return &w->prev[c];
-    return NULL;
+            return c;
+    return -1;
 }
 
 /* A body's pose for the manifold reuse: a polygon's (or a wall's) frame turns with it, a disk's
@@ -213,12 +229,12 @@ static inline nv_pose body_pose(const nv_world *w, int i)
  * twice the smaller body's radius of them (the reach of a face) can have come within this step's
  * reach. Points keep their feature ids, so the warm start carries on.
  */
-static int reuse(const nv_world *w, const nv_contact *old, int a, int b, double keep,
+static int reuse(const nv_world *w, const nv_memo *old, int a, int b, double keep,
                  nv_manifold *m)
 {
     const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
     const double lever = 2.0 * (w->radius[a] < w->radius[b] ? w->radius[a] : w->radius[b]);
-    return nv_memo_reuse(&old->memo, &pa, &pb, lever, keep, w->def.reuse_distance,
+    return nv_memo_reuse(old, &pa, &pb, lever, keep, w->def.reuse_distance,
                          w->def.speculative_distance, m, NULL);
 }
 
@@ -244,12 +260,14 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     const double reach = w->radius[a] + w->radius[b] + 2.0 * w->def.polygon_radius + keep;
     if (dx * dx + dy * dy > reach * reach && !w->is_static[a] && !w->is_static[b])
         return SF_OK;
-    const nv_contact *old = w->nprev > 0 ? find_prev(w, a, b) : NULL;
+    const int oi = w->nprev > 0 ? find_prev(w, a, b) : -1;
+    const nv_contact *old = oi >= 0 ? &w->prev[oi] : NULL;
     nv_manifold m;
     /* Manifolds are kept for reuse only with a polygon or a wall in the pair (a disk pair's is
      * as cheap to compute as to move); other contacts leave their memo untouched, unread. */
     const int memo = w->def.reuse_distance > 0.0 && (w->type[a] | w->type[b]) != SF_SHAPE_DISK;
-    const int reused = memo && old && old->memo.count > 0 && reuse(w, old, a, b, keep, &m);
+    const nv_memo *old_memo = memo && oi >= 0 ? &w->prev_memos[oi] : NULL;
+    const int reused = old_memo && old_memo->count > 0 && reuse(w, old_memo, a, b, keep, &m);
     out->reused += reused;
     out->computed += !reused;
     if (!reused) {
@@ -272,10 +290,10 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     c->friction = sf_mix_friction(w->friction[a], w->friction[b]);
     c->restitution = sf_mix_restitution(w->restitution[a], w->restitution[b]);
     if (reused) {
-        c->memo = old->memo;
+        out->m[out->n - 1] = *old_memo;
     } else if (memo) {
         const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
-        nv_memo_keep(&m, &pa, &pb, keep, &c->memo);
+        nv_memo_keep(&m, &pa, &pb, keep, &out->m[out->n - 1]);
     }
     /* Impulses are per substep: rescale them if the substep changed since the last step. */
     const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;

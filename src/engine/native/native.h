@@ -43,14 +43,15 @@ typedef struct nv_contact {
     double nx, ny;      /* unit normal from a to b */
     double friction, restitution;
     nv_point p[2];
-    /* The manifold as it was last computed, for reusing it; set only where a polygon or a wall
-     * is in the pair and reuse is on (nv_collide_pair). */
-    nv_memo memo;
 } nv_contact;
 
-/* A contact list being filled: the narrow phase's output on one thread. */
+/* A contact list being filled: the narrow phase's output on one thread. Beside each contact its
+ * manifold as last computed, for reusing it (nv_collide_pair), in an array of its own so that
+ * the passes over the contacts do not carry it; set only where a polygon or a wall is in the
+ * pair and reuse is on. */
 typedef struct nv_clist {
     nv_contact *c;
+    nv_memo *m;
     int n, cap;
     int computed, reused; /* manifolds computed and reused while filling it */
 } nv_clist;
@@ -170,8 +171,10 @@ typedef struct nv_world {
     /* contacts of the last step, and the previous step's during collide */
     int ncontacts, cap_contacts;
     nv_contact *contacts;
+    nv_memo *memos;     /* beside contacts, the kept manifolds (nv_clist) */
     int nprev, cap_prev;
     nv_contact *prev;
+    nv_memo *prev_memos;
     int *prev_head, *prev_next; /* previous contacts chained by body a */
     int *prev_b;        /* each previous contact's body b, beside the chain for the lookups */
     int cap_prev_head, cap_prev_next, cap_prev_b;

@@ -57,7 +57,7 @@ static void native_destroy(void *impl)
                       w->inertia, w->area, w->radius, w->friction, w->restitution, w->user,
                       w->half_extents, w->p1, w->p2, w->vert_off, w->vert_count, w->state,
                       w->cos_a, w->sin_a, w->margin, w->box, w->asleep, w->rest_time, w->imbalance, w->active, w->adj_start, w->adj, w->queue, w->local, w->local_n, w->world_v, w->world_n,
-                      w->contacts, w->prev, w->wide, w->extra, w->dead, w->new_index, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->prev_b, w->index_scratch, w->grid.cell_start,
+                      w->contacts, w->memos, w->prev, w->prev_memos, w->wide, w->extra, w->dead, w->new_index, w->color_order, w->body_colors, w->prev_head, w->prev_next, w->prev_b, w->index_scratch, w->grid.cell_start,
                       w->grid.entries, w->grid.fill, w->grid.tawake, w->grid.big, w->grid.small,
                       w->grid.cell_of_small, w->grid.sbox, w->grid.awake, w->grid.band, w->grid.row_band};
     for (size_t k = 0; k < sizeof arrays / sizeof arrays[0]; ++k)
@@ -71,6 +71,7 @@ static void native_destroy(void *impl)
     for (int t = 0; t < SF_MAX_THREADS; ++t) {
         free(w->sb.used[t]);
         free(w->found[t].c);
+        free(w->found[t].m);
     }
     free(w);
 }
