@@ -82,7 +82,8 @@ typedef struct pending {
     int a[NV_PENDING], b[NV_PENDING];
 } pending;
 
-/* Binned grains p < ... of slots q0..q1-1 against slot p's grain, gathered. */
+/* The binned grains of slots q0..q1-1 against the one of slot p: the pairs that pass `near`
+ * are appended to pd (every candidate is written, and only those that pass are counted). */
 static inline void gather_near(const double *sb, const int *e, int p, int q0, int q1, pending *pd)
 {
     const double *bp = sb + SB * p;
