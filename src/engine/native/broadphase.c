@@ -204,15 +204,10 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
 {
     const int T = w->threads;
     if (T == 1) {
-        nv_clist out = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+        nv_clist out = nv_contact_list(w);
         const int rc = grain_pairs(v, 0, v->ny, &out);
         nv_tick(w, NV_PH_PAIRS);
-        w->profile.manifolds_computed += out.computed;
-        w->profile.manifolds_reused += out.reused;
-        w->contacts = out.c;
-        w->memos = out.m;
-        w->ncontacts = out.n;
-        w->cap_contacts = out.cap;
+        nv_set_contact_list(w, &out);
         return rc;
     }
     pairs_job J;
@@ -228,25 +223,20 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         J.row[t] = cy;
     }
     J.row[T] = v->ny;
-    J.out[0] = (nv_clist){w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+    J.out[0] = nv_contact_list(w);
     for (int t = 1; t < T; ++t) {
         J.out[t] = w->found[t];
         J.out[t].n = J.out[t].computed = J.out[t].reused = 0;
     }
     nv_run(w, pairs_part, &J);
     nv_tick(w, NV_PH_PAIRS);
-    w->contacts = J.out[0].c;
-    w->memos = J.out[0].m;
-    w->ncontacts = J.out[0].n;
-    w->cap_contacts = J.out[0].cap;
+    nv_set_contact_list(w, &J.out[0]);
     int rc = SF_OK;
     J.base[0] = 0;
     J.base[1] = w->ncontacts;
-    for (int t = 0; t < T; ++t) {
+    for (int t = 1; t < T; ++t) {
         w->profile.manifolds_computed += J.out[t].computed;
         w->profile.manifolds_reused += J.out[t].reused;
-    }
-    for (int t = 1; t < T; ++t) {
         w->found[t] = J.out[t];
         J.base[t + 1] = J.base[t] + J.out[t].n;
         if (J.rc[t - 1] != SF_OK)
@@ -256,15 +246,14 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
         rc = J.rc[T - 1];
     if (rc != SF_OK)
         return rc;
-    nv_clist all = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+    nv_clist all = nv_contact_list(w);
     rc = nv_grow_clist(&all, J.base[T]);
-    w->contacts = all.c;
-    w->memos = all.m;
-    w->cap_contacts = all.cap;
+    if (rc == SF_OK)
+        all.n = J.base[T]; /* filled by the copy below */
+    nv_set_contact_list(w, &all);
     if (rc != SF_OK)
         return rc;
     nv_run(w, pairs_copy, &J);
-    w->ncontacts = J.base[T];
     nv_tick(w, NV_PH_MERGE);
     return SF_OK;
 }
@@ -434,14 +423,9 @@ int nv_find_pairs(nv_world *w)
     if (rc != SF_OK)
         return rc;
     /* The large bodies' pairs follow, on one thread. */
-    nv_clist out = {w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+    nv_clist out = nv_contact_list(w);
     rc = big_pairs(&view, &out);
-    w->profile.manifolds_computed += out.computed;
-    w->profile.manifolds_reused += out.reused;
-    w->contacts = out.c;
-    w->memos = out.m;
-    w->ncontacts = out.n;
-    w->cap_contacts = out.cap;
+    nv_set_contact_list(w, &out);
     nv_tick(w, NV_PH_WALLS);
     return rc;
 }

@@ -159,11 +159,9 @@ int nv_begin_contacts(nv_world *w)
         w->cap_contacts = tcap;
         w->ncontacts = 0;
         if (nkept > 0) {
-            nv_clist l = {w->contacts, w->memos, 0, w->cap_contacts, 0, 0};
+            nv_clist l = nv_contact_list(w);
             const int rc = nv_grow_clist(&l, nkept);
-            w->contacts = l.c;
-            w->memos = l.m;
-            w->cap_contacts = l.cap;
+            nv_set_contact_list(w, &l);
             if (rc != SF_OK)
                 return rc;
             for (int c = 0; c < w->nprev; ++c) {
@@ -224,17 +222,16 @@ static inline nv_pose body_pose(const nv_world *w, int i)
 }
 
 /*
- * The last step's manifold of the pair, moved with its bodies, when that is as good as a new
- * one (nv_memo_reuse): while its points slipped by at most reuse_distance and no feature within
- * twice the smaller body's radius of them (the reach of a face) can have come within this step's
- * reach. Points keep their feature ids, so the warm start carries on.
+ * The last step's manifold of the pair, moved with its bodies (at poses pa, pb), when that is as
+ * good as a new one (nv_memo_reuse): while its points slipped by at most reuse_distance and no
+ * feature within twice the smaller body's radius of them (the reach of a face) can have come
+ * within this step's reach. Points keep their feature ids, so the warm start carries on.
  */
-static int reuse(const nv_world *w, const nv_memo *old, int a, int b, double keep,
-                 nv_manifold *m)
+static int reuse(const nv_world *w, const nv_memo *old, int a, int b, const nv_pose *pa,
+                 const nv_pose *pb, double keep, nv_manifold *m)
 {
-    const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
     const double lever = 2.0 * (w->radius[a] < w->radius[b] ? w->radius[a] : w->radius[b]);
-    return nv_memo_reuse(old, &pa, &pb, lever, keep, w->def.reuse_distance,
+    return nv_memo_reuse(old, pa, pb, lever, keep, w->def.reuse_distance,
                          w->def.speculative_distance, m, NULL);
 }
 
@@ -260,14 +257,22 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     const double reach = w->radius[a] + w->radius[b] + 2.0 * w->def.polygon_radius + keep;
     if (dx * dx + dy * dy > reach * reach && !w->is_static[a] && !w->is_static[b])
         return SF_OK;
-    const int oi = w->nprev > 0 ? find_prev(w, a, b) : -1;
-    const nv_contact *old = oi >= 0 ? &w->prev[oi] : NULL;
-    nv_manifold m;
     /* Manifolds are kept for reuse only with a polygon or a wall in the pair (a disk pair's is
-     * as cheap to compute as to move); other contacts leave their memo untouched, unread. */
+     * as cheap to compute as to move); other contacts leave their memo untouched, unread. Such
+     * a pair looks up its last contact before the narrow phase, to try its kept manifold; the
+     * others only once the narrow phase has found a manifold to warm start. */
     const int memo = w->def.reuse_distance > 0.0 && (w->type[a] | w->type[b]) != SF_SHAPE_DISK;
-    const nv_memo *old_memo = memo && oi >= 0 ? &w->prev_memos[oi] : NULL;
-    const int reused = old_memo && old_memo->count > 0 && reuse(w, old_memo, a, b, keep, &m);
+    const int looked_up = memo && w->nprev > 0;
+    int oi = looked_up ? find_prev(w, a, b) : -1;
+    nv_pose pa = {0}, pb = {0};
+    if (memo) {
+        pa = body_pose(w, a);
+        pb = body_pose(w, b);
+    }
+    nv_manifold m;
+    const nv_memo *old_memo = oi >= 0 ? &w->prev_memos[oi] : NULL;
+    const int reused =
+        old_memo && old_memo->count > 0 && reuse(w, old_memo, a, b, &pa, &pb, keep, &m);
     out->reused += reused;
     out->computed += !reused;
     if (!reused) {
@@ -277,7 +282,10 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
         nv_collide(&sa, &sb, keep, &m);
         if (m.count == 0)
             return SF_OK;
+        if (!looked_up && w->nprev > 0)
+            oi = find_prev(w, a, b);
     }
+    const nv_contact *old = oi >= 0 ? &w->prev[oi] : NULL;
     if (nv_grow_clist(out, out->n + 1) != SF_OK)
         return SF_ERR_NOMEM;
     nv_contact *c = &out->c[out->n++];
@@ -292,7 +300,6 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     if (reused) {
         out->m[out->n - 1] = *old_memo;
     } else if (memo) {
-        const nv_pose pa = body_pose(w, a), pb = body_pose(w, b);
         nv_memo_keep(&m, &pa, &pb, keep, &out->m[out->n - 1]);
     }
     /* Impulses are per substep: rescale them if the substep changed since the last step. */

@@ -293,6 +293,21 @@ int nv_keep_contacts(nv_world *w);
 int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b);
 /* Room for `need` contacts in `l`, doubling; SF_OK or SF_ERR_NOMEM (the list kept). */
 int nv_grow_clist(nv_clist *l, int need);
+/* The world's contact list (with its kept manifolds) as a list to fill, and back: the counts of
+ * manifolds computed and reused while it was filled go to the step's profile. */
+static inline nv_clist nv_contact_list(const nv_world *w)
+{
+    return (nv_clist){w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+}
+static inline void nv_set_contact_list(nv_world *w, const nv_clist *l)
+{
+    w->contacts = l->c;
+    w->memos = l->m;
+    w->ncontacts = l->n;
+    w->cap_contacts = l->cap;
+    w->profile.manifolds_computed += l->computed;
+    w->profile.manifolds_reused += l->reused;
+}
 int nv_backend_contact_count(const void *impl);
 int nv_backend_get_contact(const void *impl, int index, sf_contact_view *out);
 
