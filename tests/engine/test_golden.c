@@ -25,14 +25,13 @@ static const double DT = 0.0079827; /* 0.025 sqrt(d / g) for d = 1 m */
  * Expected hashes. Update only when the engine's results change on purpose, and say why in the
  * commit message.
  */
-static const uint64_t GOLDEN_DISKS = UINT64_C(0x14c8644f0d0bd054);
-static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0x92cfd91a9dc9acec);
-static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x33ed76da05ee28eb);
-/* The same scenes with manifold reuse off (reuse_distance 0): the engine as it was before
- * reuse, whose arithmetic reuse leaves untouched when off. */
-static const uint64_t GOLDEN_DISKS_NO_REUSE = UINT64_C(0xb175af15dbe9afa0);
-static const uint64_t GOLDEN_TRIANGLES_NO_REUSE = UINT64_C(0x1ef1c81eae640787);
-static const uint64_t GOLDEN_SLEEPING_DISKS_NO_REUSE = UINT64_C(0x6bf507366fdfc8a2);
+static const uint64_t GOLDEN_DISKS = UINT64_C(0x46dc5174bd93dc1c);
+static const uint64_t GOLDEN_TRIANGLES = UINT64_C(0xdc9cdb9b272c883f);
+static const uint64_t GOLDEN_SLEEPING_DISKS = UINT64_C(0x26fcc91d790c40fc);
+/* The same scenes with manifold reuse off (reuse_distance 0): every manifold computed afresh. */
+static const uint64_t GOLDEN_DISKS_NO_REUSE = UINT64_C(0x71b0b8e97bc13818);
+static const uint64_t GOLDEN_TRIANGLES_NO_REUSE = UINT64_C(0xf3b63173185c72a5);
+static const uint64_t GOLDEN_SLEEPING_DISKS_NO_REUSE = UINT64_C(0x674b4359182f336c);
 
 /*
  * 80 grains of the silo scene's material (disks of diameter 1, or triangles of the same area) on

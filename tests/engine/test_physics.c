@@ -27,7 +27,8 @@ static int engines(sf_engine_kind *out)
     return n;
 }
 
-/* Native: bit for bit the symplectic Euler of each substep h = dt / n. */
+/* Native: bit for bit the symplectic Euler of each substep h = dt / n, with the velocities kept
+ * in single precision (the solver's) and the positions in double. */
 static void test_free_fall_native_exact(void **state)
 {
     (void)state;
@@ -42,22 +43,25 @@ static void test_free_fall_native_exact(void **state)
     d.angle = 0.2;
     sf_body_id id;
     assert_int_equal(sf_world_add_body(w, &d, &id), SF_OK);
-    double x = 1.0, y = 2.0, a = 0.2, vx = 0.7, vy = 3.0;
+    double x = 1.0, y = 2.0, a = 0.2;
+    float vx = 0.7f, vy = 3.0f;
+    const float omega = 1.3f;
     const double dt = 0.01, h = dt / def.substeps;
+    const float hgx = (float)(h * def.gravity.x), hgy = (float)(h * def.gravity.y);
     for (int s = 0; s < 100; ++s) {
         assert_int_equal(sf_world_step(w, dt), SF_OK);
         for (int k = 0; k < def.substeps; ++k) {
-            vx += h * def.gravity.x;
-            vy += h * def.gravity.y;
+            vx += hgx;
+            vy += hgy;
             x += h * vx;
             y += h * vy;
-            a += h * 1.3;
+            a += h * omega;
         }
     }
     sf_body_view b;
     assert_int_equal(sf_world_find_body(w, id, &b), SF_OK);
     assert_true(b.position.x == x && b.position.y == y && b.angle == a);
-    assert_true(b.velocity.x == vx && b.velocity.y == vy && b.angular_velocity == 1.3);
+    assert_true(b.velocity.x == vx && b.velocity.y == vy && b.angular_velocity == omega);
     sf_world_destroy(w);
 }
 

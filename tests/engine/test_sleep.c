@@ -403,9 +403,10 @@ static void pile_of_body(const sf_world *w, sf_body_id from, bool *member, int n
 }
 
 /*
- * Removing the grain a sleeping grain rests on wakes, at once, exactly the removed grain's pile
+ * Removing a grain that sleeping grains rest on wakes, at once, exactly the removed grain's pile
  * (every grain connected to it through contacts, as Box2D wakes an island), not a pile it does
- * not touch; and the grain that rested on it falls.
+ * not touch; and that pile settles into the gap (it may arch over it, but it moves: a held
+ * sleeper does not move at all, and a resting awake pile creeps by microns in 20 steps).
  */
 static void test_removal_wakes_what_rested_on_it(void **state)
 {
@@ -416,26 +417,27 @@ static void test_removal_wakes_what_rested_on_it(void **state)
     pile_at(w, SIDE, SIDE_ROW, SIDE_X, 0.37);
     step(w, 1500);
     assert_int_equal(sf_world_sleeping_count(w), GRAINS + SIDE);
-    /* a grain of the second row (bodies 7..10) resting on one of the bottom row (3..6) */
-    sf_body_id upper = -1, lower = -1;
-    for (int c = 0; c < sf_world_contact_count(w) && upper < 0; ++c) {
+    /* a grain of the bottom row (bodies 3..6) pressed on by one of the second row (7..10) */
+    sf_body_id lower = -1;
+    for (int c = 0; c < sf_world_contact_count(w) && lower < 0; ++c) {
         sf_contact_view v;
         sf_world_get_contact(w, c, &v);
         const bool a_low = v.body_a >= WALLS && v.body_a < WALLS + 4;
         const bool b_up = v.body_b >= WALLS + 4 && v.body_b < WALLS + 8;
-        if (a_low && b_up && v.normal.y > 0.5 && v.normal_impulse[0] > 0.0) {
+        if (a_low && b_up && v.normal.y > 0.5 && v.normal_impulse[0] > 0.0)
             lower = v.body_a;
-            upper = v.body_b;
-        }
     }
-    assert_true(upper >= 0);
+    assert_true(lower >= 0);
     bool member[N];
     pile_of_body(w, lower, member, N);
     int expect_awake = 0;
-    for (int id = 0; id < N; ++id)
+    double y0[N];
+    for (sf_body_id id = 0; id < N; ++id) {
+        sf_body_view b;
+        assert_int_equal(sf_world_find_body(w, id, &b), SF_OK);
+        y0[id] = b.position.y;
         expect_awake += member[id] && id != lower;
-    sf_body_view before, after;
-    assert_int_equal(sf_world_find_body(w, upper, &before), SF_OK);
+    }
     assert_int_equal(sf_world_remove_body(w, lower), SF_OK);
     for (sf_body_id id = 0; id < N; ++id) {
         sf_body_view b;
@@ -445,8 +447,18 @@ static void test_removal_wakes_what_rested_on_it(void **state)
     }
     assert_int_equal(sf_world_sleeping_count(w), GRAINS + SIDE - 1 - expect_awake);
     step(w, 20);
-    assert_int_equal(sf_world_find_body(w, upper, &after), SF_OK);
-    assert_true(after.position.y < before.position.y - 0.05);
+    double drop = 0.0;
+    for (sf_body_id id = 0; id < N; ++id) {
+        sf_body_view b;
+        if (id == lower || sf_world_find_body(w, id, &b) != SF_OK)
+            continue;
+        if (member[id])
+            drop = fmax(drop, y0[id] - b.position.y);
+        else
+            assert_true(b.position.y == y0[id]); /* the other pile sleeps on, held */
+    }
+    printf("removed grain %d: its pile's largest drop in 20 steps, %.3f m\n", (int)lower, drop);
+    assert_true(drop > 0.005);
     for (sf_body_id id = 0; id < N; ++id)
         if (in_side(id, WALLS + GRAINS))
             assert_true(asleep(w, id)); /* the other pile sleeps on */

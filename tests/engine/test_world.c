@@ -313,7 +313,7 @@ static void test_removals_batched_or_not(void **state)
 }
 
 /*
- * The solver's two-lane (SSE2 or plain C) and four-lane (AVX2, where the processor has it)
+ * The solver's four-lane (SSE2 or plain C) and eight-lane (AVX2, where the processor has it)
  * paths give the same world bit for bit, on disks and on a mixed pile with a removal, and each
  * repeats itself.
  */
@@ -335,14 +335,14 @@ static uint64_t lanes_scene(int lanes, int mixed)
 static void test_solver_lanes_agree(void **state)
 {
     (void)state;
-    const int four = nv_solver_lanes(4) == 4;
-    printf("solver paths tested: 2 lanes%s\n", four ? " and 4 lanes (AVX2)" : " (no AVX2 here)");
+    const int eight = nv_solver_lanes(8) == 8;
+    printf("solver paths tested: 4 lanes%s\n", eight ? " and 8 lanes (AVX2)" : " (no AVX2 here)");
     for (int mixed = 0; mixed < 2; ++mixed) {
-        const uint64_t two = lanes_scene(2, mixed);
-        assert_true(lanes_scene(2, mixed) == two);
-        if (four) {
-            assert_true(lanes_scene(4, mixed) == two);
-            assert_true(lanes_scene(4, mixed) == two);
+        const uint64_t four = lanes_scene(4, mixed);
+        assert_true(lanes_scene(4, mixed) == four);
+        if (eight) {
+            assert_true(lanes_scene(8, mixed) == four);
+            assert_true(lanes_scene(8, mixed) == four);
         }
     }
     nv_solver_lanes(0);

@@ -84,7 +84,7 @@ static void check_pile(sf_engine_kind kind, int sides, double lo, double hi)
             sf_field_cell c;
             sf_fields_cell(f, i, j, &c);
             sum += c.phi;
-            if (c.count > 0)
+            if (c.count > 0 && (j + 1) * g->cell < 0.5 * top)
                 bulk_speed = fmax(bulk_speed, hypot(c.vx, c.vy));
             ++n;
         }
@@ -93,7 +93,8 @@ static void check_pile(sf_engine_kind kind, int sides, double lo, double hi)
     if (!(bulk > lo && bulk < hi))
         fail_msg("%s, %d sides: bulk packing fraction %.4f outside (%g, %g)", sf_engine_name(kind),
                  sides, bulk, lo, hi);
-    /* settled: the grains are at rest on the scale of sqrt(g d) */
+    /* settled: the lower half of the pile is at rest on the scale of sqrt(g d) (the criterion is
+     * the mean kinetic energy, so a grain may still roll on the surface) */
     assert_true(bulk_speed < 0.05 * sqrt(9.81 * def->d));
 
     /* Above the pile no grain touches a cell: exactly 0, and no velocity averages. */

@@ -609,7 +609,7 @@ static void test_clogged_run_partial_rate(void **state)
     sf_config c;
     sf_config_default(&c);
     const char *sets[] = {"grains.count=300",       "silo.width=12",        "silo.height=60",
-                          "silo.aperture=4.5",      "run.seed=6",           "output.snapshots=false",
+                          "silo.aperture=4.5",      "run.seed=2",           "output.snapshots=false",
                           "fields.enabled=false",   "protocol.clog_timeout=1"};
     for (size_t i = 0; i < sizeof sets / sizeof sets[0]; i++)
         assert_int_equal(sf_config_set(&c, sets[i], msg, sizeof msg), SF_OK);

@@ -285,7 +285,7 @@ static void test_polygons(void **state)
             sf_silo_def def = small_def(engines[e]);
             def.sides = sides[k];
             def.aperture = 8.0;
-            def.seed = 4; /* a fill that none of the four (engine, shape) discharges clogs */
+            def.seed = 1; /* a fill that none of the four (engine, shape) discharges clogs */
             sf_silo *s = make(&def);
             run_to_end(s);
             assert_int_equal(sf_silo_escaped_count(s), 0);

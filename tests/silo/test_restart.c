@@ -254,7 +254,8 @@ static void test_global_refills_and_censors(void **state)
     assert_int_equal(sf_silo_avalanche_count(s), 2);
     for (int i = 0; i < 2; ++i) {
         assert_int_equal(av[i].end, SF_AVALANCHE_EMPTIED);
-        assert_int_equal(av[i].size, sf_silo_target_exits(s));
+        /* it ends at the step that reaches the target, in which more than one grain may leave */
+        assert_in_range(av[i].size, sf_silo_target_exits(s), sf_silo_target_exits(s) + 3);
     }
     sf_silo_destroy(s);
 }

@@ -18,10 +18,10 @@
 
 /* Solver state of one body; static bodies have zero inverse mass and never move. */
 typedef struct nv_state {
-    double vx, vy, w;     /* m/s, rad/s */
-    double inv_mass;      /* 1/kg */
-    double inv_inertia;   /* 1/(kg m^2) */
-    double dpx, dpy, dq;  /* displacement and rotation since the start of the step, m and rad */
+    float vx, vy, w;     /* m/s, rad/s */
+    float inv_mass;      /* 1/kg */
+    float inv_inertia;   /* 1/(kg m^2) */
+    float dpx, dpy, dq;  /* displacement and rotation since the start of the step, m and rad */
 } nv_state;
 
 /* A contact point as the views and the next step's warm start see it. */
@@ -39,7 +39,7 @@ typedef struct nv_contact {
     int a, b;           /* dense body indices, a < b */
     int count;          /* 1 or 2 */
     int frozen;         /* between two bodies at rest (asleep or static): kept, not solved */
-    int slot[2];        /* 2 * wide + lane of each point's constraint */
+    int slot[2];        /* NV_LANES * wide + lane of each point's constraint */
     double nx, ny;      /* unit normal from a to b */
     double friction, restitution;
     nv_point p[2];
@@ -56,27 +56,31 @@ typedef struct nv_clist {
     int computed, reused; /* manifolds computed and reused while filling it */
 } nv_clist;
 
+/* Contact points per constraint record (nv_wide). */
+enum { NV_LANES = 4 };
+
 /*
- * What the substep loop reads and writes, for two contact points side by side (lanes 0 and 1)
- * so that both are solved with the same instructions. The two lanes never share a moving body.
- * Bodies are named by their slot in w->state. Each lane reads bodies ra, rb and writes wa, wb: a
- * held body (static or asleep) is read as the zero slot (no velocity, no displacement, no inverse
- * mass, as such a body itself has, apart from a sleeper's mass) and written to a sink slot past
- * the last body (so constraints on one wall do not wait for each other); an empty lane reads the
- * zero slot and writes the sink. The inverse masses are read with the velocities. 232 bytes.
+ * What the substep loop reads and writes, for four contact points side by side (lanes 0 to 3)
+ * so that all are solved with the same instructions, in single precision. The lanes never
+ * share a moving body. Bodies are named by their slot in w->state. Each lane reads bodies ra, rb
+ * and writes wa, wb: a held body (static or asleep) is read as the zero slot (no velocity, no
+ * displacement, no inverse mass, as such a body itself has, apart from a sleeper's mass) and
+ * written to a sink slot past the last body (so constraints on one wall do not wait for each
+ * other); an empty lane reads the zero slot and writes the sink. The inverse masses are read
+ * with the velocities. 272 bytes.
  */
 typedef struct nv_wide {
-    int ra[2], rb[2], wa[2], wb[2];
-    uint8_t wall[2];           /* 1 when one body is static: the wall spring applies */
-    int next_free;             /* 1: the next wide shares no moving body with this one */
-    double nx[2], ny[2], mu[2];
-    double rna[2], rnb[2], rta[2], rtb[2]; /* cross(anchor, normal), cross(anchor, tangent), m */
-    double sep0[2];            /* separation at the start of the step, m */
-    double nmass[2], tmass[2]; /* effective masses, kg */
-    double ln[2], lt[2];       /* impulses accumulated in the current substep, N s */
+    _Alignas(16) float nx[NV_LANES], ny[NV_LANES], mu[NV_LANES];
+    float rna[NV_LANES], rnb[NV_LANES], rta[NV_LANES], rtb[NV_LANES]; /* cross(anchor, normal), cross(anchor, tangent), m */
+    float sep0[NV_LANES];                 /* separation at the start of the step, m */
+    float nmass[NV_LANES], tmass[NV_LANES]; /* effective masses, kg */
+    float ln[NV_LANES], lt[NV_LANES];     /* impulses accumulated in the current substep, N s */
+    int32_t wall[NV_LANES];               /* -1 when one body is static: the wall spring applies */
+    int ra[NV_LANES], rb[NV_LANES], wa[NV_LANES], wb[NV_LANES];
+    int next_free;                        /* 1: the next wide shares no moving body with this one */
 } nv_wide;
 
-/* Per point data used once per step, indexed by 2 * wide + lane. */
+/* Per point data used once per step, indexed by NV_LANES * wide + lane. */
 typedef struct nv_extra {
     double approach;    /* relative normal velocity at the start of the step, m/s */
     double restitution;
@@ -207,7 +211,7 @@ typedef struct nv_world {
     nv_pool *pool;
     int threads;
     nv_solver_buf sb;
-    int lanes;     /* solver lanes per instruction: 2 (SSE2 or plain C) or 4 (AVX2); 0 until the
+    int lanes;     /* solver lanes per instruction: 4 (SSE2 or plain C) or 8 (AVX2); 0 until the
                     * first solve picks it (nv_solver_lanes) */
     nv_clist found[SF_MAX_THREADS]; /* the narrow phase's contacts of threads 1.. (broadphase.c) */
 } nv_world;

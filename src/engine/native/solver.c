@@ -21,79 +21,81 @@
 
 #include "native.h"
 
-#if defined(__SSE2__)
+#if defined(__SSE2__) && !defined(NV_PLAIN)
 #include <emmintrin.h>
-typedef __m128d v2;
-static inline v2 ld(const double *p) { return _mm_loadu_pd(p); }
-static inline void put(double *p, v2 a) { _mm_storeu_pd(p, a); }
-static inline v2 mk(double lo, double hi) { return _mm_set_pd(hi, lo); }
-static inline v2 splat(double a) { return _mm_set1_pd(a); }
-static inline v2 add(v2 a, v2 b) { return _mm_add_pd(a, b); }
-static inline v2 sub(v2 a, v2 b) { return _mm_sub_pd(a, b); }
-static inline v2 mul(v2 a, v2 b) { return _mm_mul_pd(a, b); }
-static inline v2 vmax(v2 a, v2 b) { return _mm_max_pd(a, b); } /* a > b ? a : b per lane */
-static inline v2 vmin(v2 a, v2 b) { return _mm_min_pd(a, b); } /* a < b ? a : b per lane */
-static inline v2 gt(v2 a, v2 b) { return _mm_cmpgt_pd(a, b); }
-static inline v2 sel(v2 m, v2 a, v2 b) { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
-static inline double lo(v2 a) { return _mm_cvtsd_f64(a); }
-static inline double hi(v2 a) { return _mm_cvtsd_f64(_mm_unpackhi_pd(a, a)); }
+#include <xmmintrin.h>
+typedef __m128 vf;
+static inline vf ldf(const float *p) { return _mm_loadu_ps(p); }
+static inline void putf(float *p, vf a) { _mm_storeu_ps(p, a); }
+static inline vf splatf(float a) { return _mm_set1_ps(a); }
+static inline vf addf(vf a, vf b) { return _mm_add_ps(a, b); }
+static inline vf subf(vf a, vf b) { return _mm_sub_ps(a, b); }
+static inline vf mulf(vf a, vf b) { return _mm_mul_ps(a, b); }
+static inline vf maxf(vf a, vf b) { return _mm_max_ps(a, b); } /* a > b ? a : b per lane */
+static inline vf minf(vf a, vf b) { return _mm_min_ps(a, b); } /* a < b ? a : b per lane */
+static inline vf gtf(vf a, vf b) { return _mm_cmpgt_ps(a, b); }
+static inline vf self(vf m, vf a, vf b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); }
+static inline vf maskf(const int32_t *p) { return _mm_castsi128_ps(_mm_loadu_si128((const __m128i *)p)); }
 #else
-typedef struct v2 {
-    double x[2];
-} v2;
-static inline v2 ld(const double *p) { return (v2){{p[0], p[1]}}; }
-static inline void put(double *p, v2 a) { p[0] = a.x[0], p[1] = a.x[1]; }
-static inline v2 mk(double l, double h) { return (v2){{l, h}}; }
-static inline v2 splat(double a) { return (v2){{a, a}}; }
-static inline v2 add(v2 a, v2 b) { return (v2){{a.x[0] + b.x[0], a.x[1] + b.x[1]}}; }
-static inline v2 sub(v2 a, v2 b) { return (v2){{a.x[0] - b.x[0], a.x[1] - b.x[1]}}; }
-static inline v2 mul(v2 a, v2 b) { return (v2){{a.x[0] * b.x[0], a.x[1] * b.x[1]}}; }
-static inline v2 vmax(v2 a, v2 b)
+typedef struct {
+    float x[4];
+} vf;
+#define VF_MAP(expr)                                                                              \
+    vf r;                                                                                         \
+    for (int i = 0; i < 4; ++i)                                                                   \
+        r.x[i] = (expr);                                                                          \
+    return r
+static inline vf ldf(const float *p) { VF_MAP(p[i]); }
+static inline void putf(float *p, vf a)
 {
-    return (v2){{a.x[0] > b.x[0] ? a.x[0] : b.x[0], a.x[1] > b.x[1] ? a.x[1] : b.x[1]}};
+    for (int i = 0; i < 4; ++i)
+        p[i] = a.x[i];
 }
-static inline v2 vmin(v2 a, v2 b)
-{
-    return (v2){{a.x[0] < b.x[0] ? a.x[0] : b.x[0], a.x[1] < b.x[1] ? a.x[1] : b.x[1]}};
-}
-/* masks as 1.0 / 0.0 */
-static inline v2 gt(v2 a, v2 b) { return (v2){{a.x[0] > b.x[0], a.x[1] > b.x[1]}}; }
-static inline v2 sel(v2 m, v2 a, v2 b)
-{
-    return (v2){{m.x[0] != 0.0 ? a.x[0] : b.x[0], m.x[1] != 0.0 ? a.x[1] : b.x[1]}};
-}
-static inline double lo(v2 a) { return a.x[0]; }
-static inline double hi(v2 a) { return a.x[1]; }
+static inline vf splatf(float a) { VF_MAP(a); }
+static inline vf addf(vf a, vf b) { VF_MAP(a.x[i] + b.x[i]); }
+static inline vf subf(vf a, vf b) { VF_MAP(a.x[i] - b.x[i]); }
+static inline vf mulf(vf a, vf b) { VF_MAP(a.x[i] * b.x[i]); }
+static inline vf maxf(vf a, vf b) { VF_MAP(a.x[i] > b.x[i] ? a.x[i] : b.x[i]); }
+static inline vf minf(vf a, vf b) { VF_MAP(a.x[i] < b.x[i] ? a.x[i] : b.x[i]); }
+static inline vf gtf(vf a, vf b) { VF_MAP(a.x[i] > b.x[i] ? 1.0f : 0.0f); }
+static inline vf self(vf m, vf a, vf b) { VF_MAP(m.x[i] != 0.0f ? a.x[i] : b.x[i]); }
+static inline vf maskf(const int32_t *p) { VF_MAP(p[i] != 0 ? 1.0f : 0.0f); }
+#undef VF_MAP
 #endif
 
 /*
- * The AVX2 path: two wides that share no moving body (next_free) are four lanes of one 256-bit
- * vector, lanes 0 and 1 from the first wide and 2 and 3 from the second. Every lane does the
- * operations of the two-lane path in the same order (no fused multiply-add), so the results are
- * the same bit for bit; only the instruction count changes. Chosen at run time from the CPU.
+ * The AVX2 path: two wides that share no moving body (next_free) are the eight lanes of one
+ * 256-bit vector, lanes 0 to 3 from the first wide and 4 to 7 from the second. Every lane does
+ * the operations of the four-lane path in the same order (no fused multiply-add), so the results
+ * are the same bit for bit; only the instruction count changes. Chosen at run time from the CPU.
  */
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(NV_PLAIN)
 #define NV_AVX2 1
 #include <immintrin.h>
 #define AVX2_FN static inline __attribute__((target("avx2"), always_inline))
-typedef __m256d v4;
-AVX2_FN v4 ld4(const double *p, const double *q)
+typedef __m256 v8;
+AVX2_FN v8 ld8(const float *p, const float *q)
 {
-    return _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_loadu_pd(p)), _mm_loadu_pd(q), 1);
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(p)), _mm_loadu_ps(q), 1);
 }
-AVX2_FN void put4(double *p, double *q, v4 a)
+AVX2_FN void put8(float *p, float *q, v8 a)
 {
-    _mm_storeu_pd(p, _mm256_castpd256_pd128(a));
-    _mm_storeu_pd(q, _mm256_extractf128_pd(a, 1));
+    _mm_storeu_ps(p, _mm256_castps256_ps128(a));
+    _mm_storeu_ps(q, _mm256_extractf128_ps(a, 1));
 }
-AVX2_FN v4 splat4(double a) { return _mm256_set1_pd(a); }
-AVX2_FN v4 add4(v4 a, v4 b) { return _mm256_add_pd(a, b); }
-AVX2_FN v4 sub4(v4 a, v4 b) { return _mm256_sub_pd(a, b); }
-AVX2_FN v4 mul4(v4 a, v4 b) { return _mm256_mul_pd(a, b); }
-AVX2_FN v4 max4(v4 a, v4 b) { return _mm256_max_pd(a, b); }
-AVX2_FN v4 min4(v4 a, v4 b) { return _mm256_min_pd(a, b); }
-AVX2_FN v4 gt4(v4 a, v4 b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
-AVX2_FN v4 sel4(v4 m, v4 a, v4 b) { return _mm256_or_pd(_mm256_and_pd(m, a), _mm256_andnot_pd(m, b)); }
+AVX2_FN v8 mask8(const int32_t *p, const int32_t *q)
+{
+    const __m128i lo = _mm_loadu_si128((const __m128i *)p), hi = _mm_loadu_si128((const __m128i *)q);
+    return _mm256_castsi256_ps(_mm256_insertf128_si256(_mm256_castsi128_si256(lo), hi, 1));
+}
+AVX2_FN v8 splat8(float a) { return _mm256_set1_ps(a); }
+AVX2_FN v8 add8(v8 a, v8 b) { return _mm256_add_ps(a, b); }
+AVX2_FN v8 sub8(v8 a, v8 b) { return _mm256_sub_ps(a, b); }
+AVX2_FN v8 mul8(v8 a, v8 b) { return _mm256_mul_ps(a, b); }
+AVX2_FN v8 max8(v8 a, v8 b) { return _mm256_max_ps(a, b); }
+AVX2_FN v8 min8(v8 a, v8 b) { return _mm256_min_ps(a, b); }
+AVX2_FN v8 gt8(v8 a, v8 b) { return _mm256_cmp_ps(a, b, _CMP_GT_OQ); }
+AVX2_FN v8 sel8(v8 m, v8 a, v8 b) { return _mm256_or_ps(_mm256_and_ps(m, a), _mm256_andnot_ps(m, b)); }
 #endif
 
 typedef struct soft {
@@ -134,8 +136,8 @@ enum {
 
 static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
 {
-    /* Each colour's two point sets of each chunk may leave one lane empty: room for that too. */
-    const int need = points / 2 + chunks * 2 * NV_COLORS + 2;
+    /* Each colour's two point sets of each chunk may leave a wide part empty: room for that too. */
+    const int need = points / NV_LANES + chunks * 2 * NV_COLORS + 2;
     nv_solver_buf *b = &w->sb;
     /* The order array holds every contact's place in its chunk's order, then its colour. */
     if (nv_grow_ints(&w->color_order, &b->cap_order, 2 * contacts + 1) != SF_OK ||
@@ -166,7 +168,7 @@ static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
     if (!c)
         return SF_ERR_NOMEM;
     w->wide = c;
-    nv_extra *e = realloc(w->extra, 2 * sizeof *e * (size_t)cap);
+    nv_extra *e = realloc(w->extra, NV_LANES * sizeof *e * (size_t)cap);
     if (!e)
         return SF_ERR_NOMEM;
     w->extra = e;
@@ -227,7 +229,8 @@ static void color_chunk(nv_world *w, int ch, uint64_t *used)
             order[fill[color[member[m]]]++] = member[m];
 }
 
-/* Fills lane `l` of wide `q` from point k of contact ct; held bodies write `sink`. */
+/* Fills lane `l` of wide `q` from point k of contact ct; held bodies write `sink`. The
+ * constraint is computed in double precision and kept in single. */
 static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink)
 {
     const nv_state *A = &w->state[ct->a], *B = &w->state[ct->b];
@@ -247,30 +250,30 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink
     s->rb[l] = hb ? zero : ct->b;
     s->wa[l] = ha ? sink : ct->a;
     s->wb[l] = hb ? sink : ct->b;
-    s->wall[l] = (uint8_t)(fa || fb);
-    s->nx[l] = nx;
-    s->ny[l] = ny;
-    s->mu[l] = ct->friction;
+    s->wall[l] = fa || fb ? -1 : 0;
+    s->nx[l] = (float)nx;
+    s->ny[l] = (float)ny;
+    s->mu[l] = (float)ct->friction;
     const double rna = p->rax * ny - p->ray * nx, rnb = p->rbx * ny - p->rby * nx;
     const double rta = p->rax * ty - p->ray * tx, rtb = p->rbx * ty - p->rby * tx;
-    s->rna[l] = rna;
-    s->rnb[l] = rnb;
-    s->rta[l] = rta;
-    s->rtb[l] = rtb;
-    s->sep0[l] = p->sep;
+    s->rna[l] = (float)rna;
+    s->rnb[l] = (float)rnb;
+    s->rta[l] = (float)rta;
+    s->rtb[l] = (float)rtb;
+    s->sep0[l] = (float)p->sep;
     const double ma = A->inv_mass, mb = B->inv_mass, ia = A->inv_inertia, ib = B->inv_inertia;
     const double kn = ma + mb + ia * rna * rna + ib * rnb * rnb;
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
-    s->nmass[l] = kn > 0.0 ? 1.0 / kn : 0.0;
-    s->tmass[l] = kt > 0.0 ? 1.0 / kt : 0.0;
-    s->ln[l] = p->normal_impulse;
-    s->lt[l] = p->tangent_impulse;
-    nv_extra *e = &w->extra[2 * q + l];
-    e->approach = (B->vx - A->vx) * nx + (B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
+    s->nmass[l] = kn > 0.0 ? (float)(1.0 / kn) : 0.0f;
+    s->tmass[l] = kt > 0.0 ? (float)(1.0 / kt) : 0.0f;
+    s->ln[l] = (float)p->normal_impulse;
+    s->lt[l] = (float)p->tangent_impulse;
+    nv_extra *e = &w->extra[NV_LANES * q + l];
+    e->approach = ((double)B->vx - A->vx) * nx + ((double)B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
     e->restitution = ct->restitution;
     e->total_normal = 0.0;
     e->total_tangent = 0.0;
-    ct->slot[k] = 2 * q + l;
+    ct->slot[k] = NV_LANES * q + l;
 }
 
 /* An empty lane: reads the zero body, writes the sink, has no mass and so no impulse. */
@@ -280,11 +283,11 @@ static void empty_lane(nv_world *w, int q, int l, int sink)
     s->ra[l] = s->rb[l] = w->n + 1;
     s->wa[l] = s->wb[l] = sink;
     s->wall[l] = 0;
-    s->nx[l] = 1.0;
-    s->ny[l] = 0.0;
-    s->mu[l] = s->rna[l] = s->rnb[l] = s->rta[l] = s->rtb[l] = s->sep0[l] = 0.0;
-    s->nmass[l] = s->tmass[l] = s->ln[l] = s->lt[l] = 0.0;
-    memset(&w->extra[2 * q + l], 0, sizeof w->extra[0]);
+    s->nx[l] = 1.0f;
+    s->ny[l] = 0.0f;
+    s->mu[l] = s->rna[l] = s->rnb[l] = s->rta[l] = s->rtb[l] = s->sep0[l] = 0.0f;
+    s->nmass[l] = s->tmass[l] = s->ln[l] = s->lt[l] = 0.0f;
+    memset(&w->extra[NV_LANES * q + l], 0, sizeof w->extra[0]);
 }
 
 /*
@@ -326,7 +329,7 @@ static inline int group_split(const nv_world *w, int k, int q0, int q1)
 }
 
 /* Lanes of chunk ch: within each colour the first points of its contacts, then the second
- * points, are paired lane by lane; the overflow colour is not paired. */
+ * points, fill the wides lane by lane; the overflow colour has one point per wide. */
 static void fill_chunk(nv_world *w, int ch)
 {
     const int *order = w->color_order + w->sb.chunk_first[ch];
@@ -354,17 +357,18 @@ static void fill_chunk(nv_world *w, int ch)
                     sink = sink_of(w, t);
                 }
                 fill_lane(w, ct, pt, q, lane, sink);
-                if (lane == 1 || !pairable) {
-                    if (lane == 0)
-                        empty_lane(w, q, 1, sink);
+                if (lane == NV_LANES - 1 || !pairable) {
+                    while (++lane < NV_LANES)
+                        empty_lane(w, q, lane, sink);
                     q++;
                     lane = 0;
                 } else {
-                    lane = 1;
+                    lane++;
                 }
             }
-            if (lane == 1) {
-                empty_lane(w, q, 1, sink);
+            if (lane > 0) {
+                for (; lane < NV_LANES; ++lane)
+                    empty_lane(w, q, lane, sink);
                 q++;
             }
             /* The wides of one colour and point share no moving body: pair them up. */
@@ -483,7 +487,7 @@ static void schedule(nv_world *w)
                 const int points = pt ? two[k] : start[k + 1] - start[k];
                 const int q0 = q;
                 b->group_q[g] = q0;
-                q += k < NV_COLORS - 1 ? (points + 1) / 2 : points;
+                q += k < NV_COLORS - 1 ? (points + NV_LANES - 1) / NV_LANES : points;
                 if (!b->phases)
                     add_segment(b, q0, q, group_split(w, k, q0, q) ? SEG_SPLIT : SEG_ONE, 0);
             }
@@ -629,93 +633,120 @@ static int prepare(nv_world *w)
     return SF_OK;
 }
 
-/* Velocities and inverse masses of one side (a or b) of a wide constraint, lanes 0 and 1. */
+/* Velocities and inverse masses of one side (a or b) of a wide constraint, its four lanes. */
 typedef struct side {
-    v2 vx, vy, w, im, ii;
+    vf vx, vy, w, im, ii;
 } side;
 
-static inline void gather1(const nv_state *p, const nv_state *q, side *a)
-{
-    a->vx = mk(p->vx, q->vx);
-    a->vy = mk(p->vy, q->vy);
-    a->w = mk(p->w, q->w);
-    a->im = mk(p->inv_mass, q->inv_mass);
-    a->ii = mk(p->inv_inertia, q->inv_inertia);
-}
+/* Displacements of one side's bodies since the start of the step. */
+typedef struct disp {
+    vf dx, dy, dq;
+} disp;
 
-static inline void gather(const nv_state *st, const nv_wide *s, side *a, side *b)
+/*
+ * The records of the four bodies r[0..3] (nv_state: vx, vy, w, inv_mass, then inv_inertia,
+ * dpx, dpy, dq) read as rows and transposed, so that one vector holds one field of the lanes.
+ */
+static inline void gather_side(const nv_state *st, const int *r, side *a, disp *d)
 {
-    gather1(st + s->ra[0], st + s->ra[1], a);
-    gather1(st + s->rb[0], st + s->rb[1], b);
-}
-
-static inline void scatter1(nv_state *p, nv_state *q, const side *a)
-{
-    p->vx = lo(a->vx), p->vy = lo(a->vy), p->w = lo(a->w);
-    q->vx = hi(a->vx), q->vy = hi(a->vy), q->w = hi(a->w);
-}
-
-static inline void scatter(nv_state *st, const nv_wide *s, const side *a, const side *b)
-{
-    scatter1(st + s->wa[0], st + s->wa[1], a);
-    scatter1(st + s->wb[0], st + s->wb[1], b);
-}
-
-/* The lanes where one body is static, as a mask. */
-static inline v2 wall_mask(const nv_wide *s)
-{
-#if defined(__SSE2__)
-    return _mm_castsi128_pd(_mm_set_epi64x(-(long long)s->wall[1], -(long long)s->wall[0]));
+#if defined(__SSE2__) && !defined(NV_PLAIN)
+    vf r0 = _mm_loadu_ps(&st[r[0]].vx), r1 = _mm_loadu_ps(&st[r[1]].vx);
+    vf r2 = _mm_loadu_ps(&st[r[2]].vx), r3 = _mm_loadu_ps(&st[r[3]].vx);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    a->vx = r0, a->vy = r1, a->w = r2, a->im = r3;
+    r0 = _mm_loadu_ps(&st[r[0]].inv_inertia), r1 = _mm_loadu_ps(&st[r[1]].inv_inertia);
+    r2 = _mm_loadu_ps(&st[r[2]].inv_inertia), r3 = _mm_loadu_ps(&st[r[3]].inv_inertia);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    a->ii = r0;
+    if (d)
+        d->dx = r1, d->dy = r2, d->dq = r3;
 #else
-    return mk(s->wall[0], s->wall[1]);
+    for (int l = 0; l < 4; ++l) {
+        const nv_state *p = &st[r[l]];
+        a->vx.x[l] = p->vx, a->vy.x[l] = p->vy, a->w.x[l] = p->w;
+        a->im.x[l] = p->inv_mass, a->ii.x[l] = p->inv_inertia;
+        if (d)
+            d->dx.x[l] = p->dpx, d->dy.x[l] = p->dpy, d->dq.x[l] = p->dq;
+    }
 #endif
 }
 
-/* Applies impulse (Px, Py) with angular parts (la, lb) to the two sides. */
-static inline void apply(side *a, side *b, v2 Px, v2 Py, v2 la, v2 lb)
+/* Writes vx, vy, w and inv_mass (unchanged: as read) of the four bodies r[0..3], in lane order. */
+static inline void scatter_side(nv_state *st, const int *r, const side *a)
 {
-    const v2 ma = a->im, mb = b->im;
-    a->vx = sub(a->vx, mul(ma, Px));
-    a->vy = sub(a->vy, mul(ma, Py));
-    a->w = sub(a->w, mul(a->ii, la));
-    b->vx = add(b->vx, mul(mb, Px));
-    b->vy = add(b->vy, mul(mb, Py));
-    b->w = add(b->w, mul(b->ii, lb));
+#if defined(__SSE2__) && !defined(NV_PLAIN)
+    vf r0 = a->vx, r1 = a->vy, r2 = a->w, r3 = a->im;
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    _mm_storeu_ps(&st[r[0]].vx, r0);
+    _mm_storeu_ps(&st[r[1]].vx, r1);
+    _mm_storeu_ps(&st[r[2]].vx, r2);
+    _mm_storeu_ps(&st[r[3]].vx, r3);
+#else
+    for (int l = 0; l < 4; ++l) {
+        nv_state *p = &st[r[l]];
+        p->vx = a->vx.x[l], p->vy = a->vy.x[l], p->w = a->w.x[l], p->inv_mass = a->im.x[l];
+    }
+#endif
 }
 
 /* Applies impulse magnitude imp along (dx, dy) with lever arms ra, rb, in the order of a point
  * update: (m imp) d. */
-static inline void apply_along(side *a, side *b, v2 imp, v2 dx, v2 dy, v2 ra, v2 rb)
+static inline void apply_along(side *a, side *b, vf imp, vf dx, vf dy, vf ra, vf rb)
 {
-    const v2 ia = mul(a->im, imp), ib = mul(b->im, imp);
-    const v2 ja = mul(a->ii, imp), jb = mul(b->ii, imp);
-    a->vx = sub(a->vx, mul(ia, dx));
-    a->vy = sub(a->vy, mul(ia, dy));
-    a->w = sub(a->w, mul(ja, ra));
-    b->vx = add(b->vx, mul(ib, dx));
-    b->vy = add(b->vy, mul(ib, dy));
-    b->w = add(b->w, mul(jb, rb));
+    const vf ia = mulf(a->im, imp), ib = mulf(b->im, imp);
+    const vf ja = mulf(a->ii, imp), jb = mulf(b->ii, imp);
+    a->vx = subf(a->vx, mulf(ia, dx));
+    a->vy = subf(a->vy, mulf(ia, dy));
+    a->w = subf(a->w, mulf(ja, ra));
+    b->vx = addf(b->vx, mulf(ib, dx));
+    b->vy = addf(b->vy, mulf(ib, dy));
+    b->w = addf(b->w, mulf(jb, rb));
 }
 
-static inline void warm_one(nv_wide *s, side *a, side *b)
+/* The impulses carried over (ln along the normal, lt along the tangent) applied to one wide. */
+static inline void warm_one(nv_state *st, const nv_wide *s)
 {
-    const v2 ln = ld(s->ln), lt = ld(s->lt), nx = ld(s->nx), ny = ld(s->ny);
-    const v2 Px = add(mul(ln, nx), mul(lt, ny)), Py = sub(mul(ln, ny), mul(lt, nx));
-    apply(a, b, Px, Py, add(mul(ln, ld(s->rna)), mul(lt, ld(s->rta))),
-          add(mul(ln, ld(s->rnb)), mul(lt, ld(s->rtb))));
+    side a, b;
+    gather_side(st, s->ra, &a, NULL);
+    gather_side(st, s->rb, &b, NULL);
+    const vf ln = ldf(s->ln), lt = ldf(s->lt), nx = ldf(s->nx), ny = ldf(s->ny);
+    const vf Px = addf(mulf(ln, nx), mulf(lt, ny)), Py = subf(mulf(ln, ny), mulf(lt, nx));
+    const vf la = addf(mulf(ln, ldf(s->rna)), mulf(lt, ldf(s->rta)));
+    const vf lb = addf(mulf(ln, ldf(s->rnb)), mulf(lt, ldf(s->rtb)));
+    a.vx = subf(a.vx, mulf(a.im, Px));
+    a.vy = subf(a.vy, mulf(a.im, Py));
+    a.w = subf(a.w, mulf(a.ii, la));
+    b.vx = addf(b.vx, mulf(b.im, Px));
+    b.vy = addf(b.vy, mulf(b.im, Py));
+    b.w = addf(b.w, mulf(b.ii, lb));
+    scatter_side(st, s->wa, &a);
+    scatter_side(st, s->wb, &b);
 }
 
-/* The body records of the wide NV_AHEAD places on (and its neighbour), asked for in advance. */
+/* The body records of the wides NV_AHEAD places on, asked for in advance. */
 static inline void prefetch_bodies(const nv_world *w, int q, int q1)
 {
     if (q + NV_AHEAD + 1 >= q1)
         return;
     const nv_wide *s = &w->wide[q + NV_AHEAD];
     for (int r = 0; r < 2; ++r, ++s)
-        for (int l = 0; l < 2; ++l) {
+        for (int l = 0; l < NV_LANES; ++l) {
             __builtin_prefetch(w->state + s->ra[l], 1);
             __builtin_prefetch(w->state + s->rb[l], 1);
         }
+}
+
+/* The step's totals of wides q..last: each substep's impulses are added once they are whole. */
+static inline void add_totals(nv_world *w, int q, int last)
+{
+    for (int r = q; r <= last; ++r) {
+        nv_extra *x = &w->extra[NV_LANES * r];
+        const nv_wide *s = &w->wide[r];
+        for (int l = 0; l < NV_LANES; ++l) {
+            x[l].total_normal += s->ln[l];
+            x[l].total_tangent += s->lt[l];
+        }
+    }
 }
 
 /*
@@ -724,331 +755,258 @@ static inline void prefetch_bodies(const nv_world *w, int q, int q1)
  * totals (with_totals), the last substep's being added after the loop.
  *
  * Two wide constraints that share no moving body (next_free) are loaded, solved and stored side
- * by side, so that their dependency chains overlap; the result is that of one after the other.
+ * by side on the eight-lane path; the result is that of one after the other.
  */
 #ifdef NV_AVX2
-__attribute__((target("avx2"))) static void warm_pair4(nv_state *st, nv_wide *s, nv_wide *t);
+__attribute__((target("avx2"))) static void warm_pair8(nv_state *st, nv_wide *s, nv_wide *t);
 #endif
 
 static void warm_start(nv_world *w, int q0, int q1, int with_totals)
 {
 #ifdef NV_AVX2
-    const int four = w->lanes == 4;
+    const int eight = w->lanes == 8;
 #endif
     nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
-        side a0, b0;
         prefetch_bodies(w, q, q1);
 #ifdef NV_AVX2
-        if (s->next_free && four) {
-            warm_pair4(st, s, s + 1);
+        if (s->next_free && eight) {
+            warm_pair8(st, s, s + 1);
         } else
 #endif
-        if (s->next_free) {
-            nv_wide *t = s + 1;
-            side a1, b1;
-            gather(st, s, &a0, &b0);
-            gather(st, t, &a1, &b1);
-            warm_one(s, &a0, &b0);
-            warm_one(t, &a1, &b1);
-            scatter(st, s, &a0, &b0);
-            scatter(st, t, &a1, &b1);
-        } else {
-            gather(st, s, &a0, &b0);
-            warm_one(s, &a0, &b0);
-            scatter(st, s, &a0, &b0);
+        {
+            warm_one(st, s);
+            if (s->next_free)
+                warm_one(st, s + 1);
         }
         const int last = q + s->next_free;
-        if (with_totals) {
-            for (int r = q; r <= last; ++r) {
-                nv_extra *x = &w->extra[2 * r];
-                x[0].total_normal += w->wide[r].ln[0];
-                x[0].total_tangent += w->wide[r].lt[0];
-                x[1].total_normal += w->wide[r].ln[1];
-                x[1].total_tangent += w->wide[r].lt[1];
-            }
-        }
+        if (with_totals)
+            add_totals(w, q, last);
         q = last;
     }
 }
 
 typedef struct solve_params {
-    v2 ih, neg_push;
-    v2 br_d, ms_d, is_d, br_f, ms_f, is_f;
+    float ih, neg_push;
+    float br_d, ms_d, is_d, br_f, ms_f, is_f;
     int use_bias;
 } solve_params;
 
-/* The normal constraint of both lanes (soft when biased and overlapping, speculative when
+/* The normal constraint of the four lanes (soft when biased and overlapping, speculative when
  * apart), then Coulomb friction. */
-static inline void solve_one(const nv_state *st, nv_wide *s, side *a, side *b,
-                             const solve_params *P)
+static inline void solve_one(nv_state *st, nv_wide *s, const solve_params *P)
 {
-    const v2 zero = splat(0.0), one = splat(1.0);
-    const v2 nx = ld(s->nx), ny = ld(s->ny), rna = ld(s->rna), rnb = ld(s->rnb);
-    const nv_state *A0 = st + s->ra[0], *A1 = st + s->ra[1], *B0 = st + s->rb[0], *B1 = st + s->rb[1];
-    const v2 ddx = sub(mk(B0->dpx, B1->dpx), mk(A0->dpx, A1->dpx));
-    const v2 ddy = sub(mk(B0->dpy, B1->dpy), mk(A0->dpy, A1->dpy));
-    const v2 dqa = mk(A0->dq, A1->dq), dqb = mk(B0->dq, B1->dq);
-    const v2 sep = sub(add(add(add(ld(s->sep0), mul(nx, ddx)), mul(ny, ddy)), mul(dqb, rnb)),
-                       mul(dqa, rna));
-    const v2 apart = gt(sep, zero);
-    v2 bias, mscale, iscale;
+    side a, b;
+    disp da, db;
+    gather_side(st, s->ra, &a, &da);
+    gather_side(st, s->rb, &b, &db);
+    const vf zero = splatf(0.0f), one = splatf(1.0f);
+    const vf nx = ldf(s->nx), ny = ldf(s->ny), rna = ldf(s->rna), rnb = ldf(s->rnb);
+    const vf ddx = subf(db.dx, da.dx), ddy = subf(db.dy, da.dy);
+    const vf sep = subf(addf(addf(addf(ldf(s->sep0), mulf(nx, ddx)), mulf(ny, ddy)), mulf(db.dq, rnb)),
+                        mulf(da.dq, rna));
+    const vf apart = gtf(sep, zero);
+    vf bias, mscale, iscale;
     if (P->use_bias) {
-        const v2 wall = wall_mask(s);
-        const v2 push = vmax(mul(sel(wall, P->br_f, P->br_d), sep), P->neg_push);
-        bias = sel(apart, mul(sep, P->ih), push);
-        mscale = sel(apart, one, sel(wall, P->ms_f, P->ms_d));
-        iscale = sel(apart, zero, sel(wall, P->is_f, P->is_d));
+        const vf wall = maskf(s->wall);
+        const vf push = maxf(mulf(self(wall, splatf(P->br_f), splatf(P->br_d)), sep), splatf(P->neg_push));
+        bias = self(apart, mulf(sep, splatf(P->ih)), push);
+        mscale = self(apart, one, self(wall, splatf(P->ms_f), splatf(P->ms_d)));
+        iscale = self(apart, zero, self(wall, splatf(P->is_f), splatf(P->is_d)));
     } else {
-        bias = sel(apart, mul(sep, P->ih), zero);
+        bias = self(apart, mulf(sep, splatf(P->ih)), zero);
         mscale = one;
         iscale = zero;
     }
-    const v2 vn = sub(add(add(mul(sub(b->vx, a->vx), nx), mul(sub(b->vy, a->vy), ny)),
-                          mul(b->w, rnb)),
-                      mul(a->w, rna));
-    const v2 ln0 = ld(s->ln);
-    v2 imp = sub(mul(sub(zero, mul(ld(s->nmass), mscale)), add(vn, bias)), mul(iscale, ln0));
-    const v2 ln = vmax(add(ln0, imp), zero);
-    imp = sub(ln, ln0);
-    put(s->ln, ln);
-    apply_along(a, b, imp, nx, ny, rna, rnb);
+    const vf vn = subf(addf(addf(mulf(subf(b.vx, a.vx), nx), mulf(subf(b.vy, a.vy), ny)),
+                            mulf(b.w, rnb)),
+                       mulf(a.w, rna));
+    const vf ln0 = ldf(s->ln);
+    vf imp = subf(mulf(subf(zero, mulf(ldf(s->nmass), mscale)), addf(vn, bias)), mulf(iscale, ln0));
+    const vf ln = maxf(addf(ln0, imp), zero);
+    imp = subf(ln, ln0);
+    putf(s->ln, ln);
+    apply_along(&a, &b, imp, nx, ny, rna, rnb);
 
-    const v2 tx = ny, ty = sub(zero, nx), rta = ld(s->rta), rtb = ld(s->rtb);
-    const v2 vt = sub(add(add(mul(sub(b->vx, a->vx), tx), mul(sub(b->vy, a->vy), ty)),
-                          mul(b->w, rtb)),
-                      mul(a->w, rta));
-    const v2 lim = mul(ld(s->mu), ln), lt0 = ld(s->lt);
-    const v2 lt = vmin(vmax(sub(lt0, mul(ld(s->tmass), vt)), sub(zero, lim)), lim);
-    const v2 it = sub(lt, lt0);
-    put(s->lt, lt);
-    apply_along(a, b, it, tx, ty, rta, rtb);
+    const vf tx = ny, ty = subf(zero, nx), rta = ldf(s->rta), rtb = ldf(s->rtb);
+    const vf vt = subf(addf(addf(mulf(subf(b.vx, a.vx), tx), mulf(subf(b.vy, a.vy), ty)),
+                            mulf(b.w, rtb)),
+                       mulf(a.w, rta));
+    const vf lim = mulf(ldf(s->mu), ln), lt0 = ldf(s->lt);
+    const vf lt = minf(maxf(subf(lt0, mulf(ldf(s->tmass), vt)), subf(zero, lim)), lim);
+    const vf it = subf(lt, lt0);
+    putf(s->lt, lt);
+    apply_along(&a, &b, it, tx, ty, rta, rtb);
+    scatter_side(st, s->wa, &a);
+    scatter_side(st, s->wb, &b);
 }
 
 static solve_params make_params(const nv_world *w, double inv_h, soft dyn, soft fix, int use_bias)
 {
-    return (solve_params){splat(inv_h), splat(-w->def.max_push_speed),
-                          splat(dyn.bias_rate), splat(dyn.mass_scale), splat(dyn.impulse_scale),
-                          splat(fix.bias_rate), splat(fix.mass_scale), splat(fix.impulse_scale),
+    return (solve_params){(float)inv_h,           (float)-w->def.max_push_speed,
+                          (float)dyn.bias_rate,   (float)dyn.mass_scale,
+                          (float)dyn.impulse_scale, (float)fix.bias_rate,
+                          (float)fix.mass_scale,  (float)fix.impulse_scale,
                           use_bias};
 }
 
 #ifdef NV_AVX2
-/*
- * Four bodies' records (nv_state: vx, vy, w, inv_mass, then inv_inertia, dpx, dpy, dq) are read
- * as rows of four and transposed, so that one vector holds one field of the four lanes.
- */
-AVX2_FN void transpose4(v4 r0, v4 r1, v4 r2, v4 r3, v4 *c0, v4 *c1, v4 *c2, v4 *c3)
-{
-    const v4 t0 = _mm256_unpacklo_pd(r0, r1), t1 = _mm256_unpackhi_pd(r0, r1);
-    const v4 t2 = _mm256_unpacklo_pd(r2, r3), t3 = _mm256_unpackhi_pd(r2, r3);
-    *c0 = _mm256_permute2f128_pd(t0, t2, 0x20);
-    *c1 = _mm256_permute2f128_pd(t1, t3, 0x20);
-    *c2 = _mm256_permute2f128_pd(t0, t2, 0x31);
-    *c3 = _mm256_permute2f128_pd(t1, t3, 0x31);
-}
+/* Velocities and inverse masses of one side of two wides, eight lanes, and their displacements. */
+typedef struct side8 {
+    v8 vx, vy, w, im, ii;
+} side8;
 
-/* The records of four bodies, slots p[0..1] and q[0..1] of st. */
-typedef struct rec4 {
-    nv_state *r[4];
-} rec4;
-
-AVX2_FN rec4 recs4(nv_state *st, const int *p, const int *q)
-{
-    return (rec4){{st + p[0], st + p[1], st + q[0], st + q[1]}};
-}
-
-/* vx, vy, w (and inv_mass, kept for the store) of the four bodies. */
-AVX2_FN void load_vel4(const rec4 *R, v4 *vx, v4 *vy, v4 *w, v4 *im)
-{
-    transpose4(_mm256_loadu_pd(&R->r[0]->vx), _mm256_loadu_pd(&R->r[1]->vx),
-               _mm256_loadu_pd(&R->r[2]->vx), _mm256_loadu_pd(&R->r[3]->vx), vx, vy, w, im);
-}
-
-/* inv_inertia, dpx, dpy, dq of the four bodies. */
-AVX2_FN void load_disp4(const rec4 *R, v4 *ii, v4 *dx, v4 *dy, v4 *dq)
-{
-    transpose4(_mm256_loadu_pd(&R->r[0]->inv_inertia), _mm256_loadu_pd(&R->r[1]->inv_inertia),
-               _mm256_loadu_pd(&R->r[2]->inv_inertia), _mm256_loadu_pd(&R->r[3]->inv_inertia), ii,
-               dx, dy, dq);
-}
-
-/* inv_inertia alone of the four bodies. */
-AVX2_FN v4 load_ii4(const rec4 *R)
-{
-    return _mm256_set_pd(R->r[3]->inv_inertia, R->r[2]->inv_inertia, R->r[1]->inv_inertia,
-                         R->r[0]->inv_inertia);
-}
-
-/* Writes vx, vy, w and inv_mass (unchanged: as read) of the four bodies, in lane order. */
-AVX2_FN void store_vel4(const rec4 *R, v4 vx, v4 vy, v4 w, v4 im)
-{
-    const v4 t0 = _mm256_permute2f128_pd(vx, w, 0x20), t2 = _mm256_permute2f128_pd(vx, w, 0x31);
-    const v4 t1 = _mm256_permute2f128_pd(vy, im, 0x20), t3 = _mm256_permute2f128_pd(vy, im, 0x31);
-    _mm256_storeu_pd(&R->r[0]->vx, _mm256_unpacklo_pd(t0, t1));
-    _mm256_storeu_pd(&R->r[1]->vx, _mm256_unpackhi_pd(t0, t1));
-    _mm256_storeu_pd(&R->r[2]->vx, _mm256_unpacklo_pd(t2, t3));
-    _mm256_storeu_pd(&R->r[3]->vx, _mm256_unpackhi_pd(t2, t3));
-}
-
-/* Velocities and inverse masses of one side of two wides, four lanes. */
-typedef struct side4 {
-    v4 vx, vy, w, im, ii;
-} side4;
+typedef struct disp8 {
+    v8 dx, dy, dq;
+} disp8;
 
 /*
- * The writes of scatter(s) and scatter(t). Two lanes write one record only when both write a
- * sink, which nothing reads; a record written is one read (or the sink), so the inverse mass
- * stored back is its own.
+ * The records of eight bodies, p[0..3] then q[0..3], read as rows of eight and transposed, so
+ * that one vector holds one field of the eight lanes.
  */
-AVX2_FN void scatter4(nv_state *st, const nv_wide *s, const nv_wide *t, const side4 *a,
-                      const side4 *b)
+AVX2_FN void gather8(const nv_state *st, const int *p, const int *q, side8 *a, disp8 *d)
 {
-    const rec4 WA = recs4(st, s->wa, t->wa), WB = recs4(st, s->wb, t->wb);
-    store_vel4(&WA, a->vx, a->vy, a->w, a->im);
-    store_vel4(&WB, b->vx, b->vy, b->w, b->im);
+    const v8 R0 = _mm256_loadu_ps(&st[p[0]].vx), R1 = _mm256_loadu_ps(&st[p[1]].vx);
+    const v8 R2 = _mm256_loadu_ps(&st[p[2]].vx), R3 = _mm256_loadu_ps(&st[p[3]].vx);
+    const v8 R4 = _mm256_loadu_ps(&st[q[0]].vx), R5 = _mm256_loadu_ps(&st[q[1]].vx);
+    const v8 R6 = _mm256_loadu_ps(&st[q[2]].vx), R7 = _mm256_loadu_ps(&st[q[3]].vx);
+    const v8 t0 = _mm256_unpacklo_ps(R0, R1), t1 = _mm256_unpackhi_ps(R0, R1);
+    const v8 t2 = _mm256_unpacklo_ps(R2, R3), t3 = _mm256_unpackhi_ps(R2, R3);
+    const v8 t4 = _mm256_unpacklo_ps(R4, R5), t5 = _mm256_unpackhi_ps(R4, R5);
+    const v8 t6 = _mm256_unpacklo_ps(R6, R7), t7 = _mm256_unpackhi_ps(R6, R7);
+    const v8 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const v8 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    const v8 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+    const v8 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+    a->vx = _mm256_permute2f128_ps(u0, u4, 0x20);
+    a->vy = _mm256_permute2f128_ps(u1, u5, 0x20);
+    a->w = _mm256_permute2f128_ps(u2, u6, 0x20);
+    a->im = _mm256_permute2f128_ps(u3, u7, 0x20);
+    a->ii = _mm256_permute2f128_ps(u0, u4, 0x31);
+    if (d) {
+        d->dx = _mm256_permute2f128_ps(u1, u5, 0x31);
+        d->dy = _mm256_permute2f128_ps(u2, u6, 0x31);
+        d->dq = _mm256_permute2f128_ps(u3, u7, 0x31);
+    }
 }
 
-#define LD4(f) ld4(s->f, t->f)
-
-AVX2_FN void apply_along4(side4 *a, side4 *b, v4 imp, v4 dx, v4 dy, v4 ra, v4 rb)
+/* Writes vx, vy, w and inv_mass (unchanged: as read) of the eight bodies, in lane order. */
+AVX2_FN void scatter8(nv_state *st, const int *p, const int *q, const side8 *a)
 {
-    const v4 ia = mul4(a->im, imp), ib = mul4(b->im, imp);
-    const v4 ja = mul4(a->ii, imp), jb = mul4(b->ii, imp);
-    a->vx = sub4(a->vx, mul4(ia, dx));
-    a->vy = sub4(a->vy, mul4(ia, dy));
-    a->w = sub4(a->w, mul4(ja, ra));
-    b->vx = add4(b->vx, mul4(ib, dx));
-    b->vy = add4(b->vy, mul4(ib, dy));
-    b->w = add4(b->w, mul4(jb, rb));
+    const v8 t0 = _mm256_unpacklo_ps(a->vx, a->vy), t1 = _mm256_unpackhi_ps(a->vx, a->vy);
+    const v8 t2 = _mm256_unpacklo_ps(a->w, a->im), t3 = _mm256_unpackhi_ps(a->w, a->im);
+    const v8 r0 = _mm256_shuffle_ps(t0, t2, 0x44), r1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+    const v8 r2 = _mm256_shuffle_ps(t1, t3, 0x44), r3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+    _mm_storeu_ps(&st[p[0]].vx, _mm256_castps256_ps128(r0));
+    _mm_storeu_ps(&st[p[1]].vx, _mm256_castps256_ps128(r1));
+    _mm_storeu_ps(&st[p[2]].vx, _mm256_castps256_ps128(r2));
+    _mm_storeu_ps(&st[p[3]].vx, _mm256_castps256_ps128(r3));
+    _mm_storeu_ps(&st[q[0]].vx, _mm256_extractf128_ps(r0, 1));
+    _mm_storeu_ps(&st[q[1]].vx, _mm256_extractf128_ps(r1, 1));
+    _mm_storeu_ps(&st[q[2]].vx, _mm256_extractf128_ps(r2, 1));
+    _mm_storeu_ps(&st[q[3]].vx, _mm256_extractf128_ps(r3, 1));
 }
 
-/* warm_one of s and t (apply of the two-lane path, term by term). */
-__attribute__((target("avx2"))) static void warm_pair4(nv_state *st, nv_wide *s, nv_wide *t)
+#define LD8(f) ld8(s->f, t->f)
+
+AVX2_FN void apply_along8(side8 *a, side8 *b, v8 imp, v8 dx, v8 dy, v8 ra, v8 rb)
 {
-    side4 a, b;
-    const rec4 RA = recs4(st, s->ra, t->ra), RB = recs4(st, s->rb, t->rb);
-    load_vel4(&RA, &a.vx, &a.vy, &a.w, &a.im);
-    load_vel4(&RB, &b.vx, &b.vy, &b.w, &b.im);
-    const v4 ln = LD4(ln), lt = LD4(lt), nx = LD4(nx), ny = LD4(ny);
-    const v4 Px = add4(mul4(ln, nx), mul4(lt, ny)), Py = sub4(mul4(ln, ny), mul4(lt, nx));
-    const v4 la = add4(mul4(ln, LD4(rna)), mul4(lt, LD4(rta)));
-    const v4 lb = add4(mul4(ln, LD4(rnb)), mul4(lt, LD4(rtb)));
-    const v4 ma = a.im, mb = b.im;
-    a.vx = sub4(a.vx, mul4(ma, Px));
-    a.vy = sub4(a.vy, mul4(ma, Py));
-    a.w = sub4(a.w, mul4(load_ii4(&RA), la));
-    b.vx = add4(b.vx, mul4(mb, Px));
-    b.vy = add4(b.vy, mul4(mb, Py));
-    b.w = add4(b.w, mul4(load_ii4(&RB), lb));
-    scatter4(st, s, t, &a, &b);
+    const v8 ia = mul8(a->im, imp), ib = mul8(b->im, imp);
+    const v8 ja = mul8(a->ii, imp), jb = mul8(b->ii, imp);
+    a->vx = sub8(a->vx, mul8(ia, dx));
+    a->vy = sub8(a->vy, mul8(ia, dy));
+    a->w = sub8(a->w, mul8(ja, ra));
+    b->vx = add8(b->vx, mul8(ib, dx));
+    b->vy = add8(b->vy, mul8(ib, dy));
+    b->w = add8(b->w, mul8(jb, rb));
 }
 
-typedef struct solve_params4 {
-    v4 ih, neg_push;
-    v4 br_d, ms_d, is_d, br_f, ms_f, is_f;
-    int use_bias;
-} solve_params4;
-
-/* The lanes of s and t where one body is static, as a mask. */
-AVX2_FN v4 wall_mask4(const nv_wide *s, const nv_wide *t)
+/* warm_one of s and t. */
+__attribute__((target("avx2"))) static void warm_pair8(nv_state *st, nv_wide *s, nv_wide *t)
 {
-    return _mm256_castsi256_pd(_mm256_set_epi64x(-(long long)t->wall[1], -(long long)t->wall[0],
-                                                 -(long long)s->wall[1], -(long long)s->wall[0]));
+    side8 a, b;
+    gather8(st, s->ra, t->ra, &a, NULL);
+    gather8(st, s->rb, t->rb, &b, NULL);
+    const v8 ln = LD8(ln), lt = LD8(lt), nx = LD8(nx), ny = LD8(ny);
+    const v8 Px = add8(mul8(ln, nx), mul8(lt, ny)), Py = sub8(mul8(ln, ny), mul8(lt, nx));
+    const v8 la = add8(mul8(ln, LD8(rna)), mul8(lt, LD8(rta)));
+    const v8 lb = add8(mul8(ln, LD8(rnb)), mul8(lt, LD8(rtb)));
+    a.vx = sub8(a.vx, mul8(a.im, Px));
+    a.vy = sub8(a.vy, mul8(a.im, Py));
+    a.w = sub8(a.w, mul8(a.ii, la));
+    b.vx = add8(b.vx, mul8(b.im, Px));
+    b.vy = add8(b.vy, mul8(b.im, Py));
+    b.w = add8(b.w, mul8(b.ii, lb));
+    scatter8(st, s->wa, t->wa, &a);
+    scatter8(st, s->wb, t->wb, &b);
 }
 
 /* solve_one of s and t. */
-__attribute__((target("avx2"))) static void solve_pair4(nv_state *st, nv_wide *s, nv_wide *t,
-                                                       const solve_params4 *P)
+__attribute__((target("avx2"))) static void solve_pair8(nv_state *st, nv_wide *s, nv_wide *t,
+                                                       const solve_params *P)
 {
-    side4 a, b;
-    const rec4 RA = recs4(st, s->ra, t->ra), RB = recs4(st, s->rb, t->rb);
-    load_vel4(&RA, &a.vx, &a.vy, &a.w, &a.im);
-    load_vel4(&RB, &b.vx, &b.vy, &b.w, &b.im);
-    const v4 zero = splat4(0.0), one = splat4(1.0);
-    const v4 nx = LD4(nx), ny = LD4(ny), rna = LD4(rna), rnb = LD4(rnb);
-    v4 dxa, dya, dqa, dxb, dyb, dqb;
-    load_disp4(&RA, &a.ii, &dxa, &dya, &dqa);
-    load_disp4(&RB, &b.ii, &dxb, &dyb, &dqb);
-    const v4 ddx = sub4(dxb, dxa), ddy = sub4(dyb, dya);
-    const v4 sep = sub4(add4(add4(add4(LD4(sep0), mul4(nx, ddx)), mul4(ny, ddy)), mul4(dqb, rnb)),
-                        mul4(dqa, rna));
-    const v4 apart = gt4(sep, zero);
-    v4 bias, mscale, iscale;
+    side8 a, b;
+    disp8 da, db;
+    gather8(st, s->ra, t->ra, &a, &da);
+    gather8(st, s->rb, t->rb, &b, &db);
+    const v8 zero = splat8(0.0f), one = splat8(1.0f);
+    const v8 nx = LD8(nx), ny = LD8(ny), rna = LD8(rna), rnb = LD8(rnb);
+    const v8 ddx = sub8(db.dx, da.dx), ddy = sub8(db.dy, da.dy);
+    const v8 sep = sub8(add8(add8(add8(LD8(sep0), mul8(nx, ddx)), mul8(ny, ddy)), mul8(db.dq, rnb)),
+                        mul8(da.dq, rna));
+    const v8 apart = gt8(sep, zero);
+    v8 bias, mscale, iscale;
     if (P->use_bias) {
-        const v4 wall = wall_mask4(s, t);
-        const v4 push = max4(mul4(sel4(wall, P->br_f, P->br_d), sep), P->neg_push);
-        bias = sel4(apart, mul4(sep, P->ih), push);
-        mscale = sel4(apart, one, sel4(wall, P->ms_f, P->ms_d));
-        iscale = sel4(apart, zero, sel4(wall, P->is_f, P->is_d));
+        const v8 wall = mask8(s->wall, t->wall);
+        const v8 push = max8(mul8(sel8(wall, splat8(P->br_f), splat8(P->br_d)), sep), splat8(P->neg_push));
+        bias = sel8(apart, mul8(sep, splat8(P->ih)), push);
+        mscale = sel8(apart, one, sel8(wall, splat8(P->ms_f), splat8(P->ms_d)));
+        iscale = sel8(apart, zero, sel8(wall, splat8(P->is_f), splat8(P->is_d)));
     } else {
-        bias = sel4(apart, mul4(sep, P->ih), zero);
+        bias = sel8(apart, mul8(sep, splat8(P->ih)), zero);
         mscale = one;
         iscale = zero;
     }
-    const v4 vn = sub4(add4(add4(mul4(sub4(b.vx, a.vx), nx), mul4(sub4(b.vy, a.vy), ny)),
-                            mul4(b.w, rnb)),
-                       mul4(a.w, rna));
-    const v4 ln0 = LD4(ln);
-    v4 imp = sub4(mul4(sub4(zero, mul4(LD4(nmass), mscale)), add4(vn, bias)), mul4(iscale, ln0));
-    const v4 ln = max4(add4(ln0, imp), zero);
-    imp = sub4(ln, ln0);
-    put4(s->ln, t->ln, ln);
-    apply_along4(&a, &b, imp, nx, ny, rna, rnb);
+    const v8 vn = sub8(add8(add8(mul8(sub8(b.vx, a.vx), nx), mul8(sub8(b.vy, a.vy), ny)),
+                            mul8(b.w, rnb)),
+                       mul8(a.w, rna));
+    const v8 ln0 = LD8(ln);
+    v8 imp = sub8(mul8(sub8(zero, mul8(LD8(nmass), mscale)), add8(vn, bias)), mul8(iscale, ln0));
+    const v8 ln = max8(add8(ln0, imp), zero);
+    imp = sub8(ln, ln0);
+    put8(s->ln, t->ln, ln);
+    apply_along8(&a, &b, imp, nx, ny, rna, rnb);
 
-    const v4 tx = ny, ty = sub4(zero, nx), rta = LD4(rta), rtb = LD4(rtb);
-    const v4 vt = sub4(add4(add4(mul4(sub4(b.vx, a.vx), tx), mul4(sub4(b.vy, a.vy), ty)),
-                            mul4(b.w, rtb)),
-                       mul4(a.w, rta));
-    const v4 lim = mul4(LD4(mu), ln), lt0 = LD4(lt);
-    const v4 lt = min4(max4(sub4(lt0, mul4(LD4(tmass), vt)), sub4(zero, lim)), lim);
-    const v4 it = sub4(lt, lt0);
-    put4(s->lt, t->lt, lt);
-    apply_along4(&a, &b, it, tx, ty, rta, rtb);
-    scatter4(st, s, t, &a, &b);
+    const v8 tx = ny, ty = sub8(zero, nx), rta = LD8(rta), rtb = LD8(rtb);
+    const v8 vt = sub8(add8(add8(mul8(sub8(b.vx, a.vx), tx), mul8(sub8(b.vy, a.vy), ty)),
+                            mul8(b.w, rtb)),
+                       mul8(a.w, rta));
+    const v8 lim = mul8(LD8(mu), ln), lt0 = LD8(lt);
+    const v8 lt = min8(max8(sub8(lt0, mul8(LD8(tmass), vt)), sub8(zero, lim)), lim);
+    const v8 it = sub8(lt, lt0);
+    put8(s->lt, t->lt, lt);
+    apply_along8(&a, &b, it, tx, ty, rta, rtb);
+    scatter8(st, s->wa, t->wa, &a);
+    scatter8(st, s->wb, t->wb, &b);
 }
-
-/* solve() on the constraints q0..q1-1 with the side-by-side pairs on four lanes. */
-__attribute__((target("avx2"))) static void solve4(nv_world *w, int q0, int q1,
-                                                  const solve_params *P)
-{
-#define WIDEN(x) _mm256_set_m128d(P->x, P->x)
-    const solve_params4 P4 = {WIDEN(ih),   WIDEN(neg_push), WIDEN(br_d), WIDEN(ms_d),
-                              WIDEN(is_d), WIDEN(br_f),     WIDEN(ms_f), WIDEN(is_f),
-                              P->use_bias};
-#undef WIDEN
-    nv_state *st = w->state;
-    for (int q = q0; q < q1; ++q) {
-        nv_wide *s = &w->wide[q];
-        prefetch_bodies(w, q, q1);
-        if (s->next_free) {
-            solve_pair4(st, s, s + 1, &P4);
-            ++q;
-        } else {
-            side a0, b0;
-            gather(st, s, &a0, &b0);
-            solve_one(st, s, &a0, &b0, P);
-            scatter(st, s, &a0, &b0);
-        }
-    }
-}
+#undef LD8
 #endif
 
 static int lanes_forced;
 
 int nv_solver_lanes(int force)
 {
-    if (force == 2 || force == 0)
+    if (force == 4 || force == 0)
         lanes_forced = force;
 #ifdef NV_AVX2
-    if (force == 4 && __builtin_cpu_supports("avx2"))
-        lanes_forced = 4;
+    if (force == 8 && __builtin_cpu_supports("avx2"))
+        lanes_forced = 8;
     if (lanes_forced)
         return lanes_forced;
-    return __builtin_cpu_supports("avx2") ? 4 : 2;
+    return __builtin_cpu_supports("avx2") ? 8 : 4;
 #else
-    return 2;
+    return 4;
 #endif
 }
 
@@ -1057,30 +1015,23 @@ int nv_solver_lanes(int force)
 static void solve(nv_world *w, int q0, int q1, const solve_params *P)
 {
 #ifdef NV_AVX2
-    if (w->lanes == 4) {
-        solve4(w, q0, q1, P);
-        return;
-    }
+    const int eight = w->lanes == 8;
 #endif
     nv_state *st = w->state;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
-        side a0, b0;
         prefetch_bodies(w, q, q1);
-        if (s->next_free) {
-            nv_wide *t = s + 1;
-            side a1, b1;
-            gather(st, s, &a0, &b0);
-            gather(st, t, &a1, &b1);
-            solve_one(st, s, &a0, &b0, P);
-            solve_one(st, t, &a1, &b1, P);
-            scatter(st, s, &a0, &b0);
-            scatter(st, t, &a1, &b1);
+#ifdef NV_AVX2
+        if (s->next_free && eight) {
+            solve_pair8(st, s, s + 1, P);
             ++q;
-        } else {
-            gather(st, s, &a0, &b0);
-            solve_one(st, s, &a0, &b0, P);
-            scatter(st, s, &a0, &b0);
+            continue;
+        }
+#endif
+        solve_one(st, s, P);
+        if (s->next_free) {
+            solve_one(st, s + 1, P);
+            ++q;
         }
     }
 }
@@ -1091,26 +1042,27 @@ static void restitution(nv_world *w, int q0, int q1)
     const double threshold = w->def.restitution_threshold;
     for (int q = q0; q < q1; ++q) {
         nv_wide *s = &w->wide[q];
-        for (int l = 0; l < 2; ++l) {
-            nv_extra *x = &w->extra[2 * q + l];
+        for (int l = 0; l < NV_LANES; ++l) {
+            nv_extra *x = &w->extra[NV_LANES * q + l];
             const double e = x->restitution;
             if (e == 0.0 || x->approach > -threshold || x->total_normal == 0.0)
                 continue;
             const nv_state *A = w->state + s->ra[l], *B = w->state + s->rb[l];
             nv_state *WA = w->state + s->wa[l], *WB = w->state + s->wb[l];
             const double nx = s->nx[l], ny = s->ny[l], rna = s->rna[l], rnb = s->rnb[l];
-            const double vn = (B->vx - A->vx) * nx + (B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
+            const double vn = ((double)B->vx - A->vx) * nx + ((double)B->vy - A->vy) * ny +
+                              B->w * rnb - A->w * rna;
             double imp = -s->nmass[l] * (vn + e * x->approach);
             const double ln = max2(s->ln[l] + imp, 0.0);
             imp = ln - s->ln[l];
-            s->ln[l] = ln;
+            s->ln[l] = (float)ln;
             x->total_normal += imp;
             const double vax = A->vx - A->inv_mass * imp * nx, vay = A->vy - A->inv_mass * imp * ny;
             const double wa = A->w - A->inv_inertia * imp * rna;
             const double vbx = B->vx + B->inv_mass * imp * nx, vby = B->vy + B->inv_mass * imp * ny;
             const double wb = B->w + B->inv_inertia * imp * rnb;
-            WA->vx = vax, WA->vy = vay, WA->w = wa;
-            WB->vx = vbx, WB->vy = vby, WB->w = wb;
+            WA->vx = (float)vax, WA->vy = (float)vay, WA->w = (float)wa;
+            WB->vx = (float)vbx, WB->vy = (float)vby, WB->w = (float)wb;
         }
     }
 }
@@ -1155,13 +1107,14 @@ static void substeps(void *arg, int t)
     const int *act = w->active;
     int k0, k1;
     nv_split(w->nactive, t, w->threads, &k0, &k1);
+    const float hgx = (float)(h * gx), hgy = (float)(h * gy);
     for (int k = k0; k < k1; ++k)
-        st[act[k]].dpx = st[act[k]].dpy = st[act[k]].dq = 0.0;
+        st[act[k]].dpx = st[act[k]].dpy = st[act[k]].dq = 0.0f;
     for (int s = 0; s < w->def.substeps; ++s) {
         for (int k = k0; k < k1; ++k) {
             const int i = act[k];
-            st[i].vx += h * gx;
-            st[i].vy += h * gy;
+            st[i].vx += hgx;
+            st[i].vy += hgy;
         }
         nv_sync(w);
         sweep(w, t, s > 0 ? WARM_TOTALS : WARM, NULL);
@@ -1172,9 +1125,9 @@ static void substeps(void *arg, int t)
             w->px[i] += dx;
             w->py[i] += dy;
             w->angle[i] += da;
-            st[i].dpx += dx;
-            st[i].dpy += dy;
-            st[i].dq += da;
+            st[i].dpx += (float)dx;
+            st[i].dpy += (float)dy;
+            st[i].dq += (float)da;
         }
         nv_sync(w);
         for (int r = 0; r < w->def.relax_iterations; ++r)
@@ -1182,12 +1135,8 @@ static void substeps(void *arg, int t)
     }
     int q0, q1;
     nv_split(w->nwide, t, w->threads, &q0, &q1);
-    for (int q = q0; q < q1; ++q) {
-        for (int l = 0; l < 2; ++l) {
-            w->extra[2 * q + l].total_normal += w->wide[q].ln[l];
-            w->extra[2 * q + l].total_tangent += w->wide[q].lt[l];
-        }
-    }
+    if (q1 > q0)
+        add_totals(w, q0, q1 - 1);
     nv_sync(w);
     sweep(w, t, RESTITUTION, NULL);
 }
@@ -1223,17 +1172,18 @@ static void finish_job(void *arg, int t)
         if (ct->frozen)
             continue; /* kept as it was when its bodies stopped */
         const nv_state *A = &st[ct->a], *B = &st[ct->b];
-        const double ddx = B->dpx - A->dpx, ddy = B->dpy - A->dpy;
+        const double ddx = (double)B->dpx - A->dpx, ddy = (double)B->dpy - A->dpy;
         for (int k = 0; k < ct->count; ++k) {
             nv_point *p = &ct->p[k];
-            const int slot = ct->slot[k], q = slot >> 1, l = slot & 1;
+            const int slot = ct->slot[k], q = slot / NV_LANES, l = slot % NV_LANES;
             const nv_wide *s = &w->wide[q];
             const nv_extra *x = &w->extra[slot];
             p->normal_impulse = s->ln[l];
             p->tangent_impulse = s->lt[l];
             p->total_normal = x->total_normal;
             p->total_tangent = x->total_tangent;
-            p->sep = s->sep0[l] + ct->nx * ddx + ct->ny * ddy + B->dq * s->rnb[l] - A->dq * s->rna[l];
+            const double rna = p->rax * ct->ny - p->ray * ct->nx, rnb = p->rbx * ct->ny - p->rby * ct->nx;
+            p->sep += ct->nx * ddx + ct->ny * ddy + B->dq * rnb - A->dq * rna;
             const double ax = w->px[ct->a] + p->rax - A->dq * p->ray;
             const double ay = w->py[ct->a] + p->ray + A->dq * p->rax;
             const double bx = w->px[ct->b] + p->rbx - B->dq * p->rby;
