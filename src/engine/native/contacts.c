@@ -35,6 +35,23 @@ static int kept(const nv_world *w, const nv_contact *c)
 }
 
 /*
+ * The body under which contact c of the last step is indexed (a) and the other one (b): its first
+ * body, or its second when the first is static, so that a wall's hundreds of contacts are not one
+ * chain that every lookup of a grain against it walks. 0 for a contact that lost a body to a
+ * removal (a = -1), which is left out.
+ */
+static inline int prev_key(const nv_world *w, int c, int *a, int *b)
+{
+    const int i = w->prev[c].a, j = w->prev[c].b;
+    if (i < 0)
+        return 0;
+    const int swap = w->is_static[i] != 0;
+    *a = swap ? j : i;
+    *b = swap ? i : j;
+    return 1;
+}
+
+/*
  * The chains of index_prev on all threads: thread t chains the contacts of its t-th of the list
  * by body (its own heads, and the tail of each chain), then, after a barrier, each thread joins
  * the chains of its share of the bodies in thread order. Contacts of a part precede those of the
@@ -56,10 +73,10 @@ static void index_part(void *arg, int t)
     int c0, c1;
     nv_split(w->nprev, t, T, &c0, &c1);
     for (int c = c1 - 1; c >= c0; --c) {
-        const int a = w->prev[c].a;
-        w->prev_b[c] = w->prev[c].b;
-        if (a < 0)
+        int a, b;
+        if (!prev_key(w, c, &a, &b))
             continue;
+        w->prev_b[c] = b;
         if (head[a] < 0)
             tail[a] = c;
         next[c] = head[a];
@@ -85,7 +102,7 @@ static void index_part(void *arg, int t)
 }
 
 /*
- * The previous contacts, indexed by their first body for the warm-start matching
+ * The previous contacts, indexed by their first moving body for the warm-start matching
  * (nv_collide_pair). Only contacts that are not kept are ever looked up: a pair is collided only
  * when one of its bodies moves.
  */
@@ -110,12 +127,11 @@ static int index_prev(nv_world *w)
     }
     for (int i = 0; i < w->n; ++i)
         w->prev_head[i] = -1;
-    /* (Contacts that lost a body to a removal have a = -1 and are left out.) */
     for (int c = w->nprev - 1; c >= 0; --c) {
-        const int a = w->prev[c].a;
-        w->prev_b[c] = w->prev[c].b;
-        if (a < 0)
+        int a, b;
+        if (!prev_key(w, c, &a, &b))
             continue;
+        w->prev_b[c] = b;
         w->prev_next[c] = w->prev_head[a];
         w->prev_head[a] = c;
     }
@@ -203,11 +219,12 @@ int nv_begin_contacts(nv_world *w)
     return index_prev(w);
 }
 
-/* The last step's contact of bodies a < b: its index in prev, or -1. */
+/* The last step's contact of bodies a < b: its index in prev, or -1 (keyed as prev_key). */
 static int find_prev(const nv_world *w, int a, int b)
 {
-    for (int c = w->prev_head[a]; c >= 0; c = w->prev_next[c])
-        if (w->prev_b[c] == b)
+    const int swap = w->is_static[a] != 0, i = swap ? b : a, j = swap ? a : b;
+    for (int c = w->prev_head[i]; c >= 0; c = w->prev_next[c])
+        if (w->prev_b[c] == j)
             return c;
     return -1;
 }
