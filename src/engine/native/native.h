@@ -67,7 +67,7 @@ enum { NV_LANES = 4 };
  * displacement, no inverse mass, as such a body itself has, apart from a sleeper's mass) and
  * written to a sink slot past the last body (so constraints on one wall do not wait for each
  * other); an empty lane reads the zero slot and writes the sink. The inverse masses are read
- * with the velocities. 272 bytes.
+ * with the velocities. 288 bytes (aligned to 16).
  */
 typedef struct nv_wide {
     _Alignas(16) float nx[NV_LANES], ny[NV_LANES], mu[NV_LANES];

@@ -11,9 +11,11 @@
  * velocity back out so that it adds no energy. docs/engine.md gives the equations.
  *
  * The contacts are coloured so that no two of one colour share a moving body; within a colour
- * the points are paired into two-lane constraints (nv_wide) solved together with SSE2 (or a
- * plain two-element fallback elsewhere). Pairing independent points gives exactly the result of
- * solving them one after the other, so the sweep is still a fixed-order Gauss-Seidel sweep.
+ * the points fill four-lane constraints (nv_wide, single precision) solved together with SSE2 (or
+ * a plain four-element fallback elsewhere, or when built with -DNV_PLAIN), two at a time on eight
+ * AVX2 lanes where the processor has them. Solving independent points side by side gives exactly
+ * the result of solving them one after the other, so the sweep is still a fixed-order
+ * Gauss-Seidel sweep.
  */
 #include <math.h>
 #include <stdlib.h>
