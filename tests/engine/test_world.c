@@ -482,6 +482,49 @@ static void test_reused_manifolds(void **state)
     assert_true(reused[1] > computed[1]);
 }
 
+/*
+ * A body with more contacts than the solver has colours: a dynamic plank on a row of 1500 disks
+ * on a floor. The plank's contacts cannot all get colours of their own, so most fall to the
+ * overflow colour, one point per constraint record; the records are counted once the colours
+ * are known (run under the sanitizers, a short count writes past them). The plank rests.
+ */
+static void test_contacts_beyond_the_colours(void **state)
+{
+    (void)state;
+    enum { N = 1500 };
+    sf_world *w = scene_world(SF_ENGINE_NATIVE, (sf_vec2){0, -G});
+    scene_box(w, 0, -0.5, 0.5 * N + 2, 0.5, 0, 0.5, 0.0);
+    for (int i = 0; i < N; ++i) {
+        sf_body_def d = sf_default_body_def();
+        d.position = (sf_vec2){-0.5 * N + 0.5 + i, 0.5};
+        assert_int_equal(sf_world_add_body(w, &d, NULL), SF_OK);
+    }
+    const sf_vec2 rect[4] = {{-0.5 * N, -0.5}, {0.5 * N, -0.5}, {0.5 * N, 0.5}, {-0.5 * N, 0.5}};
+    sf_body_def plank = sf_default_body_def();
+    plank.type = SF_SHAPE_POLYGON;
+    plank.vertex_count = 4;
+    plank.vertices = rect;
+    plank.position = (sf_vec2){0, 1.5};
+    sf_body_id id;
+    if (sf_world_add_body(w, &plank, &id) != SF_OK)
+        fail_msg("plank: %s", sf_world_error(w));
+    for (int s = 0; s < 60; ++s)
+        assert_int_equal(sf_world_step(w, DT), SF_OK);
+    int on_plank = 0;
+    for (int c = 0; c < sf_world_contact_count(w); ++c) {
+        sf_contact_view v;
+        assert_int_equal(sf_world_get_contact(w, c, &v), SF_OK);
+        on_plank += v.body_a == id || v.body_b == id;
+    }
+    sf_body_view b;
+    assert_int_equal(sf_world_find_body(w, id, &b), SF_OK);
+    printf("plank on %d disks: %d contacts, at y = %.4f, speed %.2g m/s\n", N, on_plank,
+           b.position.y, hypot(b.velocity.x, b.velocity.y));
+    assert_true(on_plank > 64); /* the solver's colours (NV_COLORS) */
+    assert_true(fabs(b.position.y - 1.5) < 0.05 && hypot(b.velocity.x, b.velocity.y) < 0.05);
+    sf_world_destroy(w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -496,6 +539,7 @@ int main(void)
         cmocka_unit_test(test_fast_grain_stopped_by_wall),
         cmocka_unit_test(test_pile_beyond_one_chunk),
         cmocka_unit_test(test_reused_manifolds),
+        cmocka_unit_test(test_contacts_beyond_the_colours),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -136,9 +136,31 @@ enum {
     NV_AHEAD = 8
 };
 
+/* Room for `need` constraint records (and their per-point extras). */
+static int grow_wides(nv_world *w, int need)
+{
+    if (need <= w->cap_wide)
+        return SF_OK;
+    int cap = w->cap_wide ? w->cap_wide : 512;
+    while (cap < need)
+        cap *= 2;
+    nv_wide *c = realloc(w->wide, sizeof *c * (size_t)cap);
+    if (!c)
+        return SF_ERR_NOMEM;
+    w->wide = c;
+    nv_extra *e = realloc(w->extra, NV_LANES * sizeof *e * (size_t)cap);
+    if (!e)
+        return SF_ERR_NOMEM;
+    w->extra = e;
+    w->cap_wide = cap;
+    return SF_OK;
+}
+
 static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
 {
-    /* Each colour's two point sets of each chunk may leave a wide part empty: room for that too. */
+    /* Each colour's two point sets of each chunk may leave a wide part empty: room for that too.
+     * The overflow colour's points take a wide each, which this does not bound: prepare grows
+     * the room to the exact count once the colours are known. */
     const int need = points / NV_LANES + chunks * 2 * NV_COLORS + 2;
     nv_solver_buf *b = &w->sb;
     /* The order array holds every contact's place in its chunk's order, then its colour. */
@@ -161,21 +183,7 @@ static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
         b->used[t] = u;
         b->cap_used[t] = w->cap;
     }
-    if (need <= w->cap_wide)
-        return SF_OK;
-    int cap = w->cap_wide ? w->cap_wide : 512;
-    while (cap < need)
-        cap *= 2;
-    nv_wide *c = realloc(w->wide, sizeof *c * (size_t)cap);
-    if (!c)
-        return SF_ERR_NOMEM;
-    w->wide = c;
-    nv_extra *e = realloc(w->extra, NV_LANES * sizeof *e * (size_t)cap);
-    if (!e)
-        return SF_ERR_NOMEM;
-    w->extra = e;
-    w->cap_wide = cap;
-    return SF_OK;
+    return grow_wides(w, need);
 }
 
 static int chunk_count(const nv_world *w) { return w->sb.nchunks; }
@@ -629,6 +637,10 @@ static int prepare(nv_world *w)
     nv_run(w, color_job, w);
     nv_tick(w, NV_PH_COLOR);
     schedule(w);
+    /* The exact count, now that the colours are known: the overflow colour's wides hold one
+     * point each, which the estimate before the colouring does not bound. */
+    if (grow_wides(w, w->nwide + 1) != SF_OK)
+        return SF_ERR_NOMEM;
     nv_tick(w, NV_PH_SCHEDULE);
     nv_run(w, fill_job, w);
     nv_tick(w, NV_PH_FILL);
