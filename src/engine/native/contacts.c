@@ -35,19 +35,24 @@ static int kept(const nv_world *w, const nv_contact *c)
 }
 
 /*
- * The body under which contact c of the last step is indexed (a) and the other one (b): its first
- * body, or its second when the first is static, so that a wall's hundreds of contacts are not one
- * chain that every lookup of a grain against it walks. 0 for a contact that lost a body to a
- * removal (a = -1), which is left out.
+ * The previous contacts are chained under a pair's first body, or its second when the first is
+ * static, so that a wall's hundreds of contacts are not one chain that every lookup of a grain
+ * against it walks: the pair (i, j) as (key, other).
  */
+static inline void prev_order(const nv_world *w, int i, int j, int *key, int *other)
+{
+    const int swap = w->is_static[i] != 0;
+    *key = swap ? j : i;
+    *other = swap ? i : j;
+}
+
+/* Contact c of the last step as (key, other); 0 for one that lost a body to a removal
+ * (a = -1), which is left out. */
 static inline int prev_key(const nv_world *w, int c, int *a, int *b)
 {
-    const int i = w->prev[c].a, j = w->prev[c].b;
-    if (i < 0)
+    if (w->prev[c].a < 0)
         return 0;
-    const int swap = w->is_static[i] != 0;
-    *a = swap ? j : i;
-    *b = swap ? i : j;
+    prev_order(w, w->prev[c].a, w->prev[c].b, a, b);
     return 1;
 }
 
@@ -219,10 +224,11 @@ int nv_begin_contacts(nv_world *w)
     return index_prev(w);
 }
 
-/* The last step's contact of bodies a < b: its index in prev, or -1 (keyed as prev_key). */
+/* The last step's contact of bodies a < b: its index in prev, or -1. */
 static int find_prev(const nv_world *w, int a, int b)
 {
-    const int swap = w->is_static[a] != 0, i = swap ? b : a, j = swap ? a : b;
+    int i, j;
+    prev_order(w, a, b, &i, &j);
     for (int c = w->prev_head[i]; c >= 0; c = w->prev_next[c])
         if (w->prev_b[c] == j)
             return c;

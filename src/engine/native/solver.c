@@ -24,6 +24,7 @@
 #include "native.h"
 
 #if defined(__SSE2__) && !defined(NV_PLAIN)
+#define NV_SSE2 1
 #include <emmintrin.h>
 #include <xmmintrin.h>
 typedef __m128 vf;
@@ -71,7 +72,7 @@ static inline vf maskf(const int32_t *p) { VF_MAP(p[i] != 0 ? 1.0f : 0.0f); }
  * the operations of the four-lane path in the same order (no fused multiply-add), so the results
  * are the same bit for bit; only the instruction count changes. Chosen at run time from the CPU.
  */
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__)) && !defined(NV_PLAIN)
+#if defined(NV_SSE2) && defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define NV_AVX2 1
 #include <immintrin.h>
 #define AVX2_FN static inline __attribute__((target("avx2"), always_inline))
@@ -156,12 +157,10 @@ static int grow_wides(nv_world *w, int need)
     return SF_OK;
 }
 
-static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
+/* The colouring's and the schedule's arrays; the constraint records are grown once they are
+ * counted (prepare). */
+static int grow_constraints(nv_world *w, int contacts, int chunks)
 {
-    /* Each colour's two point sets of each chunk may leave a wide part empty: room for that too.
-     * The overflow colour's points take a wide each, which this does not bound: prepare grows
-     * the room to the exact count once the colours are known. */
-    const int need = points / NV_LANES + chunks * 2 * NV_COLORS + 2;
     nv_solver_buf *b = &w->sb;
     /* The order array holds every contact's place in its chunk's order, then its colour. */
     if (nv_grow_ints(&w->color_order, &b->cap_order, 2 * contacts + 1) != SF_OK ||
@@ -183,7 +182,7 @@ static int grow_constraints(nv_world *w, int points, int contacts, int chunks)
         b->used[t] = u;
         b->cap_used[t] = w->cap;
     }
-    return grow_wides(w, need);
+    return SF_OK;
 }
 
 static int chunk_count(const nv_world *w) { return w->sb.nchunks; }
@@ -538,14 +537,13 @@ static int chunk_of(const nv_world *w, const nv_contact *ct, int even, int bands
 }
 
 /*
- * Sorting the contacts into chunks on the world's threads: each thread counts the points and the
- * contacts per chunk of its own range of contacts, then places them, so that each chunk lists
+ * Sorting the contacts into chunks on the world's threads: each thread counts the contacts per
+ * chunk of its own range of contacts, then places them, so that each chunk lists
  * its contacts in contact order (a stable counting sort, whatever the number of threads).
  */
 typedef struct chunks_job {
     nv_world *w;
     int even, bands;
-    int points[SF_MAX_THREADS];
 } chunks_job;
 
 static void chunks_count(void *arg, int t)
@@ -554,22 +552,19 @@ static void chunks_count(void *arg, int t)
     nv_world *w = J->w;
     nv_solver_buf *b = &w->sb;
     const int nc = w->ncontacts, nch = b->nchunks;
-    int c0, c1, points = 0;
+    int c0, c1;
     nv_split(nc, t, w->threads, &c0, &c1);
     int *chunk = w->color_order + nc; /* scratch until the colouring */
     int *count = b->tcount + t * nch;
     for (int ch = 0; ch < nch; ++ch)
         count[ch] = 0;
+    if (!b->phases)
+        return;
     for (int c = c0; c < c1; ++c) {
-        const nv_contact *ct = &w->contacts[c];
-        points += ct->frozen ? 0 : ct->count;
-        if (b->phases) {
-            chunk[c] = chunk_of(w, ct, J->even, J->bands);
-            if (chunk[c] >= 0)
-                count[chunk[c]]++;
-        }
+        chunk[c] = chunk_of(w, &w->contacts[c], J->even, J->bands);
+        if (chunk[c] >= 0)
+            count[chunk[c]]++;
     }
-    J->points[t] = points;
 }
 
 static void chunks_place(void *arg, int t)
@@ -593,7 +588,7 @@ static void chunks_place(void *arg, int t)
             member[next[chunk[c]]++] = c;
 }
 
-/* The contacts of each chunk (member, in contact order) and the constraint records' room. */
+/* The contacts of each chunk (member, in contact order). */
 static int make_chunks(nv_world *w)
 {
     nv_solver_buf *b = &w->sb;
@@ -603,14 +598,11 @@ static int make_chunks(nv_world *w)
     const int bands = b->phases ? w->grid.nbands : 0;
     b->nchunks = b->phases ? bands + 1 : 1;
     const int nch = b->nchunks;
-    if (grow_constraints(w, 0, nc, nch) != SF_OK ||
+    if (grow_constraints(w, nc, nch) != SF_OK ||
         nv_grow_ints(&b->tcount, &b->cap_tcount, T * nch) != SF_OK)
         return SF_ERR_NOMEM;
     chunks_job J = {.w = w, .even = (bands + 1) / 2, .bands = bands};
     nv_run(w, chunks_count, &J);
-    int points = 0;
-    for (int t = 0; t < T; ++t)
-        points += J.points[t];
     /* Where each chunk starts, and where each thread's contacts of it go. */
     int *first = b->chunk_first, at = 0;
     for (int ch = 0; ch < nch; ++ch) {
@@ -622,8 +614,6 @@ static int make_chunks(nv_world *w)
         }
     }
     first[nch] = b->phases ? at : nc;
-    if (grow_constraints(w, points, nc, nch) != SF_OK)
-        return SF_ERR_NOMEM;
     nv_run(w, chunks_place, &J);
     return SF_OK;
 }
@@ -637,8 +627,7 @@ static int prepare(nv_world *w)
     nv_run(w, color_job, w);
     nv_tick(w, NV_PH_COLOR);
     schedule(w);
-    /* The exact count, now that the colours are known: the overflow colour's wides hold one
-     * point each, which the estimate before the colouring does not bound. */
+    /* Counted now that the colours are known (the overflow colour's wides hold one point each). */
     if (grow_wides(w, w->nwide + 1) != SF_OK)
         return SF_ERR_NOMEM;
     nv_tick(w, NV_PH_SCHEDULE);
@@ -663,7 +652,7 @@ typedef struct disp {
  */
 static inline void gather_side(const nv_state *st, const int *r, side *a, disp *d)
 {
-#if defined(__SSE2__) && !defined(NV_PLAIN)
+#ifdef NV_SSE2
     vf r0 = _mm_loadu_ps(&st[r[0]].vx), r1 = _mm_loadu_ps(&st[r[1]].vx);
     vf r2 = _mm_loadu_ps(&st[r[2]].vx), r3 = _mm_loadu_ps(&st[r[3]].vx);
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
@@ -688,7 +677,7 @@ static inline void gather_side(const nv_state *st, const int *r, side *a, disp *
 /* Writes vx, vy, w and inv_mass (unchanged: as read) of the four bodies r[0..3], in lane order. */
 static inline void scatter_side(nv_state *st, const int *r, const side *a)
 {
-#if defined(__SSE2__) && !defined(NV_PLAIN)
+#ifdef NV_SSE2
     vf r0 = a->vx, r1 = a->vy, r2 = a->w, r3 = a->im;
     _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
     _mm_storeu_ps(&st[r[0]].vx, r0);
