@@ -79,6 +79,8 @@ static void index_part(void *arg, int t)
     nv_split(w->nprev, t, T, &c0, &c1);
     for (int c = c1 - 1; c >= c0; --c) {
         int a, b;
+        if (c - NV_STREAM_AHEAD >= c0)
+            __builtin_prefetch(&w->prev[c - NV_STREAM_AHEAD]);
         if (!prev_key(w, c, &a, &b))
             continue;
         w->prev_b[c] = b;
@@ -134,6 +136,8 @@ static int index_prev(nv_world *w)
         w->prev_head[i] = -1;
     for (int c = w->nprev - 1; c >= 0; --c) {
         int a, b;
+        if (c >= NV_STREAM_AHEAD)
+            __builtin_prefetch(&w->prev[c - NV_STREAM_AHEAD]);
         if (!prev_key(w, c, &a, &b))
             continue;
         w->prev_b[c] = b;
@@ -309,6 +313,13 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
             oi = find_prev(w, a, b);
     }
     const nv_contact *old = oi >= 0 ? &w->prev[oi] : NULL;
+    /* The previous contacts come in about the order of this step's: ask for those a little
+     * further on. */
+    if (old && oi + NV_STREAM_AHEAD < w->nprev) {
+        const char *next = (const char *)&w->prev[oi + NV_STREAM_AHEAD];
+        for (int k = 0; k < (int)sizeof *old; k += 64)
+            __builtin_prefetch(next + k);
+    }
     if (nv_grow_clist(out, out->n + 1) != SF_OK)
         return SF_ERR_NOMEM;
     nv_contact *c = &out->c[out->n++];

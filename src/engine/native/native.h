@@ -56,6 +56,13 @@ typedef struct nv_clist {
     int computed, reused; /* manifolds computed and reused while filling it */
 } nv_clist;
 
+/*
+ * A contact is four cache lines, and the passes over a list in its order read one or a few of
+ * them, more slowly than the hardware's prefetching follows once the list is larger than the
+ * cache: those this many places on are asked for in advance (a hint to the cache only).
+ */
+enum { NV_STREAM_AHEAD = 8 };
+
 /* Contact points per constraint record (nv_wide). */
 enum { NV_LANES = 4 };
 

@@ -204,8 +204,11 @@ static void color_chunk(nv_world *w, int ch, uint64_t *used)
         start[k] = 0;
     for (int k = 0; k < NV_COLORS; ++k)
         two[k] = 0;
-    for (int m = m0; m < m1; ++m)
+    for (int m = m0; m < m1; ++m) {
+        if (m + NV_STREAM_AHEAD < m1)
+            __builtin_prefetch(&w->contacts[member[m + NV_STREAM_AHEAD]]);
         used[w->contacts[member[m]].a] = used[w->contacts[member[m]].b] = 0;
+    }
     for (int m = m0; m < m1; ++m) {
         const int c = member[m];
         if (w->contacts[c].frozen) {
@@ -561,6 +564,8 @@ static void chunks_count(void *arg, int t)
     if (!b->phases)
         return;
     for (int c = c0; c < c1; ++c) {
+        if (c + NV_STREAM_AHEAD < c1)
+            __builtin_prefetch(&w->contacts[c + NV_STREAM_AHEAD]);
         chunk[c] = chunk_of(w, &w->contacts[c], J->even, J->bands);
         if (chunk[c] >= 0)
             count[chunk[c]]++;
@@ -1172,6 +1177,20 @@ static void finish_job(void *arg, int t)
     nv_split(w->ncontacts, t, w->threads, &c0, &c1);
     for (int c = c0; c < c1; ++c) {
         nv_contact *ct = &w->contacts[c];
+        /* The contacts are read in order, their constraints in colour order: ask for the
+         * contacts two spans ahead, and for the constraints of the one a span ahead. */
+        if (c + 2 * NV_STREAM_AHEAD < c1) {
+            const char *next = (const char *)&w->contacts[c + 2 * NV_STREAM_AHEAD];
+            for (int b = 0; b < (int)sizeof *ct; b += 64)
+                __builtin_prefetch(next + b, 1);
+        }
+        if (c + NV_STREAM_AHEAD < c1) {
+            const nv_contact *n = &w->contacts[c + NV_STREAM_AHEAD];
+            for (int k = 0; k < n->count && !n->frozen; ++k) {
+                __builtin_prefetch(&w->wide[n->slot[k] / NV_LANES].ln[n->slot[k] % NV_LANES]);
+                __builtin_prefetch(&w->extra[n->slot[k]]);
+            }
+        }
         if (ct->frozen)
             continue; /* kept as it was when its bodies stopped */
         const nv_state *A = &st[ct->a], *B = &st[ct->b];
