@@ -326,10 +326,10 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     c->frozen = 0;
     c->a = a;
     c->b = b;
-    c->count = m.count;
+    c->count = (uint8_t)m.count;
     c->nx = m.normal.x;
     c->ny = m.normal.y;
-    c->friction = sf_mix_friction(w->friction[a], w->friction[b]);
+    c->friction = (float)sf_mix_friction(w->friction[a], w->friction[b]);
     c->restitution = sf_mix_restitution(w->restitution[a], w->restitution[b]);
     if (reused) {
         out->m[out->n - 1] = *old_memo;
@@ -340,7 +340,7 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;
     for (int k = 0; k < m.count; ++k) {
         nv_point *p = &c->p[k];
-        p->normal_impulse = p->tangent_impulse = 0.0;
+        p->normal_impulse = p->tangent_impulse = 0.0f;
         p->total_normal = p->total_tangent = 0.0;
         p->rax = m.point[k].x - w->px[a];
         p->ray = m.point[k].y - w->py[a];
@@ -353,8 +353,8 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
         if (old) {
             for (int j = 0; j < old->count; ++j) {
                 if (old->p[j].id == m.id[k]) {
-                    p->normal_impulse = scale * old->p[j].normal_impulse;
-                    p->tangent_impulse = scale * old->p[j].tangent_impulse;
+                    p->normal_impulse = (float)(scale * old->p[j].normal_impulse);
+                    p->tangent_impulse = (float)(scale * old->p[j].tangent_impulse);
                     break;
                 }
             }

@@ -30,18 +30,22 @@ typedef struct nv_point {
     double sep;                /* separation: at the start of the step until the solve (which
                                 * keeps it in its constraint), then at its end, m */
     double px, py;             /* point at the end of the step, m */
-    double normal_impulse, tangent_impulse; /* of the last substep, for the warm start, N s */
+    /* Of the last substep, for the warm start, N s: the solver's own single-precision values
+     * (rescaled with the substep, then rounded as the solver would round them). */
+    float normal_impulse, tangent_impulse;
     double total_normal, total_tangent;     /* summed over the step's substeps, N s */
     uint32_t id;
 } nv_point;
 
+/* 224 bytes: the passes over a list of hundreds of thousands read it from memory. */
 typedef struct nv_contact {
     int a, b;           /* dense body indices, a < b */
-    int count;          /* 1 or 2 */
-    int frozen;         /* between two bodies at rest (asleep or static): kept, not solved */
     int slot[2];        /* NV_LANES * wide + lane of each point's constraint */
+    uint8_t count;      /* 1 or 2 */
+    uint8_t frozen;     /* between two bodies at rest (asleep or static): kept, not solved */
+    float friction;     /* as the solver uses it, in single precision */
     double nx, ny;      /* unit normal from a to b */
-    double friction, restitution;
+    double restitution;
     nv_point p[2];
 } nv_contact;
 

@@ -265,7 +265,7 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink
     s->wall[l] = fa || fb ? -1 : 0;
     s->nx[l] = (float)nx;
     s->ny[l] = (float)ny;
-    s->mu[l] = (float)ct->friction;
+    s->mu[l] = ct->friction;
     const double rna = p->rax * ny - p->ray * nx, rnb = p->rbx * ny - p->rby * nx;
     const double rta = p->rax * ty - p->ray * tx, rtb = p->rbx * ty - p->rby * tx;
     s->rna[l] = (float)rna;
@@ -278,8 +278,8 @@ static void fill_lane(nv_world *w, nv_contact *ct, int k, int q, int l, int sink
     const double kt = ma + mb + ia * rta * rta + ib * rtb * rtb;
     s->nmass[l] = kn > 0.0 ? (float)(1.0 / kn) : 0.0f;
     s->tmass[l] = kt > 0.0 ? (float)(1.0 / kt) : 0.0f;
-    s->ln[l] = (float)p->normal_impulse;
-    s->lt[l] = (float)p->tangent_impulse;
+    s->ln[l] = p->normal_impulse;
+    s->lt[l] = p->tangent_impulse;
     nv_extra *e = &w->extra[NV_LANES * q + l];
     e->approach = ((double)B->vx - A->vx) * nx + ((double)B->vy - A->vy) * ny + B->w * rnb - A->w * rna;
     e->restitution = ct->restitution;
