@@ -195,7 +195,9 @@ static void pairs_copy(void *arg, int t)
         const int a = lo > J->base[s] ? lo : J->base[s], b = hi < J->base[s + 1] ? hi : J->base[s + 1];
         if (a < b) {
             memcpy(J->w->contacts + a, J->out[s].c + (a - J->base[s]), sizeof J->out[s].c[0] * (size_t)(b - a));
-            memcpy(J->w->memos + a, J->out[s].m + (a - J->base[s]), sizeof J->out[s].m[0] * (size_t)(b - a));
+            /* (A list of disk pairs only has no memo to be read: nothing to copy.) */
+            if (J->out[s].memos_set)
+                memcpy(J->w->memos + a, J->out[s].m + (a - J->base[s]), sizeof J->out[s].m[0] * (size_t)(b - a));
         }
     }
 }
@@ -226,7 +228,7 @@ static int all_grain_pairs(nv_world *w, const grid_view *v)
     J.out[0] = nv_contact_list(w);
     for (int t = 1; t < T; ++t) {
         J.out[t] = w->found[t];
-        J.out[t].n = J.out[t].computed = J.out[t].reused = 0;
+        J.out[t].n = J.out[t].computed = J.out[t].reused = J.out[t].memos_set = 0;
     }
     nv_run(w, pairs_part, &J);
     nv_tick(w, NV_PH_PAIRS);

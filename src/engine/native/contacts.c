@@ -200,7 +200,7 @@ int nv_begin_contacts(nv_world *w)
         }
         return index_prev(w);
     }
-    nv_clist l = {w->prev, w->prev_memos, 0, w->cap_prev, 0, 0};
+    nv_clist l = {w->prev, w->prev_memos, 0, w->cap_prev, 0, 0, 0};
     const int rc = nv_grow_clist(&l, w->ncontacts - nkept);
     w->prev = l.c;
     w->prev_memos = l.m;
@@ -333,8 +333,10 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     c->restitution = sf_mix_restitution(w->restitution[a], w->restitution[b]);
     if (reused) {
         out->m[out->n - 1] = *old_memo;
+        out->memos_set = 1;
     } else if (memo) {
         nv_memo_keep(&m, &pa, &pb, keep, &out->m[out->n - 1]);
+        out->memos_set = 1;
     }
     /* Impulses are per substep: rescale them if the substep changed since the last step. */
     const double scale = w->last_h > 0.0 ? w->h / w->last_h : 0.0;

@@ -58,6 +58,7 @@ typedef struct nv_clist {
     nv_memo *m;
     int n, cap;
     int computed, reused; /* manifolds computed and reused while filling it */
+    int memos_set;        /* some memo was written while filling it (else none is to be read) */
 } nv_clist;
 
 /*
@@ -312,7 +313,7 @@ int nv_grow_clist(nv_clist *l, int need);
  * manifolds computed and reused while it was filled go to the step's profile. */
 static inline nv_clist nv_contact_list(const nv_world *w)
 {
-    return (nv_clist){w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0};
+    return (nv_clist){w->contacts, w->memos, w->ncontacts, w->cap_contacts, 0, 0, 0};
 }
 static inline void nv_set_contact_list(nv_world *w, const nv_clist *l)
 {
