@@ -4,8 +4,8 @@
  * Bodies live in dense arrays kept in id order (removal compacts them), so a dense index is a
  * stable, address-free way to refer to a body within a step. Per-body data that the contact solver
  * reads and writes at random (velocities, the displacement since the start of the step and the
- * inverse masses) is packed in one 64-byte record per body so that a contact touches one cache line
- * per body; everything else is a structure of arrays walked in order.
+ * inverse masses) is packed in one 32-byte record per body (single precision) so that a contact
+ * touches one cache line per body; everything else is a structure of arrays walked in order.
  */
 #ifndef SILOFLOW_NATIVE_H
 #define SILOFLOW_NATIVE_H
