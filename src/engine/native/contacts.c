@@ -315,11 +315,8 @@ int nv_collide_pair(const nv_world *w, nv_clist *out, int a, int b)
     const nv_contact *old = oi >= 0 ? &w->prev[oi] : NULL;
     /* The previous contacts come in about the order of this step's: ask for those a little
      * further on. */
-    if (old && oi + NV_STREAM_AHEAD < w->nprev) {
-        const char *next = (const char *)&w->prev[oi + NV_STREAM_AHEAD];
-        for (int k = 0; k < (int)sizeof *old; k += 64)
-            __builtin_prefetch(next + k);
-    }
+    if (old && oi + NV_STREAM_AHEAD < w->nprev)
+        nv_prefetch_contact(&w->prev[oi + NV_STREAM_AHEAD], 0);
     if (nv_grow_clist(out, out->n + 1) != SF_OK)
         return SF_ERR_NOMEM;
     nv_contact *c = &out->c[out->n++];

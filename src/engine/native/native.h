@@ -68,6 +68,17 @@ typedef struct nv_clist {
  */
 enum { NV_STREAM_AHEAD = 8 };
 
+/* Asks for every cache line of contact c (for writing when `write`); a hint only. */
+static inline void nv_prefetch_contact(const nv_contact *c, int write)
+{
+    for (int b = 0; b < (int)sizeof *c; b += 64) {
+        if (write)
+            __builtin_prefetch((const char *)c + b, 1);
+        else
+            __builtin_prefetch((const char *)c + b, 0);
+    }
+}
+
 /* Contact points per constraint record (nv_wide). */
 enum { NV_LANES = 4 };
 

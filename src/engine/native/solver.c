@@ -1179,11 +1179,8 @@ static void finish_job(void *arg, int t)
         nv_contact *ct = &w->contacts[c];
         /* The contacts are read in order, their constraints in colour order: ask for the
          * contacts two spans ahead, and for the constraints of the one a span ahead. */
-        if (c + 2 * NV_STREAM_AHEAD < c1) {
-            const char *next = (const char *)&w->contacts[c + 2 * NV_STREAM_AHEAD];
-            for (int b = 0; b < (int)sizeof *ct; b += 64)
-                __builtin_prefetch(next + b, 1);
-        }
+        if (c + 2 * NV_STREAM_AHEAD < c1)
+            nv_prefetch_contact(&w->contacts[c + 2 * NV_STREAM_AHEAD], 1);
         if (c + NV_STREAM_AHEAD < c1) {
             const nv_contact *n = &w->contacts[c + NV_STREAM_AHEAD];
             for (int k = 0; k < n->count && !n->frozen; ++k) {
